@@ -1,0 +1,1 @@
+//! appraise-affect (work in progress).

@@ -1,0 +1,1 @@
+//! appraise-example-corridor (work in progress).

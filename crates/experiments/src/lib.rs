@@ -1,0 +1,1 @@
+//! appraise-experiments (work in progress).

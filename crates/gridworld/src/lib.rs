@@ -1,0 +1,1 @@
+//! appraise-gridworld (work in progress).

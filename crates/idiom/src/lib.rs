@@ -1,0 +1,1 @@
+//! appraise-idiom (work in progress).

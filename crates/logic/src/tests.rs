@@ -1,0 +1,91 @@
+use super::*;
+use proptest::prelude::*;
+
+fn prob() -> impl Strategy<Value = f64> {
+    prop_oneof![Just(0.0), Just(1.0), 0.0..=1.0f64]
+}
+
+proptest! {
+    #[test]
+    fn binary_ops_stay_in_unit_interval(p in prob(), q in prob()) {
+        for r in [and(p, q), or(p, q), not(p)] {
+            prop_assert!((0.0..=1.0).contains(&r), "{r}");
+        }
+    }
+
+    #[test]
+    fn identities_with_zero_and_one(p in prob()) {
+        prop_assert!((and(p, 1.0) - p).abs() < 1e-15);
+        prop_assert!(and(p, 0.0).abs() < 1e-15);
+        prop_assert!((or(p, 0.0) - p).abs() < 1e-15);
+        prop_assert!((or(p, 1.0) - 1.0).abs() < 1e-15);
+        prop_assert!((not(not(p)) - p).abs() < 1e-15);
+    }
+
+    #[test]
+    fn commutative_and_monotone(p in prob(), q in prob(), d in 0.0..0.5f64) {
+        prop_assert!((and(p, q) - and(q, p)).abs() < 1e-15);
+        prop_assert!((or(p, q) - or(q, p)).abs() < 1e-15);
+        let p2 = (p + d).min(1.0);
+        prop_assert!(and(p2, q) >= and(p, q) - 1e-15);
+        prop_assert!(or(p2, q) >= or(p, q) - 1e-15);
+        // AND never exceeds either operand, OR never falls below either.
+        prop_assert!(and(p, q) <= p.min(q) + 1e-15);
+        prop_assert!(or(p, q) >= p.max(q) - 1e-15);
+    }
+
+    #[test]
+    fn n_ary_forms_equal_folded_binary_forms(ps in proptest::collection::vec(prob(), 0..12)) {
+        let folded_and = ps.iter().fold(1.0, |a, &p| and(a, p));
+        let folded_or = ps.iter().fold(0.0, |a, &p| or(a, p));
+        prop_assert!((and_all(ps.iter().copied()) - folded_and).abs() < 1e-12);
+        prop_assert!((or_all(ps.iter().copied()) - folded_or).abs() < 1e-12);
+        // De Morgan: the n-ary OR is 1 - prod(1 - p).
+        let demorgan = 1.0 - ps.iter().fold(1.0, |a, &p| a * (1.0 - p));
+        prop_assert!((or_all(ps.iter().copied()) - demorgan).abs() < 1e-12);
+        prop_assert!((0.0..=1.0).contains(&and_all(ps.iter().copied())));
+        prop_assert!((0.0..=1.0).contains(&or_all(ps.iter().copied())));
+    }
+
+    #[test]
+    fn dual_numbers_give_the_same_values_and_exact_gradients(p in prob(), q in prob()) {
+        let gp = Grad::<2>::variable(p, 0);
+        let gq = Grad::<2>::variable(q, 1);
+        let a = and(gp, gq);
+        let o = or(gp, gq);
+        prop_assert!((a.value() - and(p, q)).abs() < 1e-15);
+        prop_assert!((o.value() - or(p, q)).abs() < 1e-15);
+        let ga = a.gradient();
+        let go = o.gradient();
+        prop_assert!((ga[0] - q).abs() < 1e-12 && (ga[1] - p).abs() < 1e-12);
+        prop_assert!((go[0] - (1.0 - q)).abs() < 1e-12 && (go[1] - (1.0 - p)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn sigmoid_is_stable_and_differentiated(x in -5000.0..5000.0f64) {
+        let g = sigmoid(Grad::<1>::variable(x, 0));
+        let s = g.value();
+        prop_assert!((0.0..=1.0).contains(&s));
+        prop_assert!(g.gradient()[0].is_finite());
+        prop_assert!((g.gradient()[0] - s * (1.0 - s)).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn empty_forms_are_the_identities() {
+    assert_eq!(and_all(std::iter::empty::<f64>()), 1.0);
+    assert_eq!(or_all(std::iter::empty::<f64>()), 0.0);
+}
+
+#[test]
+fn log_sum_exp_matches_direct_sum_and_its_gradient_is_softmax() {
+    let xs = [Grad::<3>::variable(-1.0, 0), Grad::<3>::variable(0.5, 1), Grad::<3>::variable(2.0, 2)];
+    let l = log_sum_exp(&xs);
+    let direct: f64 = [-1.0f64, 0.5, 2.0].iter().map(|x| x.exp()).sum::<f64>().ln();
+    assert!((l.value() - direct).abs() < 1e-12);
+    let g = l.gradient();
+    for (i, x) in [-1.0f64, 0.5, 2.0].iter().enumerate() {
+        assert!((g[i] - (x - direct).exp()).abs() < 1e-12);
+    }
+    assert_eq!(log_sum_exp::<f64>(&[]), f64::NEG_INFINITY);
+}

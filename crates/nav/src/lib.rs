@@ -1,0 +1,1 @@
+//! appraise-nav (work in progress).

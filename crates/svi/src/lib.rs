@@ -1,0 +1,1 @@
+//! appraise-svi (work in progress).
