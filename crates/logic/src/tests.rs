@@ -79,9 +79,17 @@ fn empty_forms_are_the_identities() {
 
 #[test]
 fn log_sum_exp_matches_direct_sum_and_its_gradient_is_softmax() {
-    let xs = [Grad::<3>::variable(-1.0, 0), Grad::<3>::variable(0.5, 1), Grad::<3>::variable(2.0, 2)];
+    let xs = [
+        Grad::<3>::variable(-1.0, 0),
+        Grad::<3>::variable(0.5, 1),
+        Grad::<3>::variable(2.0, 2),
+    ];
     let l = log_sum_exp(&xs);
-    let direct: f64 = [-1.0f64, 0.5, 2.0].iter().map(|x| x.exp()).sum::<f64>().ln();
+    let direct: f64 = [-1.0f64, 0.5, 2.0]
+        .iter()
+        .map(|x| x.exp())
+        .sum::<f64>()
+        .ln();
     assert!((l.value() - direct).abs() < 1e-12);
     let g = l.gradient();
     for (i, x) in [-1.0f64, 0.5, 2.0].iter().enumerate() {

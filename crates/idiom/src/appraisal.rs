@@ -1,0 +1,260 @@
+//! The generic appraisal algorithms, written once over the application traits.
+//!
+//! Each function returns a probability in `[0, 1]` as a [`Scalar`], so the same code gives values
+//! (posterior evaluation) and exact gradients (inside SVI).
+
+use crate::model::{PerceptionModel, PlanningModel};
+use crate::params::{AppraisalParams, ConstraintMode};
+use crate::rng::DecisionRng;
+use crate::state::IsoGaussian;
+use appraise_logic::{Scalar, and, log_sum_exp, min_by_value, relu};
+use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
+
+/// The smallest probability whose logarithm enters a loss; below it the log is held constant.
+pub const MIN_LOG_PROB: f64 = 1e-300;
+
+/// `log p`, held at `log MIN_LOG_PROB` (with zero gradient) below [`MIN_LOG_PROB`].
+#[inline]
+pub fn safe_ln<S: Scalar>(p: S) -> S {
+    if p.value() > MIN_LOG_PROB {
+        p.ln()
+    } else {
+        S::from(MIN_LOG_PROB.ln())
+    }
+}
+
+/// The KL point estimate of Section 6.1 between a predicted state distribution `p1` and another
+/// `p2`, both evaluated at one sample `ẑ` of `p1`:
+/// `D(ẑ) = ReLU(log p1(ẑ) − log p2(ẑ)) / baseline`.
+#[inline]
+pub fn kl_point_estimate<S: Scalar>(log_p1: S, log_p2: S, baseline: f64) -> S {
+    relu(log_p1 - log_p2) / S::from(baseline)
+}
+
+/// A desirable state `p(Z_s^*)` with the desirability baseline of the decision.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Target<const DS: usize> {
+    /// `p(Z_s^*)`.
+    pub distribution: IsoGaussian<DS>,
+    /// The KL point estimate of the current state against `p(Z_s^*)`, computed once per decision.
+    pub baseline: f64,
+}
+
+impl<const DS: usize> Target<DS> {
+    /// The smallest baseline used (a current state already at the target).
+    pub const MIN_BASELINE: f64 = 1e-9;
+
+    /// A target with its baseline: `ReLU(log p(z_s^t = ẑ) − log p(Z_s^* = ẑ))` for one sample
+    /// `ẑ ~ p(z_s^t)` drawn with standard-normal `eps`.
+    pub fn new(
+        distribution: IsoGaussian<DS>,
+        current: &IsoGaussian<DS>,
+        eps: &SVector<f64, DS>,
+    ) -> Self {
+        let z = current.reparameterise(eps);
+        let b = kl_point_estimate(current.log_prob(&z), distribution.log_prob(&z), 1.0);
+        Self {
+            distribution,
+            baseline: b.max(Self::MIN_BASELINE),
+        }
+    }
+
+    /// A target with an explicit baseline.
+    pub fn with_baseline(distribution: IsoGaussian<DS>, baseline: f64) -> Self {
+        Self {
+            distribution,
+            baseline: baseline.max(Self::MIN_BASELINE),
+        }
+    }
+}
+
+/// Desirability `z_d` (Eq. 5, without its gating), with `k = D_{Z_s^*}(ẑ^τ)` the KL point estimate
+/// of the predicted state against the target (baseline 1): `0` if `k > baseline`, else
+/// `exp(−σ_d · k / baseline)`. (The paper's equation shows `−e^{…}`; the sign is a typo.)
+#[inline]
+pub fn desirability<S: Scalar, const DS: usize>(
+    params: &AppraisalParams,
+    z: &SVector<S, DS>,
+    log_p_tau: S,
+    target: &Target<DS>,
+) -> S {
+    let k = kl_point_estimate(log_p_tau, target.distribution.log_prob(z), 1.0);
+    if k.value() > target.baseline {
+        S::zero()
+    } else {
+        (-k * S::from(params.desirability_scale_factor / target.baseline)).exp()
+    }
+}
+
+/// Progress `z_p̃` (AKS idiom): with the last `L` remembered states `p_l` (most recent first,
+/// `l = 0 .. L−1`) and `λ_l = 1 − (1 − Λ_p,min)(L − l)/L`,
+/// `P(z_p = 1) = ∏_l (1 − λ_l exp(−progress_scale_factor · D_{p_l}(ẑ^τ)))`. Fewer remembered
+/// states give fewer factors; none gives 1.
+pub fn progress<S: Scalar, const DS: usize>(
+    params: &AppraisalParams,
+    z: &SVector<S, DS>,
+    log_p_tau: S,
+    past_states: &[IsoGaussian<DS>],
+) -> S {
+    let l_max = params.l;
+    let mut p = S::one();
+    for (l, past) in past_states.iter().take(l_max).enumerate() {
+        let lambda = 1.0 - (1.0 - params.lambda_p_min) * (l_max - l) as f64 / l_max as f64;
+        let kl = kl_point_estimate(log_p_tau, past.log_prob(z), 1.0);
+        p *= S::one() - S::from(lambda) * (-kl * S::from(params.progress_scale_factor)).exp();
+    }
+    p
+}
+
+/// Constraints `z_c` at one state: for each of `constraint_subsampling` random contexts, the
+/// indicator `I_c` of a reading sampled given a memory sample, averaged over `G` samples; then
+/// the minimum (or, in [`ConstraintMode::Product`], the product) over contexts.
+pub fn constraint<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
+    params: &AppraisalParams,
+    perception: &P,
+    z: &SVector<S, DS>,
+    rng: &mut DecisionRng,
+    contexts: &mut Vec<P::Context>,
+) -> S {
+    perception.sample_contexts(params.constraint_subsampling, rng, contexts);
+    let zv = z.map(|x| x.value());
+    let inv_g = S::from(1.0 / params.g as f64);
+    let mut combined: Option<S> = None;
+    for ctx in contexts.iter() {
+        let mut ic = S::zero();
+        for _ in 0..params.g {
+            let mem = perception.sample_memory(ctx, &zv, rng);
+            let reading = perception.sample_reading(ctx, &mem, z, rng);
+            ic += perception.constraint_indicator(reading);
+        }
+        let ic = ic * inv_g;
+        combined = Some(match (combined, params.constraint_mode) {
+            (None, _) => ic,
+            (Some(c), ConstraintMode::Min) => min_by_value(c, ic),
+            (Some(c), ConstraintMode::Product) => and(c, ic),
+        });
+    }
+    combined.unwrap_or_else(S::one)
+}
+
+/// Accumulated constraints `z_Ac` (Eq. 4): `P(⋀_τ z_c^τ = 1) = ∏_τ P(z_c^τ = 1)`.
+#[inline]
+pub fn accumulated_constraints<S: Scalar>(constraints: &[S]) -> S {
+    appraise_logic::and_all(constraints.iter().copied())
+}
+
+/// Whether the gating of Eq. 5-7 lets desirability, progress and information gain through:
+/// `P(z_Ac = 1)` is 1 within [`AppraisalParams::gate_tolerance`].
+#[inline]
+pub fn gate_open(params: &AppraisalParams, p_ac: f64) -> bool {
+    p_ac >= 1.0 - params.gate_tolerance
+}
+
+/// Information gain `z_ĩ` (AKS idiom), a Lautum-information estimate: for each of
+/// `information_gain_subsampling` random contexts, `N` memory samples `m_n` and `M` prior
+/// readings `r_m`, with `ℓ_nm = log p(r_m | m_n, ẑ)`:
+/// `info = mean_m max(0, logsumexp_n ℓ_nm − log N − mean_n ℓ_nm)`; then
+/// `P(z_i = 1) = 1 − exp(−info_gain_scale_factor · max_context info)`.
+pub fn information_gain<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
+    params: &AppraisalParams,
+    perception: &P,
+    z: &SVector<S, DS>,
+    rng: &mut DecisionRng,
+    contexts: &mut Vec<P::Context>,
+) -> S {
+    perception.sample_contexts(params.information_gain_subsampling, rng, contexts);
+    let zv = z.map(|x| x.value());
+    let n = params.n;
+    let ln_n = (n as f64).ln();
+    let mut memories: Vec<P::MemorySample> = Vec::with_capacity(n);
+    let mut ll: Vec<S> = Vec::with_capacity(n);
+    let mut best: Option<S> = None;
+    for ctx in contexts.iter() {
+        memories.clear();
+        for _ in 0..n {
+            memories.push(perception.sample_memory(ctx, &zv, rng));
+        }
+        let mut info = S::zero();
+        for _ in 0..params.m {
+            let r = perception.sample_prior_reading(ctx, rng);
+            ll.clear();
+            for mem in &memories {
+                ll.push(perception.reading_log_likelihood(r, ctx, mem, z));
+            }
+            let mean = ll.iter().fold(S::zero(), |a, &x| a + x) / S::from(n as f64);
+            info += relu(log_sum_exp(&ll) - S::from(ln_n) - mean);
+        }
+        let info = info / S::from(params.m as f64);
+        best = Some(match best {
+            None => info,
+            Some(b) => {
+                if info.value() > b.value() {
+                    info
+                } else {
+                    b
+                }
+            }
+        });
+    }
+    let best = best.unwrap_or_else(S::zero);
+    S::one() - (-best * S::from(params.info_gain_scale_factor)).exp()
+}
+
+/// The expected appraisals of a mechanism's posterior (or one trajectory's appraisals), all
+/// evaluated at `τ = T`; desirability, progress and information gain are gated (0 when
+/// `P(z_Ac = 1) < 1`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Appraisals {
+    /// `P(z_Ac = 1)` over the whole trajectory.
+    pub accumulated_constraints: f64,
+    /// `P(z_c^T = 1)` at the final state.
+    pub constraint: f64,
+    /// `P(z_d^T = 1)` (0 without a target).
+    pub desirability: f64,
+    /// `P(z_p^T = 1)`.
+    pub progress: f64,
+    /// `P(z_i^T = 1)`.
+    pub information_gain: f64,
+}
+
+impl Appraisals {
+    /// The componentwise mean (all zeros for an empty input).
+    pub fn mean<'a, I: IntoIterator<Item = &'a Appraisals>>(items: I) -> Appraisals {
+        let mut sum = Appraisals::default();
+        let mut k = 0usize;
+        for a in items {
+            sum.accumulated_constraints += a.accumulated_constraints;
+            sum.constraint += a.constraint;
+            sum.desirability += a.desirability;
+            sum.progress += a.progress;
+            sum.information_gain += a.information_gain;
+            k += 1;
+        }
+        if k > 0 {
+            let f = 1.0 / k as f64;
+            sum.accumulated_constraints *= f;
+            sum.constraint *= f;
+            sum.desirability *= f;
+            sum.progress *= f;
+            sum.information_gain *= f;
+        }
+        sum
+    }
+}
+
+/// Helper used by [`PlanningModel`] users: a standard-normal vector.
+pub fn standard_normal<const D: usize>(rng: &mut DecisionRng) -> SVector<f64, D> {
+    use rand_distr::{Distribution, StandardNormal};
+    SVector::from_fn(|_, _| StandardNormal.sample(rng))
+}
+
+/// The KL baseline target for `distribution` seen from `model`'s current state, with a fresh
+/// standard-normal sample from `rng`.
+pub fn target_for<const DS: usize, const DA: usize, M: PlanningModel<DS, DA>>(
+    model: &M,
+    distribution: IsoGaussian<DS>,
+    rng: &mut DecisionRng,
+) -> Target<DS> {
+    Target::new(distribution, &model.current_state(), &standard_normal(rng))
+}

@@ -1,0 +1,245 @@
+//! The decision model of one decision: rollouts of a motor plan, appraised step by step, scored
+//! by an attention mechanism.
+
+use crate::appraisal::{
+    Appraisals, Target, constraint, desirability, gate_open, information_gain, progress, safe_ln,
+};
+use crate::mechanism::{AttentionMechanism, Phi};
+use crate::model::{PerceptionModel, PlanningModel};
+use crate::params::AppraisalParams;
+use crate::rng::DecisionRng;
+use crate::state::IsoGaussian;
+use appraise_logic::{Scalar, and, not, or};
+use nalgebra::SVector;
+
+/// Everything one decision is conditioned on: the planning and perception models, the appraisal
+/// parameters and the remembered past states `Z_WM\b^{t−}` (most recent first, the current state
+/// excluded).
+pub struct DecisionModel<'a, M, P, const DS: usize, const DA: usize> {
+    /// The application's planning model.
+    pub planning: &'a M,
+    /// The application's perceptual model.
+    pub perception: &'a P,
+    /// Appraisal parameters.
+    pub params: &'a AppraisalParams,
+    /// Past state distributions, most recent first.
+    pub past_states: &'a [IsoGaussian<DS>],
+}
+
+impl<M, P, const DS: usize, const DA: usize> Clone for DecisionModel<'_, M, P, DS, DA> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<M, P, const DS: usize, const DA: usize> Copy for DecisionModel<'_, M, P, DS, DA> {}
+
+/// The appraisals at one step of a rollout, computed lazily and cached.
+struct StepAppraiser<'m, 'a, S: Scalar, M, P: PerceptionModel<DS>, const DS: usize, const DA: usize>
+{
+    model: &'m DecisionModel<'a, M, P, DS, DA>,
+    target: Option<&'m Target<DS>>,
+    z: SVector<S, DS>,
+    log_p_tau: S,
+    p_c: S,
+    p_ac: S,
+    progress: Option<S>,
+    information_gain: Option<S>,
+    desirability: Option<S>,
+}
+
+impl<S, M, P, const DS: usize, const DA: usize> StepAppraiser<'_, '_, S, M, P, DS, DA>
+where
+    S: Scalar,
+    M: PlanningModel<DS, DA>,
+    P: PerceptionModel<DS>,
+{
+    fn progress(&mut self) -> S {
+        if let Some(v) = self.progress {
+            return v;
+        }
+        let v = progress(
+            self.model.params,
+            &self.z,
+            self.log_p_tau,
+            self.model.past_states,
+        );
+        self.progress = Some(v);
+        v
+    }
+
+    fn information_gain(&mut self, rng: &mut DecisionRng, ctx: &mut Vec<P::Context>) -> S {
+        if let Some(v) = self.information_gain {
+            return v;
+        }
+        let v = information_gain(self.model.params, self.model.perception, &self.z, rng, ctx);
+        self.information_gain = Some(v);
+        v
+    }
+
+    fn desirability(&mut self) -> S {
+        if let Some(v) = self.desirability {
+            return v;
+        }
+        let v = match self.target {
+            Some(t) => desirability(self.model.params, &self.z, self.log_p_tau, t),
+            None => S::zero(),
+        };
+        self.desirability = Some(v);
+        v
+    }
+
+    fn eval(&mut self, phi: &Phi, rng: &mut DecisionRng, ctx: &mut Vec<P::Context>) -> S {
+        match phi {
+            Phi::AccumulatedConstraints => self.p_ac,
+            Phi::Constraint => self.p_c,
+            Phi::Progress => self.progress(),
+            Phi::InformationGain => self.information_gain(rng, ctx),
+            Phi::Desirability => self.desirability(),
+            Phi::Constant(c) => S::from(*c),
+            Phi::And(v) => {
+                let mut acc = S::one();
+                for p in v {
+                    acc = and(acc, self.eval(p, rng, ctx));
+                }
+                acc
+            }
+            Phi::Or(v) => {
+                let mut acc = S::zero();
+                for p in v {
+                    acc = or(acc, self.eval(p, rng, ctx));
+                }
+                acc
+            }
+            Phi::Not(p) => not(self.eval(p, rng, ctx)),
+            Phi::Gated(p) => {
+                if gate_open(self.model.params, self.p_ac.value()) {
+                    self.eval(p, rng, ctx)
+                } else {
+                    self.p_ac
+                }
+            }
+        }
+    }
+}
+
+/// One rollout appraised at its last step `τ = T` (posterior evaluation).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AppraisedTrajectory<const DS: usize> {
+    /// The gated appraisals at `T`.
+    pub appraisals: Appraisals,
+    /// The predicted states `z_s^{t+1} .. z_s^T`.
+    pub states: Vec<SVector<f64, DS>>,
+}
+
+impl<'a, M, P, const DS: usize, const DA: usize> DecisionModel<'a, M, P, DS, DA>
+where
+    M: PlanningModel<DS, DA>,
+    P: PerceptionModel<DS>,
+{
+    /// `Σ_{τ=t+1}^{T} log P(x_A^τ = 1)` for one rollout: the model's attention term of the ELBO.
+    ///
+    /// `start` is a sample of `z_s^t`, `z_a[k]` the motor action taken at `t+k`, `eps[k]` the
+    /// standard-normal transition noise of step `t+k+1`. `Φ(τ)` of `mechanism` is
+    /// [`intermediate`](AttentionMechanism::intermediate) for `τ < T` and
+    /// [`last`](AttentionMechanism::last) at `τ = T`.
+    pub fn log_attention<S: Scalar>(
+        &self,
+        mechanism: &dyn AttentionMechanism<DS>,
+        start: &SVector<f64, DS>,
+        z_a: &[SVector<S, DA>],
+        eps: &[SVector<f64, DS>],
+        rng: &mut DecisionRng,
+    ) -> S {
+        let mut total = S::zero();
+        self.rollout(mechanism, start, z_a, eps, rng, |step, last, rng, ctx| {
+            let phi = if last {
+                mechanism.last()
+            } else {
+                mechanism.intermediate()
+            };
+            let p = step.eval(phi, rng, ctx);
+            total += safe_ln(p);
+        });
+        total
+    }
+
+    /// The appraisals of one rollout at `τ = T`, gated as in Eq. 5-7 (desirability, progress and
+    /// information gain are 0 when `P(z_Ac = 1) < 1`), and its predicted states.
+    pub fn appraise(
+        &self,
+        mechanism: &dyn AttentionMechanism<DS>,
+        start: &SVector<f64, DS>,
+        z_a: &[SVector<f64, DA>],
+        eps: &[SVector<f64, DS>],
+        rng: &mut DecisionRng,
+    ) -> AppraisedTrajectory<DS> {
+        let mut out = Appraisals::default();
+        let mut states = Vec::with_capacity(z_a.len());
+        self.rollout(mechanism, start, z_a, eps, rng, |step, last, rng, ctx| {
+            states.push(step.z);
+            if !last {
+                return;
+            }
+            out.accumulated_constraints = step.p_ac;
+            out.constraint = step.p_c;
+            if gate_open(self.params, step.p_ac) {
+                out.desirability = step.desirability();
+                out.progress = step.progress();
+                out.information_gain = step.information_gain(rng, ctx);
+            }
+        });
+        AppraisedTrajectory {
+            appraisals: out,
+            states,
+        }
+    }
+
+    #[allow(clippy::type_complexity)]
+    fn rollout<S: Scalar>(
+        &self,
+        mechanism: &dyn AttentionMechanism<DS>,
+        start: &SVector<f64, DS>,
+        z_a: &[SVector<S, DA>],
+        eps: &[SVector<f64, DS>],
+        rng: &mut DecisionRng,
+        mut visit: impl FnMut(
+            &mut StepAppraiser<'_, 'a, S, M, P, DS, DA>,
+            bool,
+            &mut DecisionRng,
+            &mut Vec<P::Context>,
+        ),
+    ) {
+        assert_eq!(
+            z_a.len(),
+            eps.len(),
+            "one transition noise per motor action"
+        );
+        let mut ctx: Vec<P::Context> = Vec::with_capacity(
+            self.params
+                .constraint_subsampling
+                .max(self.params.information_gain_subsampling),
+        );
+        let mut prev: SVector<S, DS> = start.map(S::from);
+        let mut p_ac = S::one();
+        let horizon = z_a.len();
+        for (k, (a, e)) in z_a.iter().zip(eps).enumerate() {
+            let z = self.planning.transition(&prev, a, e);
+            let log_p_tau = self.planning.transition_log_prob(&z, &prev, a);
+            let p_c = constraint(self.params, self.perception, &z, rng, &mut ctx);
+            p_ac = and(p_ac, p_c);
+            let mut step = StepAppraiser {
+                model: self,
+                target: mechanism.target(),
+                z,
+                log_p_tau,
+                p_c,
+                p_ac,
+                progress: None,
+                information_gain: None,
+                desirability: None,
+            };
+            visit(&mut step, k + 1 == horizon, rng, &mut ctx);
+            prev = z;
+        }
+    }
+}

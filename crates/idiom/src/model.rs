@@ -1,0 +1,103 @@
+//! The traits an application implements: the planning model and the perceptual model.
+
+use crate::rng::DecisionRng;
+use crate::state::IsoGaussian;
+use appraise_logic::Scalar;
+use nalgebra::SVector;
+
+/// The planning model of one decision (paper Eq. 1): the current state `p(z_s^t)`, the motor
+/// prior `p(z_a^τ)`, the transition `p(z_s^τ | z_s^{τ−1}, z_a^{τ−1})` and the action transform.
+///
+/// `DS` is the state dimension, `DA` the motor-action dimension. Motor actions `z_a` live in the
+/// unit cube `[0,1]^DA` (the support of the guide); [`transform`](Self::transform) maps them to
+/// physical actions. Every method that enters a gradient is generic over [`Scalar`].
+pub trait PlanningModel<const DS: usize, const DA: usize>: Sync {
+    /// `p(z_s^t)`: the distribution of the current state.
+    fn current_state(&self) -> IsoGaussian<DS>;
+
+    /// The distribution the idiom assigns to a remembered (past) state at `state`; progress
+    /// compares predicted states against these. Default: same spread as the current state.
+    fn remembered_state(&self, state: &SVector<f64, DS>) -> IsoGaussian<DS> {
+        IsoGaussian::new(*state, self.current_state().sd)
+    }
+
+    /// `log p(z_a^τ)` of a motor action in the unit cube. Default: uniform prior, log density 0.
+    fn motor_prior_log_prob<S: Scalar>(&self, _z_a: &SVector<S, DA>) -> S {
+        S::zero()
+    }
+
+    /// The action transform `a = f(z_a)` (in the paper `a_support · z_a − a_support / 2`).
+    fn transform<S: Scalar>(&self, z_a: &SVector<S, DA>) -> SVector<S, DA>;
+
+    /// A reparameterised sample of `p(z_s^τ | z_s^{τ−1}, z_a^{τ−1})` from standard-normal noise
+    /// `eps` (in the paper `z_s^{τ−1} + f(z_a^{τ−1}) + σ_m ε`).
+    fn transition<S: Scalar>(
+        &self,
+        previous: &SVector<S, DS>,
+        z_a: &SVector<S, DA>,
+        eps: &SVector<f64, DS>,
+    ) -> SVector<S, DS>;
+
+    /// `log p(z_s^τ = z | z_s^{τ−1}, z_a^{τ−1})`.
+    fn transition_log_prob<S: Scalar>(
+        &self,
+        z: &SVector<S, DS>,
+        previous: &SVector<S, DS>,
+        z_a: &SVector<S, DA>,
+    ) -> S;
+}
+
+/// The perceptual side of the idiom: what constraints `z_c` and information gain `z_i` need.
+///
+/// Perception is sub-sampled: a [`Context`](Self::Context) selects one part of it (in the robot
+/// application one lidar beam direction). For a context and a state, the long-term memory
+/// relevant to it is sampled ([`sample_memory`](Self::sample_memory): the map along the beam, its
+/// first occupied cell), then perceptual readings are either sampled given that memory sample
+/// (the posterior, [`sample_reading`](Self::sample_reading)) or from an uninformed prior
+/// ([`sample_prior_reading`](Self::sample_prior_reading)) and scored with
+/// [`reading_log_likelihood`](Self::reading_log_likelihood).
+pub trait PerceptionModel<const DS: usize>: Sync {
+    /// One sub-sampling context (e.g. a beam direction).
+    type Context: Copy + Send + Sync + std::fmt::Debug;
+    /// One sample of the relevant long-term memory along a context (e.g. the hit point of a beam
+    /// in a sampled map, or none within range).
+    type MemorySample: Copy + Send + Sync + std::fmt::Debug;
+
+    /// Draw `count` contexts at random into `out` (cleared first).
+    fn sample_contexts(&self, count: usize, rng: &mut DecisionRng, out: &mut Vec<Self::Context>);
+
+    /// Sample the long-term memory along `context` as seen from `state` (a plain value: the
+    /// sample itself is not differentiated, distances to it are).
+    fn sample_memory(
+        &self,
+        context: &Self::Context,
+        state: &SVector<f64, DS>,
+        rng: &mut DecisionRng,
+    ) -> Self::MemorySample;
+
+    /// A reparameterised reading for `context` given the memory sample, from `state` (the
+    /// constraint distance: in the robot application the lidar range reading).
+    fn sample_reading<S: Scalar>(
+        &self,
+        context: &Self::Context,
+        memory: &Self::MemorySample,
+        state: &SVector<S, DS>,
+        rng: &mut DecisionRng,
+    ) -> S;
+
+    /// `log p(reading | memory sample, state)`: the perceptual likelihood (the beam model).
+    fn reading_log_likelihood<S: Scalar>(
+        &self,
+        reading: f64,
+        context: &Self::Context,
+        memory: &Self::MemorySample,
+        state: &SVector<S, DS>,
+    ) -> S;
+
+    /// A reading drawn from the uninformed prior (in the paper `Uniform(0, range)`).
+    fn sample_prior_reading(&self, context: &Self::Context, rng: &mut DecisionRng) -> f64;
+
+    /// The smooth constraint indicator `I_c(reading)` in `[0, 1]`: the probability that the
+    /// reading satisfies the constraint (in the paper `σ(P_z_C_scale · (reading − d_min))`).
+    fn constraint_indicator<S: Scalar>(&self, reading: S) -> S;
+}

@@ -1,0 +1,133 @@
+//! Appraisal parameters.
+
+use serde::{Deserialize, Serialize};
+
+/// How constraint indicators of several contexts (beams) combine into `P(z_c = 1)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConstraintMode {
+    /// The smallest indicator (the appraisal-driven responses of the paper).
+    Min,
+    /// The product of the indicators (the original AKS idiom, paper Eq. 2).
+    Product,
+}
+
+/// Parameters of the generic appraisal algorithms (REFERENCE-NOTES "Experiment settings",
+/// `AppraisalParams`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AppraisalParams {
+    /// `σ_d`, the desirability scale factor (10 in goal seeking).
+    pub desirability_scale_factor: f64,
+    /// The progress scale factor (0.01).
+    pub progress_scale_factor: f64,
+    /// The information-gain scale factor (0.001 for AR, 2.0 for AKS).
+    pub info_gain_scale_factor: f64,
+    /// `Λ_p,min`, the weight of the most recent past state in progress (0.5).
+    pub lambda_p_min: f64,
+    /// Number of contexts (beams) sub-sampled for the constraint appraisal (8).
+    pub constraint_subsampling: usize,
+    /// Number of contexts (beams) sub-sampled for information gain (6; 3 for AKS).
+    pub information_gain_subsampling: usize,
+    /// `M`: readings drawn from the prior per context for information gain (2).
+    pub m: usize,
+    /// `N`: memory (map) samples per context for information gain (3).
+    pub n: usize,
+    /// `G`: memory samples per context for the constraint appraisal (1).
+    pub g: usize,
+    /// `L`: number of past states that progress compares against (5).
+    pub l: usize,
+    /// How constraint indicators combine over contexts.
+    pub constraint_mode: ConstraintMode,
+    /// Tolerance of the gating of Eq. 5-7: desirability, progress and information gain are 0
+    /// (and Table 2 falls back to `z_Ac`) when `P(z_Ac = 1) < 1 − gate_tolerance`. The reference
+    /// tests `< 1.0` in float32, where a probability within half an ulp of 1 (`2^-25`) rounds to
+    /// 1; the default `2^-24 ≈ 5.96e-8` reproduces that saturation margin in f64.
+    #[serde(default = "default_gate_tolerance")]
+    pub gate_tolerance: f64,
+}
+
+/// The default [`AppraisalParams::gate_tolerance`], `2^-24`.
+pub fn default_gate_tolerance() -> f64 {
+    2f64.powi(-24)
+}
+
+/// An invalid parameter: the field and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("invalid parameter `{field}`: {reason}")]
+#[non_exhaustive]
+pub struct ParamError {
+    /// The field name.
+    pub field: &'static str,
+    /// Why it is invalid.
+    pub reason: String,
+}
+
+impl ParamError {
+    /// A new error for `field`.
+    pub fn new(field: &'static str, reason: impl Into<String>) -> Self {
+        Self {
+            field,
+            reason: reason.into(),
+        }
+    }
+}
+
+pub(crate) fn check_positive(field: &'static str, v: f64) -> Result<(), ParamError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::new(
+            field,
+            format!("must be a finite number > 0, got {v}"),
+        ))
+    }
+}
+
+impl AppraisalParams {
+    /// The goal-seeking parameters of the paper.
+    pub fn paper_goal_seeking() -> Self {
+        Self {
+            desirability_scale_factor: 10.0,
+            progress_scale_factor: 0.01,
+            info_gain_scale_factor: 0.001,
+            lambda_p_min: 0.5,
+            constraint_subsampling: 8,
+            information_gain_subsampling: 6,
+            m: 2,
+            n: 3,
+            g: 1,
+            l: 5,
+            constraint_mode: ConstraintMode::Min,
+            gate_tolerance: default_gate_tolerance(),
+        }
+    }
+
+    /// Check every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_positive("desirability_scale_factor", self.desirability_scale_factor)?;
+        check_positive("progress_scale_factor", self.progress_scale_factor)?;
+        check_positive("info_gain_scale_factor", self.info_gain_scale_factor)?;
+        if !(0.0..=1.0).contains(&self.lambda_p_min) {
+            return Err(ParamError::new("lambda_p_min", "must be in [0, 1]"));
+        }
+        for (field, v) in [
+            ("constraint_subsampling", self.constraint_subsampling),
+            (
+                "information_gain_subsampling",
+                self.information_gain_subsampling,
+            ),
+            ("m", self.m),
+            ("n", self.n),
+            ("g", self.g),
+        ] {
+            if v == 0 {
+                return Err(ParamError::new(field, "must be at least 1"));
+            }
+        }
+        if !(self.gate_tolerance.is_finite() && (0.0..1.0).contains(&self.gate_tolerance)) {
+            return Err(ParamError::new("gate_tolerance", "must be in [0, 1)"));
+        }
+        Ok(())
+    }
+}
