@@ -1,1 +1,191 @@
+use crate::toy::{Segment, SegmentWorld};
+use crate::*;
+use appraise_logic::GradExt;
+use nalgebra::Vector2;
+use proptest::prelude::*;
 
+fn world() -> SegmentWorld {
+    SegmentWorld::paper_like(vec![
+        Segment {
+            a: [1.0, -3.0],
+            b: [1.0, 3.0],
+            p: 1.0,
+        },
+        Segment {
+            a: [-3.0, 1.5],
+            b: [3.0, 1.5],
+            p: 0.5,
+        },
+    ])
+}
+
+proptest! {
+    /// Law: every appraisal is a probability with a finite gradient, wherever the state is.
+    #[test]
+    fn appraisals_are_probabilities_with_finite_gradients(x in -2.0..0.9f64, y in -2.0..1.4f64, seed in 0u64..1000) {
+        let params = AppraisalParams::paper_goal_seeking();
+        let w = world();
+        let z = Vector2::new(Grad::<2>::variable(x, 0), Grad::<2>::variable(y, 1));
+        let lp = IsoGaussian::new(Vector2::new(x, y), 0.2 / 3.0).log_prob(&z);
+        let past = [IsoGaussian::new(Vector2::new(x - 0.3, y), 0.2 / 3.0), IsoGaussian::new(Vector2::new(x - 0.6, y), 0.2 / 3.0)];
+        let target = Target::with_baseline(IsoGaussian::new(Vector2::new(0.0, 1.0), 0.5 / 3.0), 50.0);
+        let mut rng = stream_rng(seed, 0);
+        let mut ctx = Vec::new();
+        let values = [
+            constraint(&params, &w, &z, &mut rng, &mut ctx),
+            information_gain(&params, &w, &z, &mut rng, &mut ctx),
+            progress(&params, &z, lp, &past),
+            desirability(&params, &z, lp, &target),
+        ];
+        for v in values {
+            prop_assert!((0.0..=1.0).contains(&v.value()), "{}", v.value());
+            prop_assert!(v.gradient().iter().all(|g| g.is_finite()));
+        }
+    }
+}
+
+#[test]
+fn progress_is_low_near_remembered_states_and_one_without_memory() {
+    let params = AppraisalParams::paper_goal_seeking();
+    let here = Vector2::new(0.0, 0.0);
+    let lp = IsoGaussian::new(here, 0.2 / 3.0).log_prob(&here);
+    assert_eq!(progress(&params, &here, lp, &[]), 1.0);
+    let near = [IsoGaussian::new(Vector2::new(0.01, 0.0), 0.2 / 3.0)];
+    let far = [IsoGaussian::new(Vector2::new(2.0, 0.0), 0.2 / 3.0)];
+    let p_near = progress(&params, &here, lp, &near);
+    let p_far = progress(&params, &here, lp, &far);
+    // Most recent past state: lambda_0 = 1 - (1 - 0.5) * 5/5 = 0.5, so staying put gives 0.5.
+    assert!((p_near - 0.5).abs() < 1e-3, "{p_near}");
+    assert!(p_far > 0.9 && p_far > p_near, "{p_far}");
+}
+
+#[test]
+fn desirability_is_zero_beyond_the_baseline_and_grows_towards_the_target() {
+    let params = AppraisalParams::paper_goal_seeking();
+    let goal = IsoGaussian::new(Vector2::new(3.0, 0.0), 0.5 / 3.0);
+    let current = IsoGaussian::new(Vector2::new(0.0, 0.0), 0.2 / 3.0);
+    let target = Target::new(goal, &current, &Vector2::zeros());
+    let at = |x: f64| {
+        let z = Vector2::new(x, 0.0);
+        desirability(
+            &params,
+            &z,
+            IsoGaussian::new(z, 0.2 / 3.0).log_prob(&z),
+            &target,
+        )
+    };
+    assert_eq!(
+        at(-0.5),
+        0.0,
+        "farther than the current state: not desirable"
+    );
+    assert!(at(1.0) < at(2.0) && at(2.0) < at(3.0));
+    assert!(at(3.0) > 0.7);
+}
+
+#[test]
+fn constraint_modes_and_accumulation_follow_the_logic() {
+    let mut params = AppraisalParams::paper_goal_seeking();
+    let w = world();
+    let z = Vector2::new(0.7, 0.0); // 0.3 m from the known wall: inside the 0.35 m margin
+    let mut ctx = Vec::new();
+    let mut lowest = 1.0f64;
+    for seed in 0..50 {
+        lowest = lowest.min(constraint(
+            &params,
+            &w,
+            &z,
+            &mut stream_rng(seed, 1),
+            &mut ctx,
+        ));
+    }
+    assert!(lowest < 0.01, "some beam sees the wall: {lowest}");
+    params.constraint_mode = ConstraintMode::Product;
+    let p = constraint(
+        &params,
+        &w,
+        &Vector2::new(-0.5, 0.0),
+        &mut stream_rng(1, 1),
+        &mut ctx,
+    );
+    assert!(p > 0.999, "{p}");
+    assert_eq!(accumulated_constraints(&[0.5, 0.5, 1.0]), 0.25);
+}
+
+#[test]
+fn information_gain_is_zero_in_known_space_and_positive_facing_the_unknown() {
+    let params = AppraisalParams::paper_goal_seeking();
+    let mut ctx = Vec::new();
+    let known = SegmentWorld::paper_like(vec![
+        Segment {
+            a: [-9.0, 1.0],
+            b: [9.0, 1.0],
+            p: 1.0,
+        },
+        Segment {
+            a: [-9.0, -1.0],
+            b: [9.0, -1.0],
+            p: 1.0,
+        },
+    ]);
+    let unknown = SegmentWorld::paper_like(vec![
+        Segment {
+            a: [-9.0, 1.0],
+            b: [9.0, 1.0],
+            p: 0.5,
+        },
+        Segment {
+            a: [-9.0, -1.0],
+            b: [9.0, -1.0],
+            p: 0.5,
+        },
+    ]);
+    let z = Vector2::new(0.0, 0.0);
+    let mut k = 0.0;
+    let mut u = 0.0;
+    for seed in 0..20 {
+        k += information_gain(&params, &known, &z, &mut stream_rng(seed, 2), &mut ctx);
+        u += information_gain(&params, &unknown, &z, &mut stream_rng(seed, 2), &mut ctx);
+    }
+    assert!(k < 1e-9, "{k}");
+    assert!(u > 1e-3, "{u}");
+}
+
+#[test]
+fn gating_replaces_the_last_formula_by_accumulated_constraints() {
+    let params = AppraisalParams::paper_goal_seeking();
+    assert!(gate_open(&params, 1.0));
+    assert!(gate_open(&params, 1.0 - 1e-8));
+    assert!(!gate_open(&params, 1.0 - 1e-7));
+    let (i, l) = MechanismKind::StateReach.formulas();
+    assert_eq!(i, Phi::AccumulatedConstraints);
+    assert_eq!(l, Phi::gated(Phi::Desirability));
+    assert!(
+        MechanismKind::StateReachWithExplore
+            .formulas()
+            .1
+            .uses_desirability()
+    );
+    assert!(!MechanismKind::Explore.formulas().1.uses_desirability());
+    assert!(StandardMechanism::<2>::new(MechanismKind::StateReach, None).is_none());
+}
+
+#[test]
+fn invalid_parameters_name_the_field() {
+    let mut p = AppraisalParams::paper_goal_seeking();
+    assert!(p.validate().is_ok());
+    p.n = 0;
+    assert_eq!(p.validate().unwrap_err().field, "n");
+    let mut p = AppraisalParams::paper_goal_seeking();
+    p.progress_scale_factor = f64::NAN;
+    assert_eq!(p.validate().unwrap_err().field, "progress_scale_factor");
+}
+
+#[test]
+fn derived_streams_are_distinct_and_stable() {
+    assert_ne!(derive_seed(1, 0), derive_seed(1, 1));
+    assert_ne!(derive_seed(1, 0), derive_seed(2, 0));
+    assert_eq!(derive_seed(7, 3), derive_seed(7, 3));
+    assert_eq!(name_stream("SR"), name_stream("SR"));
+    assert_ne!(name_stream("SR"), name_stream("SRP"));
+}

@@ -69,8 +69,8 @@ impl SegmentWorld {
 
 impl PerceptionModel<2> for SegmentWorld {
     type Context = u16;
-    /// The sampled hit point, if any within range.
-    type MemorySample = Option<[f64; 2]>;
+    /// The index of the sampled first wall segment on the beam, if any within range.
+    type MemorySample = Option<u32>;
 
     fn sample_contexts(&self, count: usize, rng: &mut DecisionRng, out: &mut Vec<u16>) {
         out.clear();
@@ -87,21 +87,21 @@ impl PerceptionModel<2> for SegmentWorld {
         ctx: &u16,
         state: &SVector<f64, 2>,
         rng: &mut DecisionRng,
-    ) -> Option<[f64; 2]> {
-        let ang = *ctx as f64 * std::f64::consts::TAU / self.beams as f64;
-        let dir = Vector2::new(ang.cos(), ang.sin());
+    ) -> Option<u32> {
+        let dir = self.direction(*ctx);
         let o = Vector2::new(state[0], state[1]);
-        let mut hits: Vec<(f64, f64)> = self
+        let mut hits: Vec<(f64, usize)> = self
             .segments
             .iter()
-            .filter_map(|s| self.ray_hit(o, dir, s).map(|t| (t, s.p)))
+            .enumerate()
+            .filter_map(|(i, s)| self.ray_hit(o, dir, s).map(|t| (t, i)))
             .filter(|(t, _)| *t <= self.likelihood.range)
             .collect();
         hits.sort_by(|a, b| a.0.total_cmp(&b.0));
-        for (t, p) in hits {
+        for (_, i) in hits {
+            let p = self.segments[i].p;
             if p >= 1.0 || rng.random::<f64>() < p {
-                let h = o + dir * t;
-                return Some([h.x, h.y]);
+                return Some(i as u32);
             }
         }
         None
@@ -109,24 +109,24 @@ impl PerceptionModel<2> for SegmentWorld {
 
     fn sample_reading<S: Scalar>(
         &self,
-        _ctx: &u16,
-        memory: &Option<[f64; 2]>,
+        ctx: &u16,
+        memory: &Option<u32>,
         state: &SVector<S, 2>,
         rng: &mut DecisionRng,
     ) -> S {
         self.likelihood
-            .sample(distance(memory, state, self.likelihood.range), rng)
+            .sample(self.distance(*ctx, memory, state), rng)
     }
 
     fn reading_log_likelihood<S: Scalar>(
         &self,
         reading: f64,
-        _ctx: &u16,
-        memory: &Option<[f64; 2]>,
+        ctx: &u16,
+        memory: &Option<u32>,
         state: &SVector<S, 2>,
     ) -> S {
         self.likelihood
-            .log_likelihood(reading, distance(memory, state, self.likelihood.range))
+            .log_likelihood(reading, self.distance(*ctx, memory, state))
     }
 
     fn sample_prior_reading(&self, _ctx: &u16, rng: &mut DecisionRng) -> f64 {
@@ -138,14 +138,25 @@ impl PerceptionModel<2> for SegmentWorld {
     }
 }
 
-/// Distance from `state` to the hit point, or the range when nothing was hit.
-fn distance<S: Scalar>(memory: &Option<[f64; 2]>, state: &SVector<S, 2>, range: f64) -> S {
-    match memory {
-        Some(h) => {
-            let dx = state[0] - S::from(h[0]);
-            let dy = state[1] - S::from(h[1]);
-            (dx * dx + dy * dy).sqrt()
-        }
-        None => S::from(range),
+impl SegmentWorld {
+    fn direction(&self, beam: u16) -> Vector2<f64> {
+        let ang = beam as f64 * std::f64::consts::TAU / self.beams as f64;
+        Vector2::new(ang.cos(), ang.sin())
+    }
+
+    /// Distance along beam `ctx` from `state` to the sampled segment (the range without one),
+    /// differentiable in `state`.
+    fn distance<S: Scalar>(&self, ctx: u16, memory: &Option<u32>, state: &SVector<S, 2>) -> S {
+        let Some(i) = memory else {
+            return S::from(self.likelihood.range);
+        };
+        let s = &self.segments[*i as usize];
+        let dir = self.direction(ctx);
+        let (ex, ey) = (s.b[0] - s.a[0], s.b[1] - s.a[1]);
+        let den = dir.x * ey - dir.y * ex;
+        let wx = S::from(s.a[0]) - state[0];
+        let wy = S::from(s.a[1]) - state[1];
+        let t = (wx * S::from(ey) - wy * S::from(ex)) / S::from(den);
+        if t.value() < 0.0 { S::zero() } else { t }
     }
 }

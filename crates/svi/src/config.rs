@@ -1,0 +1,133 @@
+//! SVI configuration.
+
+use crate::guide::GuideFamily;
+use serde::{Deserialize, Serialize};
+
+/// How the executed action plan is read off the posterior.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanMode {
+    /// The mean of the sampled motor-action sequences (within the most sampled component).
+    Mean,
+}
+
+/// Parameters of one SVI decision (REFERENCE-NOTES "Planning model").
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SviConfig {
+    /// `T_delta`: number of future steps planned (2 in the paper).
+    pub horizon: usize,
+    /// Optimisation steps per decision (`svi_epochs`, 30).
+    pub epochs: usize,
+    /// Initial learning rate of clipped Adam (0.05).
+    pub initial_lr: f64,
+    /// Total learning-rate decay over the epochs (`gamma`, 0.2): the rate is multiplied by
+    /// `gamma^(1/epochs)` after each step.
+    pub gamma: f64,
+    /// Elementwise gradient clip of clipped Adam (10).
+    pub clip: f64,
+    /// Adam's `β_1`.
+    #[serde(default = "default_beta1")]
+    pub beta1: f64,
+    /// Adam's `β_2`.
+    #[serde(default = "default_beta2")]
+    pub beta2: f64,
+    /// Trajectories drawn from the fitted guide to estimate the expected appraisals (20).
+    pub posterior_samples: usize,
+    /// `K`: mixture components of the guide, enumerated exactly (1).
+    pub mixture_components: usize,
+    /// The guide family per motor-action dimension.
+    pub guide: GuideFamily,
+    /// How the executed plan is read off the posterior.
+    #[serde(default = "default_plan_mode")]
+    pub plan_mode: PlanMode,
+}
+
+fn default_beta1() -> f64 {
+    0.9
+}
+fn default_beta2() -> f64 {
+    0.999
+}
+fn default_plan_mode() -> PlanMode {
+    PlanMode::Mean
+}
+
+/// An invalid SVI configuration field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SviError {
+    /// A field is out of range.
+    #[error("invalid SVI parameter `{field}`: {reason}")]
+    InvalidParameter {
+        /// The field.
+        field: &'static str,
+        /// Why.
+        reason: String,
+    },
+}
+
+impl SviConfig {
+    /// The paper's settings.
+    pub fn paper() -> Self {
+        Self {
+            horizon: 2,
+            epochs: 30,
+            initial_lr: 0.05,
+            gamma: 0.2,
+            clip: 10.0,
+            beta1: default_beta1(),
+            beta2: default_beta2(),
+            posterior_samples: 20,
+            mixture_components: 1,
+            guide: GuideFamily::paper(),
+            plan_mode: PlanMode::Mean,
+        }
+    }
+
+    /// Check every field for a model with `action_dim` motor-action dimensions.
+    pub fn validate(&self, action_dim: usize) -> Result<(), SviError> {
+        let bad = |field, reason: &str| {
+            Err(SviError::InvalidParameter {
+                field,
+                reason: reason.to_string(),
+            })
+        };
+        if self.horizon == 0 {
+            return bad("horizon", "must be at least 1");
+        }
+        if self.horizon * action_dim > crate::engine::MAX_GRADIENT_WIDTH {
+            return bad(
+                "horizon",
+                &format!(
+                    "horizon x action dimension = {} exceeds the supported gradient width {}",
+                    self.horizon * action_dim,
+                    crate::engine::MAX_GRADIENT_WIDTH
+                ),
+            );
+        }
+        if self.posterior_samples == 0 {
+            return bad("posterior_samples", "must be at least 1");
+        }
+        if self.mixture_components == 0 {
+            return bad("mixture_components", "must be at least 1");
+        }
+        if !(self.initial_lr.is_finite() && self.initial_lr > 0.0) {
+            return bad("initial_lr", "must be a finite number > 0");
+        }
+        if !(self.gamma.is_finite() && self.gamma > 0.0 && self.gamma <= 1.0) {
+            return bad("gamma", "must be in (0, 1]");
+        }
+        if !(self.clip.is_finite() && self.clip > 0.0) {
+            return bad("clip", "must be a finite number > 0");
+        }
+        if !((0.0..1.0).contains(&self.beta1) && (0.0..1.0).contains(&self.beta2)) {
+            return bad("beta1", "Adam betas must be in [0, 1)");
+        }
+        let c = self.guide.init_concentration();
+        if !(c.is_finite() && c > 0.0) {
+            return bad("guide.init_concentration", "must be a finite number > 0");
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,280 @@
+//! Guide families: reparameterised distributions on `(0, 1)` for one motor-action dimension.
+
+use appraise_idiom::DecisionRng;
+use rand::RngExt;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+use statrs::function::beta::{beta_reg, ln_beta};
+use statrs::function::gamma::digamma;
+
+/// A reparameterised sample `z ~ q(z; θ)` with its derivatives `∂z/∂θ`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UnitSample {
+    /// The sample in `(0, 1)`.
+    pub z: f64,
+    /// `∂z/∂θ_0`, `∂z/∂θ_1` (pathwise or implicit reparameterisation gradient).
+    pub dz: [f64; 2],
+}
+
+/// `log q(z; θ)` with its partial derivatives.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UnitLogProb {
+    /// `log q(z; θ)`.
+    pub value: f64,
+    /// `∂ log q / ∂θ` at fixed `z`.
+    pub d_theta: [f64; 2],
+    /// `∂ log q / ∂z` at fixed `θ`.
+    pub d_z: f64,
+}
+
+/// A two-parameter family on `(0, 1)`, parameterised in unconstrained space `θ ∈ R²`.
+pub trait UnitFamily: Send + Sync + std::fmt::Debug {
+    /// The unconstrained parameters of the initial guide.
+    fn init(&self) -> [f64; 2];
+    /// A reparameterised sample.
+    fn sample(&self, theta: [f64; 2], rng: &mut DecisionRng) -> UnitSample;
+    /// `log q(z; θ)` and its derivatives.
+    fn log_prob(&self, theta: [f64; 2], z: f64) -> UnitLogProb;
+    /// The mean of `q(·; θ)`.
+    fn mean(&self, theta: [f64; 2]) -> f64;
+}
+
+/// Which guide family to use per motor-action dimension.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "family", rename_all = "snake_case", deny_unknown_fields)]
+pub enum GuideFamily {
+    /// `Beta(α, β)` with `θ = (log α, log β)`, initialised at `α = β = init_concentration` (500 in
+    /// the paper): implicit reparameterisation gradients as in Pyro.
+    Beta {
+        /// Initial `α = β`.
+        init_concentration: f64,
+    },
+    /// Logit-normal: `z = σ(μ + s ε)`, `θ = (μ, log s)`; closed-form pathwise gradients.
+    /// Initialised at `μ = 0` and the `s` that matches the spread of `Beta(c, c)`.
+    LogitNormal {
+        /// The Beta concentration whose spread the initial guide matches.
+        init_concentration: f64,
+    },
+}
+
+impl GuideFamily {
+    /// The paper's guide, `Beta(500, 500)`.
+    pub fn paper() -> Self {
+        GuideFamily::Beta {
+            init_concentration: 500.0,
+        }
+    }
+
+    /// The family as a trait object.
+    pub fn family(&self) -> Box<dyn UnitFamily> {
+        match *self {
+            GuideFamily::Beta { init_concentration } => Box::new(BetaFamily { init_concentration }),
+            GuideFamily::LogitNormal { init_concentration } => {
+                Box::new(LogitNormalFamily { init_concentration })
+            }
+        }
+    }
+
+    pub(crate) fn init_concentration(&self) -> f64 {
+        match *self {
+            GuideFamily::Beta { init_concentration }
+            | GuideFamily::LogitNormal { init_concentration } => init_concentration,
+        }
+    }
+}
+
+/// `Beta(α, β)` with implicit reparameterisation: for `z ~ Beta(α, β)`,
+/// `∂z/∂α = −(∂F(z; α, β)/∂α) / q(z)` with `F` the regularised incomplete beta function.
+///
+/// `∂F/∂α = ∫_0^z q(t) (ln t − ψ(α) + ψ(α+β)) dt` (and likewise for `β` with `ln(1 − t)`) is
+/// computed by 32-point Gauss-Legendre quadrature over the shorter of `[0, z]` and `[z, 1]`
+/// (using `∫_0^1 q · score = 0`), truncated to ±14 standard deviations of the mass; for shapes
+/// below 8 a central difference of `F` (statrs `beta_reg`) is used instead. Both are checked
+/// against each other in the tests.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BetaFamily {
+    /// Initial `α = β`.
+    pub init_concentration: f64,
+}
+
+#[allow(clippy::excessive_precision)]
+const GL32: [(f64, f64); 16] = [
+    (0.048_307_665_687_738_32, 0.096_540_088_514_727_8),
+    (0.144_471_961_582_796_5, 0.095_638_720_079_274_86),
+    (0.239_287_362_252_137_07, 0.093_844_399_080_804_57),
+    (0.331_868_602_282_127_6, 0.091_173_878_695_763_89),
+    (0.421_351_276_130_635_35, 0.087_652_093_004_403_81),
+    (0.506_899_908_932_229_4, 0.083_311_924_226_946_76),
+    (0.587_715_757_240_762_3, 0.078_193_895_787_070_31),
+    (0.663_044_266_930_215_2, 0.072_345_794_108_848_51),
+    (0.732_182_118_740_289_7, 0.065_822_222_776_361_85),
+    (0.794_483_795_967_942_4, 0.058_684_093_478_535_55),
+    (0.849_367_613_732_569_9, 0.050_998_059_262_376_18),
+    (0.896_321_155_766_052_1, 0.042_835_898_022_226_68),
+    (0.934_906_075_937_739_7, 0.034_273_862_913_021_43),
+    (0.964_762_255_587_506_4, 0.025_392_065_309_262_06),
+    (0.985_611_511_545_268_3, 0.016_274_394_730_905_67),
+    (0.997_263_861_849_481_6, 0.007_018_610_009_470_097),
+];
+
+fn gauss_legendre(a: f64, b: f64, mut f: impl FnMut(f64) -> f64) -> f64 {
+    let c = 0.5 * (a + b);
+    let h = 0.5 * (b - a);
+    let mut s = 0.0;
+    for &(x, w) in &GL32 {
+        s += w * (f(c + h * x) + f(c - h * x));
+    }
+    s * h
+}
+
+impl BetaFamily {
+    /// `(∂F/∂α, ∂F/∂β)` at `z`.
+    pub fn cdf_shape_derivatives(alpha: f64, beta: f64, z: f64) -> [f64; 2] {
+        if alpha < 8.0 || beta < 8.0 {
+            let ha = 1e-5 * alpha.max(1.0);
+            let hb = 1e-5 * beta.max(1.0);
+            let da = (beta_reg(alpha + ha, beta, z) - beta_reg(alpha - ha, beta, z)) / (2.0 * ha);
+            let db = (beta_reg(alpha, beta + hb, z) - beta_reg(alpha, beta - hb, z)) / (2.0 * hb);
+            return [da, db];
+        }
+        let lnb = ln_beta(alpha, beta);
+        let psi_ab = digamma(alpha + beta);
+        let ca = psi_ab - digamma(alpha);
+        let cb = psi_ab - digamma(beta);
+        let mean = alpha / (alpha + beta);
+        let sd = (alpha * beta / ((alpha + beta).powi(2) * (alpha + beta + 1.0))).sqrt();
+        let lo = (mean - 14.0 * sd).max(0.0);
+        let hi = (mean + 14.0 * sd).min(1.0);
+        let density = |t: f64| ((alpha - 1.0) * t.ln() + (beta - 1.0) * (1.0 - t).ln() - lnb).exp();
+        let (a, b, sign) = if z <= mean {
+            (lo, z.max(lo), 1.0)
+        } else {
+            (z.min(hi), hi, -1.0)
+        };
+        if b <= a {
+            return [0.0, 0.0];
+        }
+        let mut ia = 0.0;
+        let mut ib = 0.0;
+        // Both integrands on the same nodes.
+        let c = 0.5 * (a + b);
+        let h = 0.5 * (b - a);
+        for &(x, w) in &GL32 {
+            for t in [c + h * x, c - h * x] {
+                let q = density(t);
+                ia += w * q * (t.ln() + ca);
+                ib += w * q * ((1.0 - t).ln() + cb);
+            }
+        }
+        [sign * ia * h, sign * ib * h]
+    }
+}
+
+impl UnitFamily for BetaFamily {
+    fn init(&self) -> [f64; 2] {
+        [self.init_concentration.ln(), self.init_concentration.ln()]
+    }
+
+    fn sample(&self, theta: [f64; 2], rng: &mut DecisionRng) -> UnitSample {
+        let (alpha, beta) = (theta[0].exp(), theta[1].exp());
+        let dist = rand_distr::Beta::new(alpha, beta).expect("finite positive shapes");
+        let z: f64 = dist.sample(rng);
+        let z = z.clamp(1e-12, 1.0 - 1e-12);
+        let q = self.log_prob(theta, z).value.exp();
+        let [fa, fb] = Self::cdf_shape_derivatives(alpha, beta, z);
+        // dz/dθ = α dz/dα with θ = log α.
+        let dz = if q > 0.0 {
+            [-fa / q * alpha, -fb / q * beta]
+        } else {
+            [0.0, 0.0]
+        };
+        UnitSample { z, dz }
+    }
+
+    fn log_prob(&self, theta: [f64; 2], z: f64) -> UnitLogProb {
+        let (alpha, beta) = (theta[0].exp(), theta[1].exp());
+        let psi_ab = digamma(alpha + beta);
+        let value = (alpha - 1.0) * z.ln() + (beta - 1.0) * (1.0 - z).ln() - ln_beta(alpha, beta);
+        UnitLogProb {
+            value,
+            d_theta: [
+                alpha * (z.ln() - digamma(alpha) + psi_ab),
+                beta * ((1.0 - z).ln() - digamma(beta) + psi_ab),
+            ],
+            d_z: (alpha - 1.0) / z - (beta - 1.0) / (1.0 - z),
+        }
+    }
+
+    fn mean(&self, theta: [f64; 2]) -> f64 {
+        let (alpha, beta) = (theta[0].exp(), theta[1].exp());
+        alpha / (alpha + beta)
+    }
+}
+
+/// The logit-normal family `z = σ(μ + s ε)`, `ε ~ N(0, 1)`, `θ = (μ, log s)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LogitNormalFamily {
+    /// The Beta concentration whose spread the initial guide matches.
+    pub init_concentration: f64,
+}
+
+impl UnitFamily for LogitNormalFamily {
+    fn init(&self) -> [f64; 2] {
+        // sd of Beta(c, c) is 1/(2 sqrt(2c+1)); near 1/2 the logit stretches by 4.
+        let c = self.init_concentration;
+        let sd = 1.0 / (2.0 * (2.0 * c + 1.0).sqrt());
+        [0.0, (4.0 * sd).ln()]
+    }
+
+    fn sample(&self, theta: [f64; 2], rng: &mut DecisionRng) -> UnitSample {
+        let s = theta[1].exp();
+        let e: f64 = StandardNormal.sample(rng);
+        let y = theta[0] + s * e;
+        let z = 1.0 / (1.0 + (-y).exp());
+        let z = z.clamp(1e-12, 1.0 - 1e-12);
+        let dzdy = z * (1.0 - z);
+        UnitSample {
+            z,
+            dz: [dzdy, dzdy * s * e],
+        }
+    }
+
+    fn log_prob(&self, theta: [f64; 2], z: f64) -> UnitLogProb {
+        let (mu, s) = (theta[0], theta[1].exp());
+        let y = (z / (1.0 - z)).ln();
+        let u = (y - mu) / s;
+        let value = -0.5 * u * u
+            - s.ln()
+            - 0.5 * (2.0 * std::f64::consts::PI).ln()
+            - z.ln()
+            - (1.0 - z).ln();
+        let dydz = 1.0 / (z * (1.0 - z));
+        UnitLogProb {
+            value,
+            d_theta: [u / s, u * u - 1.0],
+            d_z: -u / s * dydz - 1.0 / z + 1.0 / (1.0 - z),
+        }
+    }
+
+    fn mean(&self, theta: [f64; 2]) -> f64 {
+        // No closed form: 16-point Gauss-Hermite-like estimate by quadrature on ε.
+        let s = theta[1].exp();
+        gauss_legendre(-8.0, 8.0, |e| {
+            let w = (-0.5 * e * e).exp() / (2.0 * std::f64::consts::PI).sqrt();
+            w / (1.0 + (-(theta[0] + s * e)).exp())
+        })
+    }
+}
+
+/// Draw a component index from normalised weights.
+pub(crate) fn sample_index(weights: &[f64], rng: &mut DecisionRng) -> usize {
+    let u: f64 = rng.random();
+    let mut acc = 0.0;
+    for (i, w) in weights.iter().enumerate() {
+        acc += w;
+        if u < acc {
+            return i;
+        }
+    }
+    weights.len() - 1
+}

@@ -1,0 +1,467 @@
+use super::*;
+use appraise_idiom::toy::{Segment, SegmentWorld};
+use appraise_idiom::{
+    AppraisalParams, AttentionMechanism, DecisionModel, GaussianPointModel, IsoGaussian,
+    StandardMechanism, Target, stream_rng, target_for,
+};
+use nalgebra::Vector2;
+use statrs::function::beta::beta_reg;
+
+fn robot_at(x: f64, y: f64) -> GaussianPointModel<2> {
+    GaussianPointModel::from_three_sigma(Vector2::new(x, y), 0.2, 0.2, Vector2::new(2.0, 2.0))
+}
+
+/// The largest first-step displacement 30 clipped-Adam steps can reach from Beta(500, 500).
+fn max_paper_step() -> f64 {
+    let lrd = 0.2f64.powf(1.0 / 30.0);
+    let s: f64 = (0..30).map(|t| 0.05 * lrd.powi(t)).sum();
+    s.tanh()
+}
+
+#[test]
+fn beta_shape_derivative_quadrature_matches_central_differences_of_the_cdf() {
+    for &(a, b) in &[
+        (500.0f64, 500.0f64),
+        (120.0, 900.0),
+        (40.0, 15.0),
+        (9.0, 30.0),
+    ] {
+        let m = a / (a + b);
+        let sd = (a * b / ((a + b) * (a + b) * (a + b + 1.0))).sqrt();
+        for k in [-3.0, -1.0, -0.2, 0.0, 0.4, 1.5, 3.0] {
+            let z: f64 = (m + k * sd).clamp(1e-6, 1.0 - 1e-6);
+            let [da, db] = BetaFamily::cdf_shape_derivatives(a, b, z);
+            let h = 1e-4 * a;
+            let fa = (beta_reg(a + h, b, z) - beta_reg(a - h, b, z)) / (2.0 * h);
+            let h = 1e-4 * b;
+            let fb = (beta_reg(a, b + h, z) - beta_reg(a, b - h, z)) / (2.0 * h);
+            let scale = fa.abs().max(fb.abs()).max(1e-6);
+            assert!(
+                (da - fa).abs() < 1e-5 * scale + 1e-9,
+                "a={a} b={b} z={z}: {da} vs {fa}"
+            );
+            assert!(
+                (db - fb).abs() < 1e-5 * scale + 1e-9,
+                "a={a} b={b} z={z}: {db} vs {fb}"
+            );
+        }
+    }
+}
+
+/// Inverse CDF by bisection.
+fn beta_quantile(a: f64, b: f64, u: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if beta_reg(a, b, mid) < u {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn beta_implicit_reparameterisation_matches_the_inverse_cdf_derivative() {
+    let fam = BetaFamily {
+        init_concentration: 500.0,
+    };
+    let mut rng = stream_rng(3, 3);
+    for theta in [[500f64.ln(), 500f64.ln()], [300f64.ln(), 700f64.ln()]] {
+        for _ in 0..5 {
+            let s = fam.sample(theta, &mut rng);
+            let (a, b) = (theta[0].exp(), theta[1].exp());
+            let u = beta_reg(a, b, s.z);
+            let h = 1e-4;
+            let za = (beta_quantile((theta[0] + h).exp(), b, u)
+                - beta_quantile((theta[0] - h).exp(), b, u))
+                / (2.0 * h);
+            let zb = (beta_quantile(a, (theta[1] + h).exp(), u)
+                - beta_quantile(a, (theta[1] - h).exp(), u))
+                / (2.0 * h);
+            assert!((s.dz[0] - za).abs() < 1e-5, "{} vs {za}", s.dz[0]);
+            assert!((s.dz[1] - zb).abs() < 1e-5, "{} vs {zb}", s.dz[1]);
+        }
+    }
+}
+
+fn check_log_prob_derivatives(fam: &dyn UnitFamily, theta: [f64; 2], z: f64) {
+    let lp = fam.log_prob(theta, z);
+    let h = 1e-6;
+    for p in 0..2 {
+        let mut tp = theta;
+        let mut tm = theta;
+        tp[p] += h;
+        tm[p] -= h;
+        let fd = (fam.log_prob(tp, z).value - fam.log_prob(tm, z).value) / (2.0 * h);
+        assert!(
+            (lp.d_theta[p] - fd).abs() < 1e-4 * fd.abs().max(1.0),
+            "θ{p}: {} vs {fd}",
+            lp.d_theta[p]
+        );
+    }
+    let hz = 1e-8;
+    let fd = (fam.log_prob(theta, z + hz).value - fam.log_prob(theta, z - hz).value) / (2.0 * hz);
+    assert!(
+        (lp.d_z - fd).abs() < 1e-4 * fd.abs().max(1.0),
+        "z: {} vs {fd}",
+        lp.d_z
+    );
+}
+
+#[test]
+fn guide_log_density_derivatives_match_finite_differences() {
+    let beta = BetaFamily {
+        init_concentration: 500.0,
+    };
+    let ln = LogitNormalFamily {
+        init_concentration: 500.0,
+    };
+    for z in [0.47, 0.5, 0.53] {
+        check_log_prob_derivatives(&beta, [6.0, 6.3], z);
+        check_log_prob_derivatives(&ln, [0.1, -2.5], z);
+    }
+}
+
+#[test]
+fn logit_normal_pathwise_derivative_matches_finite_differences() {
+    let fam = LogitNormalFamily {
+        init_concentration: 500.0,
+    };
+    let theta = [0.2, -2.0];
+    let rng0 = stream_rng(9, 1);
+    let s = fam.sample(theta, &mut rng0.clone());
+    let h = 1e-6;
+    for p in 0..2 {
+        let mut tp = theta;
+        let mut tm = theta;
+        tp[p] += h;
+        tm[p] -= h;
+        let fd =
+            (fam.sample(tp, &mut rng0.clone()).z - fam.sample(tm, &mut rng0.clone()).z) / (2.0 * h);
+        assert!((s.dz[p] - fd).abs() < 1e-6, "{} vs {fd}", s.dz[p]);
+    }
+    // Initial spread matches Beta(500, 500) (sd 0.0158) to a few percent.
+    let init = fam.init();
+    let mut rng = stream_rng(1, 2);
+    let zs: Vec<f64> = (0..4000).map(|_| fam.sample(init, &mut rng).z).collect();
+    let mean = zs.iter().sum::<f64>() / zs.len() as f64;
+    let sd = (zs.iter().map(|z| (z - mean).powi(2)).sum::<f64>() / zs.len() as f64).sqrt();
+    assert!(
+        (mean - 0.5).abs() < 2e-3 && (sd - 0.0158).abs() < 1.5e-3,
+        "mean {mean} sd {sd}"
+    );
+}
+
+/// Exact forward-mode gradients of the attention loss against central differences, for each
+/// mechanism, near a known wall and an unknown one (so constraints and information gain vary).
+#[test]
+fn attention_gradients_match_central_finite_differences() {
+    let robot = robot_at(0.0, 0.0);
+    let world = SegmentWorld::paper_like(vec![
+        Segment {
+            a: [1.2, -3.0],
+            b: [1.2, 3.0],
+            p: 1.0,
+        },
+        Segment {
+            a: [-3.0, 2.5],
+            b: [3.0, 2.5],
+            p: 0.5,
+        },
+    ]);
+    let params = AppraisalParams::paper_goal_seeking();
+    let past = [
+        IsoGaussian::new(Vector2::new(-0.5, 0.0), 0.2 / 3.0),
+        IsoGaussian::new(Vector2::new(-1.0, 0.1), 0.2 / 3.0),
+    ];
+    let decision = DecisionModel {
+        planning: &robot,
+        perception: &world,
+        params: &params,
+        past_states: &past,
+    };
+    let target = Target::with_baseline(IsoGaussian::new(Vector2::new(0.0, 2.0), 0.5 / 3.0), 150.0);
+    let mechs: Vec<Box<dyn AttentionMechanism<2>>> = vec![
+        Box::new(StandardMechanism::constraint_avoidance()),
+        Box::new(StandardMechanism::state_reach(target)),
+        Box::new(StandardMechanism::state_reach_with_progress(target)),
+        Box::new(StandardMechanism::explore()),
+        Box::new(StandardMechanism::explore_with_progress()),
+        Box::new(StandardMechanism::active_knowledge_search()),
+    ];
+    let start = Vector2::new(0.01, -0.02);
+    let eps = [Vector2::new(0.3, -0.2), Vector2::new(-0.1, 0.4)];
+    // Plans: one ending near the wall (constraints active), one in the open (gate open).
+    let plans = [
+        [Vector2::new(0.72, 0.55), Vector2::new(0.7, 0.5)],
+        [Vector2::new(0.45, 0.8), Vector2::new(0.5, 0.78)],
+    ];
+    let mut checked = 0;
+    for mech in &mechs {
+        for plan in &plans {
+            let rng0 = stream_rng(42, 7);
+            let (loss, grad) = attention_loss_gradient(
+                &decision,
+                mech.as_ref(),
+                &start,
+                plan,
+                &eps,
+                &mut rng0.clone(),
+            );
+            assert!(loss.is_finite());
+            let h = 1e-6;
+            for j in 0..4 {
+                let mut p = *plan;
+                p[j / 2][j % 2] += h;
+                let (lp, _) = attention_loss_gradient(
+                    &decision,
+                    mech.as_ref(),
+                    &start,
+                    &p,
+                    &eps,
+                    &mut rng0.clone(),
+                );
+                let mut m = *plan;
+                m[j / 2][j % 2] -= h;
+                let (lm, _) = attention_loss_gradient(
+                    &decision,
+                    mech.as_ref(),
+                    &start,
+                    &m,
+                    &eps,
+                    &mut rng0.clone(),
+                );
+                let fd = (lp - lm) / (2.0 * h);
+                assert!(
+                    (grad[j] - fd).abs() <= 1e-4 * fd.abs().max(1.0),
+                    "{} plan {plan:?} dim {j}: exact {} vs fd {fd}",
+                    mech.name(),
+                    grad[j]
+                );
+                if grad[j].abs() > 1e-3 {
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(
+        checked > 10,
+        "too few non-trivial gradients were checked ({checked})"
+    );
+}
+
+#[test]
+fn state_reach_moves_towards_a_free_goal_by_close_to_the_maximum_step() {
+    let robot = robot_at(0.0, 0.0);
+    let world = SegmentWorld::paper_like(vec![]);
+    let params = AppraisalParams::paper_goal_seeking();
+    let decision = DecisionModel {
+        planning: &robot,
+        perception: &world,
+        params: &params,
+        past_states: &[],
+    };
+    for (seed, goal) in [
+        (1u64, Vector2::new(4.0, 0.0)),
+        (2, Vector2::new(-3.0, -3.0)),
+        (3, Vector2::new(0.0, 5.0)),
+    ] {
+        let mut rng = stream_rng(seed, 0);
+        let target = target_for(&robot, IsoGaussian::new(goal, 0.5 / 3.0), &mut rng);
+        let eval = evaluate(
+            &decision,
+            &StandardMechanism::state_reach(target),
+            &SviConfig::paper(),
+            &mut rng,
+        )
+        .unwrap();
+        let a = eval.action_plan[0];
+        let dir = goal.normalize();
+        let along = a.dot(&dir);
+        let across = (a - dir * along).norm();
+        // Per axis the reachable maximum is max_paper_step(); towards a diagonal goal both axes move.
+        let max_along = max_paper_step()
+            * if goal.x != 0.0 && goal.y != 0.0 {
+                2f64.sqrt()
+            } else {
+                1.0
+            };
+        assert!(
+            along > 0.75 * max_along,
+            "goal {goal:?}: step {a:?} (max {max_along})"
+        );
+        assert!(across < 0.15, "goal {goal:?}: step {a:?} strays sideways");
+        assert!(eval.expected.accumulated_constraints > 0.99);
+    }
+}
+
+#[test]
+fn state_reach_stops_short_of_a_wall_on_the_direct_way() {
+    // The goal is 3 m to the right behind a known wall at x = 0.9; the robot (radius 0.35)
+    // must not plan into it.
+    let robot = robot_at(0.0, 0.0);
+    let world = SegmentWorld::paper_like(vec![Segment {
+        a: [0.9, -4.0],
+        b: [0.9, 4.0],
+        p: 1.0,
+    }]);
+    let params = AppraisalParams::paper_goal_seeking();
+    let decision = DecisionModel {
+        planning: &robot,
+        perception: &world,
+        params: &params,
+        past_states: &[],
+    };
+    let mut rng = stream_rng(5, 0);
+    let target = target_for(
+        &robot,
+        IsoGaussian::new(Vector2::new(3.0, 0.0), 0.5 / 3.0),
+        &mut rng,
+    );
+    let eval = evaluate(
+        &decision,
+        &StandardMechanism::state_reach(target),
+        &SviConfig::paper(),
+        &mut rng,
+    )
+    .unwrap();
+    let final_x: f64 = eval
+        .trajectories
+        .iter()
+        .map(|t| t.last().unwrap().x)
+        .sum::<f64>()
+        / eval.trajectories.len() as f64;
+    assert!(
+        final_x < 0.9 - 0.35,
+        "planned into the wall: mean final x {final_x}"
+    );
+    // It ends at the safety margin, where the noisy readings of a few beams dip below d_min:
+    // a plan through the wall would have P(z_Ac = 1) near 0.
+    assert!(
+        eval.expected.accumulated_constraints > 0.5,
+        "{:?}",
+        eval.expected
+    );
+    // ... and it still moves towards the goal rather than away.
+    assert!(eval.action_plan[0].x > 0.0, "{:?}", eval.action_plan[0]);
+    // Without the wall the same plan goes further.
+    let open = SegmentWorld::paper_like(vec![]);
+    let decision_open = DecisionModel {
+        planning: &robot,
+        perception: &open,
+        params: &params,
+        past_states: &[],
+    };
+    let mut rng = stream_rng(5, 0);
+    let target = target_for(
+        &robot,
+        IsoGaussian::new(Vector2::new(3.0, 0.0), 0.5 / 3.0),
+        &mut rng,
+    );
+    let free = evaluate(
+        &decision_open,
+        &StandardMechanism::state_reach(target),
+        &SviConfig::paper(),
+        &mut rng,
+    )
+    .unwrap();
+    let free_x: f64 = free
+        .trajectories
+        .iter()
+        .map(|t| t.last().unwrap().x)
+        .sum::<f64>()
+        / free.trajectories.len() as f64;
+    assert!(
+        free_x > final_x + 0.2,
+        "wall made no difference: {free_x} vs {final_x}"
+    );
+}
+
+#[test]
+fn loss_decreases_and_runs_are_reproducible_for_every_guide_and_mixtures() {
+    let robot = robot_at(0.0, 0.0);
+    let world = SegmentWorld::paper_like(vec![]);
+    let params = AppraisalParams::paper_goal_seeking();
+    let decision = DecisionModel {
+        planning: &robot,
+        perception: &world,
+        params: &params,
+        past_states: &[],
+    };
+    let target = Target::with_baseline(IsoGaussian::new(Vector2::new(3.0, 1.0), 0.5 / 3.0), 400.0);
+    let sr = StandardMechanism::state_reach(target);
+    for (guide, k) in [
+        (GuideFamily::paper(), 1),
+        (
+            GuideFamily::LogitNormal {
+                init_concentration: 500.0,
+            },
+            1,
+        ),
+        (GuideFamily::paper(), 3),
+    ] {
+        let cfg = SviConfig {
+            guide,
+            mixture_components: k,
+            ..SviConfig::paper()
+        };
+        let run = || {
+            let mut trace = LossTrace::default();
+            let e = Svi::new(&decision, &sr)
+                .config(cfg.clone())
+                .observe(&mut trace)
+                .run(&mut stream_rng(8, 8))
+                .unwrap();
+            (e, trace)
+        };
+        let (a, trace) = run();
+        let (b, _) = run();
+        assert_eq!(a.action_plan, b.action_plan, "same seed, same plan");
+        assert_eq!(a.expected, b.expected);
+        let first: f64 = trace.losses[..5].iter().sum::<f64>() / 5.0;
+        let last: f64 = trace.losses[25..].iter().sum::<f64>() / 5.0;
+        assert!(
+            last < first,
+            "{guide:?} k={k}: loss did not decrease ({first} -> {last})"
+        );
+        assert_eq!(a.component_weights.len(), k);
+        assert!((a.component_weights.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        assert!(
+            a.action_plan[0].x > 0.3,
+            "{guide:?} k={k}: {:?}",
+            a.action_plan[0]
+        );
+    }
+}
+
+#[test]
+fn invalid_configuration_is_an_error_naming_the_field() {
+    let robot = robot_at(0.0, 0.0);
+    let world = SegmentWorld::paper_like(vec![]);
+    let params = AppraisalParams::paper_goal_seeking();
+    let decision = DecisionModel {
+        planning: &robot,
+        perception: &world,
+        params: &params,
+        past_states: &[],
+    };
+    let ca = StandardMechanism::constraint_avoidance();
+    let cfg = SviConfig {
+        horizon: 9,
+        ..SviConfig::paper()
+    };
+    let err = evaluate(&decision, &ca, &cfg, &mut stream_rng(0, 0)).unwrap_err();
+    assert!(err.to_string().contains("horizon"), "{err}");
+    let cfg = SviConfig {
+        posterior_samples: 0,
+        ..SviConfig::paper()
+    };
+    assert!(
+        evaluate(&decision, &ca, &cfg, &mut stream_rng(0, 0))
+            .unwrap_err()
+            .to_string()
+            .contains("posterior_samples")
+    );
+}
