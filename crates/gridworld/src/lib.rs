@@ -1,1 +1,74 @@
-//! appraise-gridworld (work in progress).
+//! # appraise-gridworld
+//!
+//! The grid-world ("pseudo-SLAM") simulator of the paper's experiments: floor plans become an
+//! occupancy grid, a disc robot moves in sub-steps with collision checks, and a 360-beam lidar
+//! fills the robot's belief map. Any planner can drive it through the gym-like [`World::reset`] /
+//! [`World::step`] interface.
+//!
+//! ## Place in the layers
+//!
+//! This crate sits beside the inference and appraisal crates, below the navigation and experiment
+//! crates. **Architecture invariant: the simulator knows nothing of appraisals or inference.** It
+//! never prints and never parses command lines; files are touched only by the explicit
+//! `load_*` / `save_*` / `render_*` functions, which take paths.
+//!
+//! ## Coordinate convention (used everywhere)
+//!
+//! Positions are in metres in the floor-plan frame: x along `verts[..][0]`, y along
+//! `verts[..][1]`, y increasing upwards. A grid ([`GridSpec`]) has `resolution` cells per metre
+//! (25 in the paper) and `origin`, the position of the lower-left corner of cell `(0, 0)`. Cell
+//! `(ix, iy)` has `ix` along x and `iy` along y and covers
+//! `[origin + ix / resolution, origin + (ix + 1) / resolution)` on each axis; storage is row-major,
+//! index `iy * width + ix`. A HouseExpo plan rasterised with a padding of `p` cells has
+//! `origin = bbox_min - p / resolution`, so floor-plan coordinates (e.g. the scenario start and goal
+//! poses) can be used as they are. Headings are radians counter-clockwise from +x.
+//!
+//! ## Modules
+//!
+//! - [`grid`]: [`GridSpec`], [`OccupancyGrid`] (0 free / 0.5 unknown / 1 occupied), the exact ray
+//!   traversal [`traverse_ray`].
+//! - [`floorplan`]: HouseExpo JSON [`FloorPlan`] loading, writing and rasterising.
+//! - [`rosmap`]: ROS `map_server` maps ([`load_ros_map`], [`save_ros_map`]).
+//! - [`world`]: [`World`], [`WorldConfig`], motion, lidar, explored fraction.
+//! - [`connectivity`]: configuration space, flood fill, [`reachable`].
+//! - [`generator`]: HouseExpo-style multi-room plans ([`generate_floor_plan`]).
+//! - [`render`]: PNG / SVG pictures ([`Scene`], [`render_png`], [`render_svg`]).
+//!
+//! ## Example
+//!
+//! ```
+//! use appraise_gridworld::{FloorPlan, RasterOptions, World, WorldConfig};
+//!
+//! // A 6 m x 4 m room with a 2 m x 0.5 m pillar joined to the outer wall by a zero-width slit.
+//! let json = r#"{"id": "demo", "room_num": 1, "room_category": {},
+//!   "bbox": {"min": [0, 0], "max": [6, 4]},
+//!   "verts": [[0,0],[6,0],[6,2],[4,2],[4,2.5],[2,2.5],[2,2],[4,2],[6,2],[6,4],[0,4]]}"#;
+//! let plan = FloorPlan::from_json_str(json, "demo.json")?;
+//! let truth = plan.rasterize(&RasterOptions::default())?;
+//! assert!(truth.is_free_i64(truth.spec.cell_of([5.5, 2.0]).0, truth.spec.cell_of([5.5, 2.0]).1));
+//!
+//! let mut world = World::new(truth, WorldConfig::goal_seeking(), [1.0, 1.0], Some([5.0, 3.5]), 7)?;
+//! let first = world.reset();
+//! assert_eq!(first.position, [1.0, 1.0]);
+//! let before = world.explored_fraction();
+//! let out = world.step([1.0, 0.0]);
+//! assert!(!out.collided);
+//! assert!((out.travelled - 1.0).abs() < 1e-9);
+//! assert!(out.explored_fraction >= before);
+//! # Ok::<(), appraise_gridworld::GridError>(())
+//! ```
+#![deny(missing_docs)]
+
+pub mod connectivity;
+pub mod error;
+pub mod floorplan;
+pub mod grid;
+pub mod rosmap;
+pub mod world;
+
+pub use connectivity::{ConfigSpace, disc_collides, reachable};
+pub use error::{GridError, Result};
+pub use floorplan::{BBox, FloorPlan, RasterOptions, load_floor_plan, save_floor_plan};
+pub use grid::{CellClass, FREE, GridSpec, OCCUPIED, OccupancyGrid, UNKNOWN, traverse_ray};
+pub use rosmap::{RosMapMeta, load_ros_map, parse_ros_map_yaml, save_ros_map};
+pub use world::{Observation, StepOutcome, World, WorldConfig};

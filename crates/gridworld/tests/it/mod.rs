@@ -1,0 +1,6 @@
+pub mod errors;
+pub mod maps;
+pub mod ray;
+pub mod rosmap;
+pub mod util;
+pub mod world;

@@ -1,0 +1,3 @@
+//! Integration tests of appraise-gridworld (one binary, several modules).
+
+mod it;
