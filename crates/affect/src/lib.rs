@@ -1,1 +1,140 @@
-//! appraise-affect (work in progress).
+//! # appraise-affect
+//!
+//! The single-layer control structure of the paper (Sections 5 and 6.3, Figure 4, Appendix A):
+//! each decision is a **deliberate attention proposal** (which mechanisms to evaluate), a
+//! **deliberate attention evaluation** (SVI per mechanism, giving its posterior plan and expected
+//! appraisals) and an **affective response** (Algorithms A1-A3) that effectuates one plan or
+//! reflectively runs another algorithm. The earlier AKS idiom (one fixed mechanism, Eq. 2) sits
+//! behind the same [`Controller`] trait, so experiments swap controllers by configuration
+//! ([`ControllerSpec`]).
+//!
+//! Layering: on top of [`appraise_idiom`] (mechanisms, appraisals, random streams) and
+//! [`appraise_svi`] (the [`Evaluation`] of one mechanism); generic over the state and action
+//! dimensions `DS`, `DA`. It knows nothing of grids, lidars, files or terminals; the experiment
+//! binaries log the serialisable [`DecisionRecord`].
+//!
+//! | paper | item |
+//! |---|---|
+//! | deliberate attention proposal | [`propose`], [`ProposedMechanism`] |
+//! | deliberate attention evaluation | [`MechanismEvaluator`], [`SviEvaluator`], [`EvaluationCache`] |
+//! | Algorithm A1 (state reach) | [`respond_a1`] |
+//! | Algorithm A2 (explore) | [`respond_a2`] |
+//! | Algorithm A3 (backtracking) | [`respond_a3`] |
+//! | `P_z_p_lim`, `P_z_i_lim`, `P_z_i_Δ`, `P_z_C_lim`, `P_min_backtracking`, `T_BT` | [`ResponseConfig`] |
+//! | Figure 4 transitions | [`AffectiveController`], [`Role::next_algorithm`] |
+//! | state tree, `ℙ_BT`, `set_path_to_backtrack()`, `create_new_state_branch()` | [`StateTree`] |
+//! | the AKS idiom (Eq. 2) | [`AksController`] |
+//!
+//! ## Example
+//!
+//! A scripted evaluator stands in for SVI: state reach offers no progress (a no-change impasse
+//! in A1), so A2 runs in the same decision, reusing CA's evaluation, and takes Explore.
+//!
+//! ```
+//! use appraise_affect::{
+//!     AffectiveController, Algorithm, Controller, DecisionInput, Impasse, ResponseConfig,
+//!     ScriptedEvaluator,
+//! };
+//! use appraise_idiom::{Appraisals, IsoGaussian};
+//! use nalgebra::Vector2;
+//!
+//! let p = |ac: f64, d: f64, progress: f64, i: f64| Appraisals {
+//!     accumulated_constraints: ac, constraint: ac, desirability: d, progress, information_gain: i,
+//! };
+//! let evaluator = ScriptedEvaluator::<2, 2>::new()
+//!     .with("CA", p(0.9, 0.0, 0.0, 0.0), Vector2::new(0.0, 0.0))
+//!     .with("SR", p(1.0, 0.8, 0.1, 0.0), Vector2::new(1.0, 0.0))
+//!     .with("SRP", p(1.0, 0.7, 0.2, 0.0), Vector2::new(1.0, 0.1))
+//!     .with("SRE", p(1.0, 0.6, 0.3, 0.0), Vector2::new(1.0, 0.2))
+//!     .with("E", p(1.0, 0.0, 0.9, 0.4), Vector2::new(0.0, 1.0))
+//!     .with("EP", p(1.0, 0.0, 0.9, 0.2), Vector2::new(0.0, 0.5));
+//!
+//! let mut controller = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
+//! let input = DecisionInput {
+//!     state: IsoGaussian::new(Vector2::zeros(), 0.2 / 3.0),
+//!     goal: Some(IsoGaussian::new(Vector2::new(5.0, 0.0), 0.5 / 3.0)),
+//!     seed: 42,
+//! };
+//! let decision = controller.decide(&input, &evaluator);
+//! let record = &decision.record;
+//! assert_eq!(record.algorithms, vec![Algorithm::A1, Algorithm::A2]);
+//! assert!(record.has_impasse(Impasse::NoChange));
+//! assert_eq!(record.chosen, "E");
+//! assert_eq!(decision.action, Vector2::new(0.0, 1.0));
+//! assert_eq!(record.next_algorithm, Algorithm::A2); // E produced the action
+//! assert_eq!(record.mechanisms.len(), 6); // CA evaluated once for both algorithms
+//! ```
+//!
+//! With the real engine, build an [`SviEvaluator`] from the decision's
+//! [`DecisionModel`](appraise_idiom::DecisionModel) and an [`SviConfig`](appraise_svi::SviConfig)
+//! at every step and pass it instead.
+//!
+//! ## Determinism
+//!
+//! Every random choice of a decision derives from [`DecisionInput::seed`]: each mechanism is
+//! evaluated with `stream_rng(seed, name_stream(name))` (names are unique within a decision), the
+//! KL baseline of a target with the stream of `"target goal"` or `"target SR[bt n]"`, random
+//! backtracking paths with the stream of `"backtracking path"`. Mechanisms are evaluated in
+//! parallel with rayon, but the records and actions depend on neither the thread count nor the
+//! order.
+//!
+//! ## Choices where the paper and REFERENCE-NOTES are silent
+//!
+//! * **Ties** in "most desirable" / "most informative" keep the proposal order (SR, SRP, SRE;
+//!   E, EP).
+//! * **A2's SR rule when SR then fails the constraint rule**: the candidate E/EP is dropped and
+//!   the next one is tried (again with the SR rule); after all, CA. The pseudo-code's
+//!   `until DAMS ≠ ∅` is read as `until DAMS = ∅`.
+//! * **A3 when no path state qualifies** (or the path is empty): CA. The pseudo-code's line 19
+//!   would re-test the loop variable (the nearest state) by the constraint rule alone; we use
+//!   the "else CA" of the notes. When E/EP qualifies for a new branch but fails the constraint
+//!   rule (line 19), the branch is still opened and CA is effectuated; CA keeps A3.
+//! * **Path consumption**: taking SR towards path state `k` drops states `0..=k` (the reached
+//!   one and every nearer one), not the pseudo-code's `ℙ_BT \ DAMS` (which would drop the farther
+//!   ones). The cursor of the tree moves to state `k`.
+//! * **Backtracking targets** are `p(Z_s^*) =` the state distribution recorded at that step (the
+//!   notes' `N(past position, s0² I)`), with the KL baseline of the current state against it.
+//! * **Goal baseline**: one per decision, shared by SR, SRP and SRE (the notes: "computed once per
+//!   decision").
+//! * **State tree**: the current state is appended at the start of every decision except while
+//!   backtracking (starting in A3 with a path left): the robot then retraces known states.
+//!   A3's new branch grows from the last backtracking state reached (splitting its branch when it
+//!   is in the middle) and the current state becomes its first node; when the robot is still at
+//!   the end of the current branch, that branch simply continues. Opening a branch clears the
+//!   path; the next A3 builds a new one.
+//! * **Paths**: the first path of a run leads back to the start; later ones lead to a leaf chosen
+//!   uniformly among the leaves outside the cursor's branch (in node order, so reproducible from
+//!   the seed); without such a leaf, back to the start. A3 entered with no path (after a new
+//!   branch fell back to CA) builds one first.
+//! * **Goal lost**: when the next algorithm is A1 but no goal is given, A2 runs.
+//! * **AKS → affective**: a controller never switches kinds; `Algorithm::Aks` is only the AKS
+//!   controller's.
+//! * **Action**: the first step of the chosen plan; a zero action if the plan is empty.
+#![deny(missing_docs)]
+
+mod config;
+mod controller;
+mod evaluator;
+mod proposal;
+mod record;
+mod response;
+mod tree;
+
+pub use config::{ConfigError, ResponseConfig};
+pub use controller::{
+    AffectiveController, AksController, Controller, ControllerSpec, Decision, DecisionInput,
+    EvaluationCache,
+};
+pub use evaluator::{Evaluation, MechanismEvaluator, Script, ScriptedEvaluator, SviEvaluator};
+pub use proposal::{
+    AKS, Algorithm, CA, E, EP, ProposalContext, ProposedMechanism, Role, SR, SRE, SRP,
+    backtracking_name, decision_target, propose,
+};
+pub use record::{DecisionRecord, ImpasseRecord, MechanismRecord, Timings};
+pub use response::{
+    Expected, Impasse, Response, Verdict, passes_constraints, respond_a1, respond_a2, respond_a3,
+};
+pub use tree::{Branch, BranchId, NodeId, StateTree, TreeNode};
+
+#[cfg(test)]
+mod tests;

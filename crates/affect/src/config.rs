@@ -1,0 +1,102 @@
+//! The thresholds of the affective responses (paper Appendix A).
+
+use serde::{Deserialize, Serialize};
+
+/// The thresholds of Algorithms A1-A3 (REFERENCE-NOTES "Experiment settings", "Responses").
+///
+/// Build one with [`ResponseConfig::paper`] or deserialise it (unknown fields are rejected), then
+/// [`validate`](ResponseConfig::validate) it; the controllers validate on construction.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResponseConfig {
+    /// `P_z_p_lim`: a mechanism offers progress when `P(z_p = 1) > P_z_p_lim` (0.5). No
+    /// state-reach (A1) or explore (A2) mechanism above it is the "no-change" impasse.
+    pub p_z_p_lim: f64,
+    /// `P_z_i_lim`: information can be gained when `P(z_i = 1) > P_z_i_lim` (0.0). The best
+    /// explore mechanism at or below it is the "no information" impasse of A2.
+    pub p_z_i_lim: f64,
+    /// `P_z_i_Δ`: A2 takes StateReach instead of an explore mechanism when SR offers at least
+    /// `(1 − P_z_i_Δ)` of its information gain (0.25).
+    pub p_z_i_delta: f64,
+    /// `P_z_C_lim`: a mechanism passes the constraint rule when `P(z_Ac = 1) ≥ P_z_C_lim` (0.95)
+    /// or `P(z_Ac = 1) ≥` that of ConstraintAvoidance.
+    pub p_z_c_lim: f64,
+    /// `P_min_backtracking` (`p_BT,min`): a backtracking state is a candidate only when SR towards
+    /// it has desirability `> P_min_backtracking` (0.1).
+    pub p_min_backtracking: f64,
+    /// `T_BT`: how many of the next states of the backtracking path A3 evaluates (2).
+    pub max_backtracking_evaluations: usize,
+}
+
+impl Default for ResponseConfig {
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
+/// An invalid configuration value: the field and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("invalid response parameter `{field}`: {reason}")]
+#[non_exhaustive]
+pub struct ConfigError {
+    /// The field name.
+    pub field: &'static str,
+    /// Why it is invalid.
+    pub reason: String,
+}
+
+impl ConfigError {
+    fn new(field: &'static str, reason: impl Into<String>) -> Self {
+        Self {
+            field,
+            reason: reason.into(),
+        }
+    }
+}
+
+impl ResponseConfig {
+    /// The settings of every experiment of the paper.
+    pub fn paper() -> Self {
+        Self {
+            p_z_p_lim: 0.5,
+            p_z_i_lim: 0.0,
+            p_z_i_delta: 0.25,
+            p_z_c_lim: 0.95,
+            p_min_backtracking: 0.1,
+            max_backtracking_evaluations: 2,
+        }
+    }
+
+    /// Check every field; the error names the first bad one.
+    ///
+    /// Probabilities must lie in `[0, 1]`; `P_z_i_lim` in `[0, 1)` (otherwise information could
+    /// never be gained); `max_backtracking_evaluations` at least 1.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        for (field, v) in [
+            ("p_z_p_lim", self.p_z_p_lim),
+            ("p_z_i_delta", self.p_z_i_delta),
+            ("p_z_c_lim", self.p_z_c_lim),
+            ("p_min_backtracking", self.p_min_backtracking),
+        ] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(ConfigError::new(
+                    field,
+                    format!("must be a probability in [0, 1], got {v}"),
+                ));
+            }
+        }
+        if !(0.0..1.0).contains(&self.p_z_i_lim) {
+            return Err(ConfigError::new(
+                "p_z_i_lim",
+                format!("must be in [0, 1), got {}", self.p_z_i_lim),
+            ));
+        }
+        if self.max_backtracking_evaluations == 0 {
+            return Err(ConfigError::new(
+                "max_backtracking_evaluations",
+                "must be at least 1",
+            ));
+        }
+        Ok(())
+    }
+}

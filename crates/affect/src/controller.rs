@@ -1,0 +1,470 @@
+//! The controllers: the affective-response controller (Algorithms A1-A3, Figure 4) and the AKS
+//! controller (one fixed mechanism, Eq. 2), behind one [`Controller`] trait.
+
+use crate::config::{ConfigError, ResponseConfig};
+use crate::evaluator::{Evaluation, MechanismEvaluator};
+use crate::proposal::{Algorithm, ProposalContext, ProposedMechanism, backtracking_name, propose};
+use crate::record::{DecisionRecord, ImpasseRecord, MechanismRecord, Timings};
+use crate::response::{Expected, Verdict, respond_a1, respond_a2, respond_a3};
+use crate::tree::StateTree;
+use appraise_idiom::{AttentionMechanism, IsoGaussian, name_stream, stream_rng};
+use nalgebra::SVector;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::time::{Duration, Instant};
+
+/// What one decision is conditioned on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DecisionInput<const DS: usize> {
+    /// `p(z_s^t)`, the current state distribution.
+    pub state: IsoGaussian<DS>,
+    /// `p(Z_s^*)`, the goal, if one is given.
+    pub goal: Option<IsoGaussian<DS>>,
+    /// The decision seed: every random stream of the decision derives from it.
+    pub seed: u64,
+}
+
+/// The outcome of one decision.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Decision<const DS: usize, const DA: usize> {
+    /// The record (serialisable).
+    pub record: DecisionRecord,
+    /// The action to execute: the first step of the chosen mechanism's action plan.
+    pub action: SVector<f64, DA>,
+    /// Every evaluation of the decision, in the order of [`DecisionRecord::mechanisms`].
+    pub evaluations: Vec<Evaluation<DS, DA>>,
+}
+
+impl<const DS: usize, const DA: usize> Decision<DS, DA> {
+    /// The evaluation of the chosen mechanism.
+    pub fn chosen(&self) -> &Evaluation<DS, DA> {
+        self.evaluations
+            .iter()
+            .find(|e| e.mechanism == self.record.chosen)
+            .expect("the chosen mechanism was evaluated")
+    }
+}
+
+/// A controller: turns the current state (and goal) into an action, one decision at a time.
+pub trait Controller<const DS: usize, const DA: usize>: Send {
+    /// A short name for logs (`"AR"`, `"AKS"`).
+    fn name(&self) -> &'static str;
+
+    /// Make one decision: propose, evaluate (with `evaluator`) and respond.
+    fn decide(
+        &mut self,
+        input: &DecisionInput<DS>,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+    ) -> Decision<DS, DA>;
+}
+
+/// Which controller to run, as configuration (externally tagged:
+/// `{"affective_responses": {...}}` or `"active_knowledge_search"`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ControllerSpec {
+    /// The affective-response controller ("AR").
+    AffectiveResponses(ResponseConfig),
+    /// The AKS idiom ("AKS").
+    ActiveKnowledgeSearch,
+}
+
+impl ControllerSpec {
+    /// Build the controller (validating its configuration).
+    pub fn build<const DS: usize, const DA: usize>(
+        &self,
+    ) -> Result<Box<dyn Controller<DS, DA>>, ConfigError> {
+        Ok(match self {
+            ControllerSpec::AffectiveResponses(c) => {
+                Box::new(AffectiveController::<DS>::new(c.clone())?)
+            }
+            ControllerSpec::ActiveKnowledgeSearch => Box::new(AksController::new()),
+        })
+    }
+}
+
+/// The evaluations of one decision, by mechanism name: a reflective response that moves to
+/// another algorithm reuses what was evaluated already.
+#[derive(Debug)]
+pub struct EvaluationCache<const DS: usize, const DA: usize> {
+    seed: u64,
+    entries: Vec<(ProposedMechanism<DS>, Evaluation<DS, DA>)>,
+    index: BTreeMap<String, usize>,
+}
+
+impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
+    /// An empty cache for the decision with seed `seed`.
+    pub fn new(seed: u64) -> Self {
+        Self {
+            seed,
+            entries: Vec::new(),
+            index: BTreeMap::new(),
+        }
+    }
+
+    /// Deliberate attention evaluation: evaluate every proposed mechanism not evaluated yet in
+    /// this decision, in parallel (rayon), each with its own random stream
+    /// `stream_rng(seed, name_stream(name))`, so the results depend on neither the thread count
+    /// nor the order. Returns the wall time.
+    pub fn evaluate(
+        &mut self,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+        proposals: Vec<ProposedMechanism<DS>>,
+    ) -> Duration {
+        let start = Instant::now();
+        let mut todo: Vec<ProposedMechanism<DS>> = Vec::new();
+        for p in proposals {
+            if !self.index.contains_key(p.name()) && !todo.iter().any(|q| q.name() == p.name()) {
+                todo.push(p);
+            }
+        }
+        let seed = self.seed;
+        let results: Vec<Evaluation<DS, DA>> = todo
+            .par_iter()
+            .map(|p| {
+                let mut rng = stream_rng(seed, name_stream(p.name()));
+                evaluator.evaluate(&p.mechanism, &mut rng)
+            })
+            .collect();
+        for (p, e) in todo.into_iter().zip(results) {
+            self.index.insert(p.name().to_string(), self.entries.len());
+            self.entries.push((p, e));
+        }
+        start.elapsed()
+    }
+
+    /// The expected appraisals by name.
+    pub fn expected(&self) -> Expected {
+        self.entries
+            .iter()
+            .map(|(p, e)| (p.name().to_string(), e.expected))
+            .collect()
+    }
+
+    /// The proposal and evaluation of `name`.
+    pub fn get(&self, name: &str) -> Option<&(ProposedMechanism<DS>, Evaluation<DS, DA>)> {
+        self.index.get(name).map(|&i| &self.entries[i])
+    }
+
+    /// Records of every evaluation, in evaluation order.
+    pub fn records(&self) -> Vec<MechanismRecord> {
+        self.entries
+            .iter()
+            .map(|(p, e)| MechanismRecord {
+                name: p.name().to_string(),
+                kind: p.mechanism.kind(),
+                role: p.role,
+                proposed_by: p.proposed_by,
+                target: p
+                    .mechanism
+                    .target()
+                    .map(|t| t.distribution.mean.iter().copied().collect()),
+                expected: e.expected,
+                inference_seconds: e.inference_time.as_secs_f64(),
+                appraisal_seconds: e.appraisal_time.as_secs_f64(),
+            })
+            .collect()
+    }
+
+    /// The evaluations, in evaluation order.
+    pub fn into_evaluations(self) -> Vec<Evaluation<DS, DA>> {
+        self.entries.into_iter().map(|(_, e)| e).collect()
+    }
+}
+
+/// Accumulates the parts of a decision into its record.
+struct Recorder {
+    start: Instant,
+    timings: Timings,
+    algorithms: Vec<Algorithm>,
+    impasses: Vec<ImpasseRecord>,
+}
+
+impl Recorder {
+    fn new() -> Self {
+        Self {
+            start: Instant::now(),
+            timings: Timings::default(),
+            algorithms: Vec::new(),
+            impasses: Vec::new(),
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn finish<const DS: usize, const DA: usize>(
+        mut self,
+        step: usize,
+        cache: EvaluationCache<DS, DA>,
+        chosen: String,
+        fallback: bool,
+        next_algorithm: Algorithm,
+        new_branch: bool,
+        backtracking_path: Vec<usize>,
+    ) -> Decision<DS, DA> {
+        let mechanisms = cache.records();
+        self.timings.inference_seconds = mechanisms.iter().map(|m| m.inference_seconds).sum();
+        self.timings.appraisal_seconds = mechanisms.iter().map(|m| m.appraisal_seconds).sum();
+        let action = cache
+            .get(&chosen)
+            .and_then(|(_, e)| e.action_plan.first().copied())
+            .unwrap_or_else(SVector::zeros);
+        self.timings.total_seconds = self.start.elapsed().as_secs_f64();
+        Decision {
+            record: DecisionRecord {
+                step,
+                algorithms: self.algorithms,
+                mechanisms,
+                impasses: self.impasses,
+                chosen,
+                fallback,
+                action: action.iter().copied().collect(),
+                next_algorithm,
+                new_branch,
+                backtracking_path,
+                timings: self.timings,
+            },
+            action,
+            evaluations: cache.into_evaluations(),
+        }
+    }
+}
+
+/// The affective-response controller of Section 6.3 ("AR"): Algorithms A1-A3 with the
+/// transitions of Figure 4 and the state tree.
+///
+/// Per decision:
+///
+/// 1. The starting algorithm: the first decision starts in A1 when a goal is given, else in A2;
+///    every later one in the algorithm of the mechanism that produced the last action (SR, SRP,
+///    SRE towards the goal → A1; E, EP → A2; SR towards a backtracking state → A3; CA → the
+///    algorithm that fell back to it). A1 without a goal runs A2 instead.
+/// 2. The current state is appended to the state tree, except while backtracking (starting in
+///    A3 with a path left), when the robot retraces known states.
+/// 3. Proposal, evaluation and response of the algorithm; a reflective response (A1 → A2,
+///    A2 → A3) runs the next algorithm within the same decision, reusing the evaluations made so
+///    far ([`EvaluationCache`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AffectiveController<const DS: usize> {
+    config: ResponseConfig,
+    tree: StateTree<DS>,
+    next: Option<Algorithm>,
+    step: usize,
+}
+
+impl<const DS: usize> AffectiveController<DS> {
+    /// A controller with `config` (validated).
+    pub fn new(config: ResponseConfig) -> Result<Self, ConfigError> {
+        config.validate()?;
+        Ok(Self {
+            config,
+            tree: StateTree::new(),
+            next: None,
+            step: 0,
+        })
+    }
+
+    /// The response thresholds.
+    pub fn config(&self) -> &ResponseConfig {
+        &self.config
+    }
+
+    /// The state tree.
+    pub fn tree(&self) -> &StateTree<DS> {
+        &self.tree
+    }
+
+    /// The algorithm the next decision starts in (`None` before the first decision).
+    pub fn next_algorithm(&self) -> Option<Algorithm> {
+        self.next
+    }
+
+    /// Make one decision with any evaluator (the [`Controller`] method, generic).
+    pub fn decide_with<const DA: usize>(
+        &mut self,
+        input: &DecisionInput<DS>,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+    ) -> Decision<DS, DA> {
+        let mut rec = Recorder::new();
+        let step = self.step;
+        self.step += 1;
+        let goal = input.goal.as_ref();
+        let mut algorithm = match self.next {
+            None if goal.is_some() => Algorithm::A1,
+            None | Some(Algorithm::Aks) => Algorithm::A2,
+            Some(Algorithm::A1) if goal.is_none() => Algorithm::A2,
+            Some(a) => a,
+        };
+
+        let t = Instant::now();
+        let backtracking = algorithm == Algorithm::A3 && !self.tree.path().is_empty();
+        if !backtracking {
+            self.tree.visit(step, input.state);
+        }
+        rec.timings.response_seconds += t.elapsed().as_secs_f64();
+
+        let mut path_rng = stream_rng(input.seed, name_stream("backtracking path"));
+        let mut cache = EvaluationCache::<DS, DA>::new(input.seed);
+        loop {
+            rec.algorithms.push(algorithm);
+
+            // Deliberate attention proposal.
+            let t = Instant::now();
+            if algorithm == Algorithm::A3 && self.tree.path().is_empty() {
+                self.tree.set_path_to_backtrack(&mut path_rng);
+            }
+            let bt_states: Vec<_> = self
+                .tree
+                .next_path_states(self.config.max_backtracking_evaluations)
+                .iter()
+                .map(|&n| (n, self.tree.node(n).state))
+                .collect();
+            let proposals = propose(
+                algorithm,
+                &ProposalContext {
+                    state: &input.state,
+                    goal,
+                    backtracking: &bt_states,
+                    seed: input.seed,
+                },
+            );
+            rec.timings.proposal_seconds += t.elapsed().as_secs_f64();
+
+            // Deliberate attention evaluation.
+            rec.timings.evaluation_wall_seconds +=
+                cache.evaluate(evaluator, proposals).as_secs_f64();
+
+            // Affective response.
+            let t = Instant::now();
+            let ex = cache.expected();
+            let response = match algorithm {
+                Algorithm::A1 => respond_a1(&self.config, &ex),
+                Algorithm::A2 => respond_a2(&self.config, &ex, goal.is_some()),
+                Algorithm::A3 => {
+                    let names: Vec<String> = bt_states
+                        .iter()
+                        .map(|(n, _)| backtracking_name(*n))
+                        .collect();
+                    respond_a3(&self.config, &ex, &names)
+                }
+                Algorithm::Aks => unreachable!("the affective controller never runs AKS"),
+            };
+            rec.impasses.extend(
+                response
+                    .impasses
+                    .iter()
+                    .map(|&impasse| ImpasseRecord { algorithm, impasse }),
+            );
+            let mut new_branch = false;
+            let (chosen, fallback) = match response.verdict {
+                Verdict::Reflect(next) => {
+                    if next == Algorithm::A3 {
+                        self.tree.set_path_to_backtrack(&mut path_rng);
+                    }
+                    rec.timings.response_seconds += t.elapsed().as_secs_f64();
+                    algorithm = next;
+                    continue;
+                }
+                Verdict::Effectuate {
+                    mechanism,
+                    fallback,
+                } => (mechanism, fallback),
+                Verdict::NewBranch {
+                    mechanism,
+                    fallback,
+                } => {
+                    self.tree.open_branch();
+                    if backtracking {
+                        self.tree.visit(step, input.state);
+                    }
+                    new_branch = true;
+                    (mechanism, fallback)
+                }
+                Verdict::Backtrack { index, mechanism } => {
+                    if self.tree.consume(index) {
+                        self.tree.set_path_to_backtrack(&mut path_rng);
+                    }
+                    (mechanism, false)
+                }
+            };
+            let role = cache
+                .get(&chosen)
+                .map(|(p, _)| p.role)
+                .expect("the chosen mechanism was evaluated");
+            let next = role.next_algorithm(algorithm);
+            self.next = Some(next);
+            rec.timings.response_seconds += t.elapsed().as_secs_f64();
+            let path = self.tree.path().to_vec();
+            return rec.finish(step, cache, chosen, fallback, next, new_branch, path);
+        }
+    }
+}
+
+impl<const DS: usize, const DA: usize> Controller<DS, DA> for AffectiveController<DS> {
+    fn name(&self) -> &'static str {
+        "AR"
+    }
+
+    fn decide(
+        &mut self,
+        input: &DecisionInput<DS>,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+    ) -> Decision<DS, DA> {
+        self.decide_with(input, evaluator)
+    }
+}
+
+/// The controller of the earlier AKS idiom: the one fixed mechanism of Eq. 2,
+/// `P(x_A) = (P_i ∨ P_p) ∧ P_c` at every step, evaluated and effectuated at every decision.
+/// The goal is ignored.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct AksController {
+    step: usize,
+}
+
+impl AksController {
+    /// A new controller.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+impl<const DS: usize, const DA: usize> Controller<DS, DA> for AksController {
+    fn name(&self) -> &'static str {
+        "AKS"
+    }
+
+    fn decide(
+        &mut self,
+        input: &DecisionInput<DS>,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+    ) -> Decision<DS, DA> {
+        let mut rec = Recorder::new();
+        let step = self.step;
+        self.step += 1;
+        rec.algorithms.push(Algorithm::Aks);
+        let t = Instant::now();
+        let proposals = propose(
+            Algorithm::Aks,
+            &ProposalContext {
+                state: &input.state,
+                goal: None,
+                backtracking: &[],
+                seed: input.seed,
+            },
+        );
+        rec.timings.proposal_seconds = t.elapsed().as_secs_f64();
+        let mut cache = EvaluationCache::<DS, DA>::new(input.seed);
+        rec.timings.evaluation_wall_seconds = cache.evaluate(evaluator, proposals).as_secs_f64();
+        let chosen = crate::proposal::AKS.to_string();
+        rec.finish(
+            step,
+            cache,
+            chosen,
+            false,
+            Algorithm::Aks,
+            false,
+            Vec::new(),
+        )
+    }
+}

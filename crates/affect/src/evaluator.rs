@@ -1,0 +1,167 @@
+//! Deliberate attention evaluation: how a mechanism's posterior and expected appraisals are
+//! obtained ([`MechanismEvaluator`]), the real one ([`SviEvaluator`]) and a scripted one for tests
+//! ([`ScriptedEvaluator`]).
+
+use appraise_idiom::{
+    Appraisals, AttentionMechanism, DecisionModel, DecisionRng, PerceptionModel, PlanningModel,
+};
+pub use appraise_svi::Evaluation;
+use appraise_svi::{SviConfig, SviError};
+use nalgebra::SVector;
+use std::collections::BTreeMap;
+use std::sync::Mutex;
+use std::time::Duration;
+
+/// Evaluates one deliberate attention mechanism: infers its posterior over motor actions and the
+/// expected appraisals of effectuating it.
+///
+/// The controller calls it from several threads at once (one call per mechanism), each call with
+/// its own random stream, so an implementation must be [`Sync`] and should draw every random
+/// choice from `rng` only.
+pub trait MechanismEvaluator<const DS: usize, const DA: usize>: Sync {
+    /// Evaluate `mechanism` with the random stream `rng`.
+    fn evaluate(
+        &self,
+        mechanism: &dyn AttentionMechanism<DS>,
+        rng: &mut DecisionRng,
+    ) -> Evaluation<DS, DA>;
+}
+
+/// The real deliberate attention evaluation: SVI on one decision model
+/// ([`appraise_svi::evaluate`]).
+///
+/// A decision model is conditioned on the current state and memory, so build one evaluator per
+/// decision.
+pub struct SviEvaluator<'d, 'a, M, P, const DS: usize, const DA: usize> {
+    decision: &'d DecisionModel<'a, M, P, DS, DA>,
+    config: SviConfig,
+}
+
+impl<'d, 'a, M, P, const DS: usize, const DA: usize> SviEvaluator<'d, 'a, M, P, DS, DA>
+where
+    M: PlanningModel<DS, DA>,
+    P: PerceptionModel<DS>,
+{
+    /// An evaluator of `decision` with `config`, which is validated here (the only way SVI can
+    /// fail).
+    pub fn new(
+        decision: &'d DecisionModel<'a, M, P, DS, DA>,
+        config: SviConfig,
+    ) -> Result<Self, SviError> {
+        config.validate(DA)?;
+        Ok(Self { decision, config })
+    }
+
+    /// The SVI configuration.
+    pub fn config(&self) -> &SviConfig {
+        &self.config
+    }
+}
+
+impl<M, P, const DS: usize, const DA: usize> MechanismEvaluator<DS, DA>
+    for SviEvaluator<'_, '_, M, P, DS, DA>
+where
+    M: PlanningModel<DS, DA>,
+    P: PerceptionModel<DS>,
+{
+    fn evaluate(
+        &self,
+        mechanism: &dyn AttentionMechanism<DS>,
+        rng: &mut DecisionRng,
+    ) -> Evaluation<DS, DA> {
+        appraise_svi::evaluate(self.decision, mechanism, &self.config, rng)
+            .expect("the SVI configuration was validated in SviEvaluator::new")
+    }
+}
+
+/// What a [`ScriptedEvaluator`] returns for one mechanism name.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Script<const DA: usize> {
+    /// The expected appraisals.
+    pub expected: Appraisals,
+    /// The action plan (`[0]` is executed).
+    pub action_plan: Vec<SVector<f64, DA>>,
+}
+
+/// A stub [`MechanismEvaluator`] that returns scripted expected appraisals and plans per
+/// mechanism name, and logs the names it was asked for: for table-driven tests of the responses.
+///
+/// A name without a script gets [`ScriptedEvaluator::fallback`] appraisals and a zero plan.
+#[derive(Debug, Default)]
+pub struct ScriptedEvaluator<const DS: usize, const DA: usize> {
+    scripts: BTreeMap<String, Script<DA>>,
+    /// The appraisals of mechanisms without a script (all zero by default).
+    pub fallback: Appraisals,
+    calls: Mutex<Vec<String>>,
+}
+
+impl<const DS: usize, const DA: usize> ScriptedEvaluator<DS, DA> {
+    /// An evaluator without scripts.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Script `name` to return `expected` and a one-step plan of `action`.
+    pub fn with(
+        mut self,
+        name: impl Into<String>,
+        expected: Appraisals,
+        action: SVector<f64, DA>,
+    ) -> Self {
+        self.set(name, expected, vec![action]);
+        self
+    }
+
+    /// Script `name` to return `expected` and `action_plan`.
+    pub fn set(
+        &mut self,
+        name: impl Into<String>,
+        expected: Appraisals,
+        action_plan: Vec<SVector<f64, DA>>,
+    ) {
+        self.scripts.insert(
+            name.into(),
+            Script {
+                expected,
+                action_plan,
+            },
+        );
+    }
+
+    /// Every name evaluated so far, in call order (parallel calls in arbitrary order).
+    pub fn calls(&self) -> Vec<String> {
+        self.calls.lock().expect("not poisoned").clone()
+    }
+
+    /// Forget the logged calls.
+    pub fn clear_calls(&self) {
+        self.calls.lock().expect("not poisoned").clear();
+    }
+}
+
+impl<const DS: usize, const DA: usize> MechanismEvaluator<DS, DA> for ScriptedEvaluator<DS, DA> {
+    fn evaluate(
+        &self,
+        mechanism: &dyn AttentionMechanism<DS>,
+        _rng: &mut DecisionRng,
+    ) -> Evaluation<DS, DA> {
+        let name = mechanism.name().to_string();
+        self.calls.lock().expect("not poisoned").push(name.clone());
+        let (expected, action_plan) = match self.scripts.get(&name) {
+            Some(s) => (s.expected, s.action_plan.clone()),
+            None => (self.fallback, vec![SVector::zeros()]),
+        };
+        Evaluation {
+            mechanism: name,
+            expected,
+            motor_plan: action_plan.clone(),
+            action_plan,
+            trajectories: Vec::new(),
+            samples: vec![expected],
+            component_weights: vec![1.0],
+            final_loss: 0.0,
+            inference_time: Duration::ZERO,
+            appraisal_time: Duration::ZERO,
+        }
+    }
+}

@@ -1,0 +1,1128 @@
+//! Unit tests: the responses (table-driven, pure), the controller with a scripted evaluator, the
+//! state tree, the configuration.
+
+use crate::*;
+use appraise_idiom::{Appraisals, IsoGaussian};
+use nalgebra::{SVector, Vector2};
+
+/// Expected appraisals `(P(z_Ac), P(z_d), P(z_p), P(z_i))`.
+fn ap(ac: f64, d: f64, p: f64, i: f64) -> Appraisals {
+    Appraisals {
+        accumulated_constraints: ac,
+        constraint: ac,
+        desirability: d,
+        progress: p,
+        information_gain: i,
+    }
+}
+
+fn expected(items: &[(&str, Appraisals)]) -> Expected {
+    items.iter().map(|(n, a)| (n.to_string(), *a)).collect()
+}
+
+fn take(name: &str) -> Verdict {
+    Verdict::Effectuate {
+        mechanism: name.into(),
+        fallback: false,
+    }
+}
+
+fn fallback() -> Verdict {
+    Verdict::Effectuate {
+        mechanism: CA.into(),
+        fallback: true,
+    }
+}
+
+const SAFE: f64 = 1.0;
+const RISKY: f64 = 0.5;
+
+mod responses {
+    use super::*;
+
+    struct Case {
+        name: &'static str,
+        ca: Appraisals,
+        others: Vec<(&'static str, Appraisals)>,
+        verdict: Verdict,
+        impasses: Vec<Impasse>,
+    }
+
+    fn run(cases: Vec<Case>, respond: impl Fn(&Expected) -> Response) {
+        for c in cases {
+            let mut items = vec![(CA, c.ca)];
+            items.extend(c.others.iter().copied());
+            let r = respond(&expected(&items));
+            assert_eq!(r.verdict, c.verdict, "case `{}`", c.name);
+            assert_eq!(r.impasses, c.impasses, "case `{}` impasses", c.name);
+        }
+    }
+
+    #[test]
+    fn algorithm_a1_every_branch() {
+        let cfg = ResponseConfig::paper();
+        let ca = ap(0.9, 0.0, 0.0, 0.0);
+        let cases = vec![
+            Case {
+                name: "no SR* with progress above P_z_p_lim: no-change impasse, run A2",
+                ca,
+                others: vec![
+                    (SR, ap(SAFE, 0.9, 0.5, 0.0)),
+                    (SRP, ap(SAFE, 0.9, 0.4, 0.0)),
+                    (SRE, ap(SAFE, 0.9, 0.1, 0.0)),
+                ],
+                verdict: Verdict::Reflect(Algorithm::A2),
+                impasses: vec![Impasse::NoChange],
+            },
+            Case {
+                name: "progress on one SR* is enough to avoid the impasse",
+                ca,
+                others: vec![
+                    (SR, ap(SAFE, 0.5, 0.0, 0.0)),
+                    (SRP, ap(SAFE, 0.4, 0.0, 0.0)),
+                    (SRE, ap(SAFE, 0.3, 0.6, 0.0)),
+                ],
+                verdict: take(SR),
+                impasses: vec![],
+            },
+            Case {
+                name: "the most desirable SR* is taken",
+                ca,
+                others: vec![
+                    (SR, ap(SAFE, 0.5, 0.9, 0.0)),
+                    (SRP, ap(SAFE, 0.8, 0.9, 0.0)),
+                    (SRE, ap(SAFE, 0.3, 0.9, 0.0)),
+                ],
+                verdict: take(SRP),
+                impasses: vec![],
+            },
+            Case {
+                name: "ties keep the proposal order SR, SRP, SRE",
+                ca,
+                others: vec![
+                    (SR, ap(SAFE, 0.7, 0.9, 0.0)),
+                    (SRP, ap(SAFE, 0.7, 0.9, 0.0)),
+                    (SRE, ap(SAFE, 0.7, 0.9, 0.0)),
+                ],
+                verdict: take(SR),
+                impasses: vec![],
+            },
+            Case {
+                name: "the most desirable violates constraints: the next most desirable",
+                ca,
+                others: vec![
+                    (SR, ap(SAFE, 0.5, 0.9, 0.0)),
+                    (SRP, ap(RISKY, 0.8, 0.9, 0.0)),
+                    (SRE, ap(SAFE, 0.6, 0.9, 0.0)),
+                ],
+                verdict: take(SRE),
+                impasses: vec![],
+            },
+            Case {
+                name: "below P_z_C_lim but at least as safe as CA passes",
+                ca: ap(0.4, 0.0, 0.0, 0.0),
+                others: vec![
+                    (SR, ap(SAFE, 0.5, 0.9, 0.0)),
+                    (SRP, ap(0.4, 0.8, 0.9, 0.0)),
+                    (SRE, ap(SAFE, 0.6, 0.9, 0.0)),
+                ],
+                verdict: take(SRP),
+                impasses: vec![],
+            },
+            Case {
+                name: "P_z_C_lim itself passes even when CA is safer",
+                ca: ap(1.0, 0.0, 0.0, 0.0),
+                others: vec![
+                    (SR, ap(0.95, 0.5, 0.9, 0.0)),
+                    (SRP, ap(0.94, 0.8, 0.9, 0.0)),
+                    (SRE, ap(0.5, 0.6, 0.9, 0.0)),
+                ],
+                verdict: take(SR),
+                impasses: vec![],
+            },
+            Case {
+                name: "SR violates constraints and the rest are less desirable than SR: CA",
+                ca,
+                others: vec![
+                    (SR, ap(RISKY, 0.8, 0.9, 0.0)),
+                    (SRP, ap(SAFE, 0.7, 0.9, 0.0)),
+                    (SRE, ap(SAFE, 0.2, 0.9, 0.0)),
+                ],
+                verdict: fallback(),
+                impasses: vec![],
+            },
+            Case {
+                name: "all violate constraints: CA",
+                ca,
+                others: vec![
+                    (SR, ap(RISKY, 0.5, 0.9, 0.0)),
+                    (SRP, ap(RISKY, 0.8, 0.9, 0.0)),
+                    (SRE, ap(RISKY, 0.6, 0.9, 0.0)),
+                ],
+                verdict: fallback(),
+                impasses: vec![],
+            },
+        ];
+        run(cases, |ex| respond_a1(&cfg, ex));
+    }
+
+    #[test]
+    fn algorithm_a2_every_branch() {
+        let cfg = ResponseConfig::paper();
+        let ca = ap(0.9, 0.0, 0.0, 0.0);
+        let with_goal = vec![
+            Case {
+                name: "no E/EP with progress above P_z_p_lim: no-change impasse, run A3",
+                ca,
+                others: vec![
+                    (E, ap(SAFE, 0.0, 0.5, 0.3)),
+                    (EP, ap(SAFE, 0.0, 0.2, 0.2)),
+                    (SR, ap(SAFE, 0.5, 0.9, 0.3)),
+                ],
+                verdict: Verdict::Reflect(Algorithm::A3),
+                impasses: vec![Impasse::NoChange],
+            },
+            Case {
+                name: "best information gain at P_z_i_lim: no-information impasse, run A3",
+                ca,
+                others: vec![
+                    (E, ap(SAFE, 0.0, 0.9, 0.0)),
+                    (EP, ap(SAFE, 0.0, 0.9, 0.0)),
+                    (SR, ap(SAFE, 0.5, 0.9, 0.0)),
+                ],
+                verdict: Verdict::Reflect(Algorithm::A3),
+                impasses: vec![Impasse::NoInformation],
+            },
+            Case {
+                name: "both impasses at once",
+                ca,
+                others: vec![
+                    (E, ap(SAFE, 0.0, 0.1, 0.0)),
+                    (EP, ap(SAFE, 0.0, 0.1, 0.0)),
+                    (SR, ap(SAFE, 0.5, 0.9, 0.0)),
+                ],
+                verdict: Verdict::Reflect(Algorithm::A3),
+                impasses: vec![Impasse::NoChange, Impasse::NoInformation],
+            },
+            Case {
+                name: "the most informative explore mechanism is taken",
+                ca,
+                others: vec![
+                    (E, ap(SAFE, 0.0, 0.6, 0.2)),
+                    (EP, ap(SAFE, 0.0, 0.6, 0.4)),
+                    (SR, ap(SAFE, 0.5, 0.9, 0.1)),
+                ],
+                verdict: take(EP),
+                impasses: vec![],
+            },
+            Case {
+                name: "SR gives (1 - P_z_i_delta) of the information and progress: SR instead",
+                ca,
+                others: vec![
+                    (E, ap(SAFE, 0.0, 0.6, 0.2)),
+                    (EP, ap(SAFE, 0.0, 0.6, 0.4)),
+                    (SR, ap(SAFE, 0.5, 0.6, 0.31)),
+                ],
+                verdict: take(SR),
+                impasses: vec![],
+            },
+            Case {
+                name: "SR informative enough but without progress: not SR",
+                ca,
+                others: vec![
+                    (E, ap(SAFE, 0.0, 0.6, 0.2)),
+                    (EP, ap(SAFE, 0.0, 0.6, 0.4)),
+                    (SR, ap(SAFE, 0.5, 0.5, 0.4)),
+                ],
+                verdict: take(EP),
+                impasses: vec![],
+            },
+            Case {
+                name: "SR just below (1 - P_z_i_delta) of the information: not SR",
+                ca,
+                others: vec![
+                    (E, ap(SAFE, 0.0, 0.6, 0.2)),
+                    (EP, ap(SAFE, 0.0, 0.6, 0.4)),
+                    (SR, ap(SAFE, 0.5, 0.9, 0.299)),
+                ],
+                verdict: take(EP),
+                impasses: vec![],
+            },
+            Case {
+                name: "the most informative violates constraints: the next, SR rule against it",
+                ca,
+                others: vec![
+                    (E, ap(SAFE, 0.0, 0.6, 0.2)),
+                    (EP, ap(RISKY, 0.0, 0.6, 0.4)),
+                    (SR, ap(SAFE, 0.5, 0.9, 0.1)),
+                ],
+                verdict: take(E),
+                impasses: vec![],
+            },
+            Case {
+                name: "SR replaces the best but violates constraints; the next candidate is SR again",
+                ca,
+                others: vec![
+                    (E, ap(SAFE, 0.0, 0.6, 0.2)),
+                    (EP, ap(SAFE, 0.0, 0.6, 0.4)),
+                    (SR, ap(RISKY, 0.5, 0.9, 0.35)),
+                ],
+                verdict: fallback(),
+                impasses: vec![],
+            },
+            Case {
+                name: "SR replaces every candidate (0.35 >= 0.75 * 0.1) and violates constraints: CA",
+                ca,
+                others: vec![
+                    (E, ap(SAFE, 0.0, 0.6, 0.1)),
+                    (EP, ap(SAFE, 0.0, 0.6, 0.4)),
+                    (SR, ap(RISKY, 0.5, 0.9, 0.35)),
+                ],
+                verdict: fallback(),
+                impasses: vec![],
+            },
+            Case {
+                name: "all violate constraints: CA",
+                ca,
+                others: vec![
+                    (E, ap(RISKY, 0.0, 0.6, 0.2)),
+                    (EP, ap(RISKY, 0.0, 0.6, 0.4)),
+                    (SR, ap(RISKY, 0.5, 0.9, 0.1)),
+                ],
+                verdict: fallback(),
+                impasses: vec![],
+            },
+        ];
+        run(with_goal, |ex| respond_a2(&cfg, ex, true));
+
+        let without_goal = vec![
+            Case {
+                name: "no goal: SR is not consulted",
+                ca,
+                others: vec![(E, ap(SAFE, 0.0, 0.6, 0.4)), (EP, ap(SAFE, 0.0, 0.6, 0.2))],
+                verdict: take(E),
+                impasses: vec![],
+            },
+            Case {
+                name: "no goal, ties keep the proposal order E, EP",
+                ca,
+                others: vec![(E, ap(SAFE, 0.0, 0.6, 0.3)), (EP, ap(SAFE, 0.0, 0.6, 0.3))],
+                verdict: take(E),
+                impasses: vec![],
+            },
+        ];
+        run(without_goal, |ex| respond_a2(&cfg, ex, false));
+    }
+
+    #[test]
+    fn algorithm_a3_every_branch() {
+        let cfg = ResponseConfig::paper();
+        let ca = ap(0.9, 0.0, 0.0, 0.0);
+        let near = backtracking_name(7);
+        let far = backtracking_name(6);
+        let path = [near.clone(), far.clone()];
+        let leak = |s: &String| -> &'static str { Box::leak(s.clone().into_boxed_str()) };
+        let (n, f) = (leak(&near), leak(&far));
+        let new_branch = |m: &str, fb: bool| Verdict::NewBranch {
+            mechanism: m.into(),
+            fallback: fb,
+        };
+        let backtrack = |index: usize, m: &str| Verdict::Backtrack {
+            index,
+            mechanism: m.into(),
+        };
+        let cases = vec![
+            Case {
+                name: "information and progress again: new branch, most informative",
+                ca,
+                others: vec![
+                    (E, ap(SAFE, 0.0, 0.6, 0.2)),
+                    (EP, ap(SAFE, 0.0, 0.6, 0.3)),
+                    (n, ap(SAFE, 0.9, 0.0, 0.0)),
+                    (f, ap(SAFE, 0.9, 0.0, 0.0)),
+                ],
+                verdict: new_branch(EP, false),
+                impasses: vec![],
+            },
+            Case {
+                name: "new branch, but its mechanism violates constraints: CA",
+                ca,
+                others: vec![
+                    (E, ap(SAFE, 0.0, 0.6, 0.2)),
+                    (EP, ap(RISKY, 0.0, 0.6, 0.3)),
+                    (n, ap(SAFE, 0.9, 0.0, 0.0)),
+                    (f, ap(SAFE, 0.9, 0.0, 0.0)),
+                ],
+                verdict: new_branch(CA, true),
+                impasses: vec![],
+            },
+            Case {
+                name: "the most informative lacks progress: backtrack to the farthest state",
+                ca,
+                others: vec![
+                    (E, ap(SAFE, 0.0, 0.9, 0.2)),
+                    (EP, ap(SAFE, 0.0, 0.4, 0.3)),
+                    (n, ap(SAFE, 0.9, 0.0, 0.0)),
+                    (f, ap(SAFE, 0.5, 0.0, 0.0)),
+                ],
+                verdict: backtrack(1, f),
+                impasses: vec![],
+            },
+            Case {
+                name: "no information: backtrack; farthest not desirable enough: nearer",
+                ca,
+                others: vec![
+                    (E, ap(SAFE, 0.0, 0.9, 0.0)),
+                    (EP, ap(SAFE, 0.0, 0.9, 0.0)),
+                    (n, ap(SAFE, 0.9, 0.0, 0.0)),
+                    (f, ap(SAFE, 0.1, 0.0, 0.0)),
+                ],
+                verdict: backtrack(0, n),
+                impasses: vec![],
+            },
+            Case {
+                name: "farthest violates constraints: nearer",
+                ca,
+                others: vec![
+                    (E, ap(SAFE, 0.0, 0.9, 0.0)),
+                    (EP, ap(SAFE, 0.0, 0.9, 0.0)),
+                    (n, ap(SAFE, 0.2, 0.0, 0.0)),
+                    (f, ap(RISKY, 0.9, 0.0, 0.0)),
+                ],
+                verdict: backtrack(0, n),
+                impasses: vec![],
+            },
+            Case {
+                name: "no path state reachable: CA",
+                ca,
+                others: vec![
+                    (E, ap(SAFE, 0.0, 0.9, 0.0)),
+                    (EP, ap(SAFE, 0.0, 0.9, 0.0)),
+                    (n, ap(RISKY, 0.9, 0.0, 0.0)),
+                    (f, ap(SAFE, 0.05, 0.0, 0.0)),
+                ],
+                verdict: fallback(),
+                impasses: vec![],
+            },
+        ];
+        run(cases, |ex| respond_a3(&cfg, ex, &path));
+        // An empty path: CA.
+        let ex = expected(&[
+            (CA, ca),
+            (E, ap(SAFE, 0.0, 0.1, 0.0)),
+            (EP, ap(SAFE, 0.0, 0.1, 0.0)),
+        ]);
+        assert_eq!(respond_a3(&cfg, &ex, &[]).verdict, fallback());
+    }
+
+    #[test]
+    fn constraint_rule() {
+        let cfg = ResponseConfig::paper();
+        let ca = ap(0.6, 0.0, 0.0, 0.0);
+        assert!(passes_constraints(
+            &cfg,
+            &ap(0.95, 0., 0., 0.),
+            &ap(1.0, 0., 0., 0.)
+        ));
+        assert!(passes_constraints(&cfg, &ap(0.6, 0., 0., 0.), &ca));
+        assert!(!passes_constraints(&cfg, &ap(0.59, 0., 0., 0.), &ca));
+    }
+}
+
+mod controller {
+    use super::*;
+
+    type Eval = ScriptedEvaluator<2, 2>;
+
+    fn state(x: f64) -> IsoGaussian<2> {
+        IsoGaussian::new(Vector2::new(x, 0.0), 0.2 / 3.0)
+    }
+
+    fn input(x: f64, goal: bool, seed: u64) -> DecisionInput<2> {
+        DecisionInput {
+            state: state(x),
+            goal: goal.then(|| IsoGaussian::new(Vector2::new(10.0, 0.0), 0.5 / 3.0)),
+            seed,
+        }
+    }
+
+    fn act(k: f64) -> SVector<f64, 2> {
+        Vector2::new(k, -k)
+    }
+
+    /// An evaluator where every mechanism has a distinct action and zero appraisals.
+    fn base() -> Eval {
+        let mut e = Eval::new();
+        for (k, n) in [CA, SR, SRP, SRE, E, EP, AKS].iter().enumerate() {
+            e.set(*n, ap(0.0, 0.0, 0.0, 0.0), vec![act(k as f64)]);
+        }
+        e
+    }
+
+    /// A1 finds SR reachable.
+    fn reachable(e: &mut Eval) {
+        e.set(CA, ap(0.9, 0.0, 0.0, 0.0), vec![act(0.0)]);
+        e.set(SR, ap(SAFE, 0.6, 0.9, 0.0), vec![act(1.0)]);
+        e.set(SRP, ap(SAFE, 0.5, 0.9, 0.0), vec![act(2.0)]);
+        e.set(SRE, ap(SAFE, 0.4, 0.9, 0.0), vec![act(3.0)]);
+    }
+
+    /// A1 hits the no-change impasse.
+    fn stuck_goal(e: &mut Eval) {
+        e.set(SR, ap(SAFE, 0.6, 0.1, 0.0), vec![act(1.0)]);
+        e.set(SRP, ap(SAFE, 0.5, 0.1, 0.0), vec![act(2.0)]);
+        e.set(SRE, ap(SAFE, 0.4, 0.1, 0.0), vec![act(3.0)]);
+    }
+
+    /// A2 can explore with E.
+    fn explorable(e: &mut Eval) {
+        e.set(CA, ap(0.9, 0.0, 0.0, 0.0), vec![act(0.0)]);
+        e.set(E, ap(SAFE, 0.0, 0.9, 0.5), vec![act(4.0)]);
+        e.set(EP, ap(SAFE, 0.0, 0.9, 0.3), vec![act(5.0)]);
+    }
+
+    /// A2 finds no information.
+    fn exhausted(e: &mut Eval) {
+        e.set(CA, ap(0.9, 0.0, 0.0, 0.0), vec![act(0.0)]);
+        e.set(E, ap(SAFE, 0.0, 0.9, 0.0), vec![act(4.0)]);
+        e.set(EP, ap(SAFE, 0.0, 0.9, 0.0), vec![act(5.0)]);
+    }
+
+    fn controller() -> AffectiveController<2> {
+        AffectiveController::new(ResponseConfig::paper()).unwrap()
+    }
+
+    #[test]
+    fn first_decision_a1_with_goal_a2_without() {
+        let mut e = base();
+        reachable(&mut e);
+        explorable(&mut e);
+        let mut c = controller();
+        let d = c.decide_with(&input(0.0, true, 1), &e);
+        assert_eq!(d.record.algorithms, vec![Algorithm::A1]);
+        assert_eq!(d.record.chosen, SR);
+        assert_eq!(d.action, act(1.0));
+        assert_eq!(d.record.action, vec![1.0, -1.0]);
+        assert_eq!(d.record.next_algorithm, Algorithm::A1);
+        let names: Vec<_> = d
+            .record
+            .mechanisms
+            .iter()
+            .map(|m| m.name.as_str())
+            .collect();
+        assert_eq!(names, vec![CA, SR, SRP, SRE]);
+
+        let mut c = controller();
+        let d = c.decide_with(&input(0.0, false, 1), &e);
+        assert_eq!(d.record.algorithms, vec![Algorithm::A2]);
+        assert_eq!(d.record.chosen, E);
+        let names: Vec<_> = d
+            .record
+            .mechanisms
+            .iter()
+            .map(|m| m.name.as_str())
+            .collect();
+        assert_eq!(names, vec![CA, E, EP]);
+    }
+
+    #[test]
+    fn reflective_chain_reuses_evaluations() {
+        let mut e = base();
+        stuck_goal(&mut e);
+        exhausted(&mut e);
+        let mut c = controller();
+        // Build some history first (A2 exploring without a goal).
+        let mut e2 = base();
+        explorable(&mut e2);
+        for x in 0..3 {
+            c.decide_with(&input(x as f64, false, 10 + x), &e2);
+        }
+        e.clear_calls();
+        // Now the goal is known, A2 starts (last mechanism E) ... force A1 by a fresh controller
+        // with history: use a goal from the start instead.
+        let mut c = controller();
+        let mut e1 = base();
+        reachable(&mut e1);
+        c.decide_with(&input(0.0, true, 20), &e1);
+        c.decide_with(&input(1.0, true, 21), &e1);
+        let d = c.decide_with(&input(2.0, true, 22), &e);
+        assert_eq!(
+            d.record.algorithms,
+            vec![Algorithm::A1, Algorithm::A2, Algorithm::A3]
+        );
+        let impasses: Vec<_> = d
+            .record
+            .impasses
+            .iter()
+            .map(|i| (i.algorithm, i.impasse))
+            .collect();
+        assert_eq!(
+            impasses,
+            vec![
+                (Algorithm::A1, Impasse::NoChange),
+                (Algorithm::A2, Impasse::NoInformation)
+            ]
+        );
+        // Every name evaluated once: CA and SR shared between the algorithms.
+        let mut calls = e.calls();
+        calls.sort();
+        let mut dedup = calls.clone();
+        dedup.dedup();
+        assert_eq!(calls, dedup, "no mechanism evaluated twice in one decision");
+        let names: Vec<_> = d
+            .record
+            .mechanisms
+            .iter()
+            .map(|m| m.name.as_str())
+            .collect();
+        assert_eq!(
+            names,
+            vec![CA, SR, SRP, SRE, E, EP, "SR[bt 1]", "SR[bt 0]"],
+            "A2 reuses CA and SR, A3 reuses CA, E, EP"
+        );
+        assert_eq!(
+            d.record.mechanism("SR[bt 1]").unwrap().target,
+            Some(vec![1.0, 0.0])
+        );
+        // Unscripted backtracking SRs have zero desirability: CA, A3 kept.
+        assert_eq!(d.record.chosen, CA);
+        assert!(d.record.fallback);
+        assert_eq!(d.record.next_algorithm, Algorithm::A3);
+        // The first backtracking path leads back to the start.
+        assert_eq!(d.record.backtracking_path, vec![1, 0]);
+    }
+
+    #[test]
+    fn transitions_of_figure_4() {
+        // A1 takes SRP -> next A1.
+        let mut e = base();
+        reachable(&mut e);
+        e.set(SRP, ap(SAFE, 0.9, 0.9, 0.0), vec![act(2.0)]);
+        let mut c = controller();
+        let d = c.decide_with(&input(0.0, true, 1), &e);
+        assert_eq!(
+            (d.record.chosen.as_str(), d.record.next_algorithm),
+            (SRP, Algorithm::A1)
+        );
+        // A1 falls back to CA -> A1 again.
+        for n in [SR, SRP, SRE] {
+            e.set(n, ap(RISKY, 0.9, 0.9, 0.0), vec![act(1.0)]);
+        }
+        let d = c.decide_with(&input(0.1, true, 2), &e);
+        assert_eq!(d.record.algorithms, vec![Algorithm::A1]);
+        assert_eq!(
+            (d.record.chosen.as_str(), d.record.next_algorithm),
+            (CA, Algorithm::A1)
+        );
+        // A1 impasse -> A2 takes SR (informative enough, progress) -> next A1.
+        let mut e = base();
+        stuck_goal(&mut e);
+        explorable(&mut e);
+        e.set(SR, ap(SAFE, 0.6, 0.1, 0.45), vec![act(1.0)]);
+        let d = c.decide_with(&input(0.2, true, 3), &e);
+        // SR has progress 0.1: the SR-instead-of-explore rule does not apply; E is taken.
+        assert_eq!(d.record.algorithms, vec![Algorithm::A1, Algorithm::A2]);
+        assert_eq!(
+            (d.record.chosen.as_str(), d.record.next_algorithm),
+            (E, Algorithm::A2)
+        );
+        // Next decision starts in A2; SR now informative and with progress: SR -> next A1.
+        e.set(SR, ap(SAFE, 0.6, 0.9, 0.45), vec![act(1.0)]);
+        let d = c.decide_with(&input(0.3, true, 4), &e);
+        assert_eq!(d.record.algorithms, vec![Algorithm::A2]);
+        assert_eq!(
+            (d.record.chosen.as_str(), d.record.next_algorithm),
+            (SR, Algorithm::A1)
+        );
+        // A2 falls back to CA -> A2 kept (without a goal).
+        let mut e = base();
+        e.set(CA, ap(0.9, 0.0, 0.0, 0.0), vec![act(0.0)]);
+        e.set(E, ap(RISKY, 0.0, 0.9, 0.5), vec![act(4.0)]);
+        e.set(EP, ap(RISKY, 0.0, 0.9, 0.3), vec![act(5.0)]);
+        let mut c = controller();
+        let d = c.decide_with(&input(0.0, false, 5), &e);
+        assert_eq!(
+            (d.record.chosen.as_str(), d.record.next_algorithm),
+            (CA, Algorithm::A2)
+        );
+        // A1 as the next algorithm but the goal went away: A2.
+        let mut e = base();
+        reachable(&mut e);
+        explorable(&mut e);
+        let mut c = controller();
+        c.decide_with(&input(0.0, true, 6), &e);
+        let d = c.decide_with(&input(0.5, false, 7), &e);
+        assert_eq!(d.record.algorithms, vec![Algorithm::A2]);
+    }
+
+    /// Explore along x = 0, 1, .., n-1 (nodes 0..n), then hit the no-information impasse.
+    fn explored_line(c: &mut AffectiveController<2>, n: usize) -> Eval {
+        let mut e = base();
+        explorable(&mut e);
+        for x in 0..n {
+            let d = c.decide_with(&input(x as f64, false, x as u64), &e);
+            assert_eq!(d.record.chosen, E);
+        }
+        exhausted(&mut e);
+        e
+    }
+
+    #[test]
+    fn backtracking_target_choice_and_path_consumption() {
+        let mut c = controller();
+        let mut e = explored_line(&mut c, 5);
+        // Impasse at x = 5 (node 5): path back to the start [4, 3, 2, 1, 0]; SR towards 4 and 3
+        // evaluated; the farther (3) desirable and safe.
+        e.set("SR[bt 4]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(14.0)]);
+        e.set("SR[bt 3]", ap(SAFE, 0.5, 0.0, 0.0), vec![act(13.0)]);
+        let d = c.decide_with(&input(5.0, false, 100), &e);
+        assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
+        assert_eq!(d.record.chosen, "SR[bt 3]");
+        assert_eq!(d.action, act(13.0));
+        assert_eq!(d.record.next_algorithm, Algorithm::A3);
+        assert_eq!(
+            d.record.backtracking_path,
+            vec![2, 1, 0],
+            "4 and 3 consumed"
+        );
+        assert_eq!(c.tree().cursor(), Some(3));
+        assert_eq!(c.tree().nodes().len(), 6);
+
+        // Backtracking: starts in A3, the state is not appended; SR towards 2 and 1; the farther
+        // is not desirable enough: the nearer.
+        e.set("SR[bt 2]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(12.0)]);
+        e.set("SR[bt 1]", ap(SAFE, 0.1, 0.0, 0.0), vec![act(11.0)]);
+        let d = c.decide_with(&input(3.2, false, 101), &e);
+        assert_eq!(d.record.algorithms, vec![Algorithm::A3]);
+        assert_eq!(d.record.chosen, "SR[bt 2]");
+        assert_eq!(d.record.backtracking_path, vec![1, 0]);
+        assert_eq!(c.tree().nodes().len(), 6, "no append while backtracking");
+
+        // Nothing reachable: CA, the path is kept, A3 again.
+        e.set("SR[bt 1]", ap(RISKY, 0.9, 0.0, 0.0), vec![act(11.0)]);
+        e.set("SR[bt 0]", ap(RISKY, 0.9, 0.0, 0.0), vec![act(10.0)]);
+        let d = c.decide_with(&input(2.1, false, 102), &e);
+        assert_eq!((d.record.chosen.as_str(), d.record.fallback), (CA, true));
+        assert_eq!(d.record.backtracking_path, vec![1, 0]);
+        assert_eq!(d.record.next_algorithm, Algorithm::A3);
+
+        // The start reached: the path is used up and a new one is picked. The tree is a single
+        // branch, so there is no other leaf: the new path leads back to the start again, from
+        // node 0 that is empty.
+        e.set("SR[bt 0]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(10.0)]);
+        let d = c.decide_with(&input(2.0, false, 103), &e);
+        assert_eq!(d.record.chosen, "SR[bt 0]");
+        assert_eq!(c.tree().cursor(), Some(0));
+        assert_eq!(c.tree().paths_built(), 2);
+        assert!(d.record.backtracking_path.is_empty());
+    }
+
+    #[test]
+    fn new_branch_when_information_again() {
+        let mut c = controller();
+        let mut e = explored_line(&mut c, 5);
+        e.set("SR[bt 4]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(14.0)]);
+        e.set("SR[bt 3]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(13.0)]);
+        let d = c.decide_with(&input(5.0, false, 100), &e);
+        assert_eq!(d.record.chosen, "SR[bt 3]");
+        // Near node 3 information can be gained again: a new branch from node 3 (in the middle
+        // of the root branch, which is split), E taken, next decision in A2.
+        explorable(&mut e);
+        let d = c.decide_with(&input(3.1, false, 101), &e);
+        assert_eq!(d.record.algorithms, vec![Algorithm::A3]);
+        assert!(d.record.new_branch);
+        assert_eq!(
+            (d.record.chosen.as_str(), d.record.next_algorithm),
+            (E, Algorithm::A2)
+        );
+        assert!(d.record.backtracking_path.is_empty());
+        let t = c.tree();
+        assert_eq!(t.nodes().len(), 7);
+        let n6 = t.node(6);
+        assert_eq!((n6.step, n6.parent), (6, Some(3)));
+        assert_eq!(t.branches()[0].nodes, vec![0, 1, 2, 3]);
+        assert_eq!(t.branches()[1].nodes, vec![4, 5]);
+        assert_eq!(t.branches()[2].nodes, vec![6]);
+        assert_eq!(t.current_branch(), 2);
+        // Exploring on: appended to the new branch.
+        let d = c.decide_with(&input(3.1, false, 102), &e);
+        assert_eq!(d.record.algorithms, vec![Algorithm::A2]);
+        assert_eq!(c.tree().branches()[2].nodes, vec![6, 7]);
+        // The next impasse: a random path to another leaf (5, the only one), never back into
+        // the current branch.
+        exhausted(&mut e);
+        let d = c.decide_with(&input(3.3, false, 103), &e);
+        assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
+        let names: Vec<_> = d
+            .record
+            .mechanisms
+            .iter()
+            .map(|m| m.name.as_str())
+            .collect();
+        assert_eq!(names, vec![CA, E, EP, "SR[bt 7]", "SR[bt 6]"]);
+        assert_eq!(d.record.backtracking_path, vec![7, 6, 3, 4, 5]);
+    }
+
+    #[test]
+    fn new_branch_with_unsafe_explore_falls_back_and_stays_in_a3() {
+        let mut c = controller();
+        let mut e = explored_line(&mut c, 3);
+        let d = c.decide_with(&input(3.0, false, 50), &e);
+        assert_eq!(d.record.chosen, CA);
+        assert_eq!(d.record.next_algorithm, Algorithm::A3);
+        e.set(E, ap(RISKY, 0.0, 0.9, 0.5), vec![act(4.0)]);
+        e.set(EP, ap(RISKY, 0.0, 0.9, 0.3), vec![act(5.0)]);
+        let d = c.decide_with(&input(3.0, false, 51), &e);
+        assert!(d.record.new_branch);
+        assert_eq!((d.record.chosen.as_str(), d.record.fallback), (CA, true));
+        assert_eq!(d.record.next_algorithm, Algorithm::A3);
+    }
+
+    #[test]
+    fn aks_controller_takes_its_one_mechanism() {
+        let mut e = base();
+        e.set(AKS, ap(0.5, 0.0, 0.2, 0.3), vec![act(6.0)]);
+        let spec: ControllerSpec = serde_json::from_str(r#""active_knowledge_search""#).unwrap();
+        let mut c = spec.build::<2, 2>().unwrap();
+        assert_eq!(c.name(), "AKS");
+        let d = c.decide(&input(0.0, true, 1), &e);
+        assert_eq!(d.record.algorithms, vec![Algorithm::Aks]);
+        assert_eq!(d.record.chosen, AKS);
+        assert_eq!(d.action, act(6.0));
+        assert_eq!(e.calls(), vec![AKS.to_string()]);
+        let d = c.decide(&input(0.0, true, 2), &e);
+        assert_eq!(d.record.step, 1);
+    }
+
+    #[test]
+    fn controllers_swap_by_configuration() {
+        let spec: ControllerSpec = serde_json::from_str(
+            r#"{"affective_responses": {"p_z_p_lim": 0.5, "p_z_i_lim": 0.0, "p_z_i_delta": 0.25,
+                "p_z_c_lim": 0.95, "p_min_backtracking": 0.1, "max_backtracking_evaluations": 2}}"#,
+        )
+        .unwrap();
+        assert_eq!(
+            spec,
+            ControllerSpec::AffectiveResponses(ResponseConfig::paper())
+        );
+        let mut c = spec.build::<2, 2>().unwrap();
+        assert_eq!(c.name(), "AR");
+        let mut e = base();
+        explorable(&mut e);
+        let d = c.decide(&input(0.0, false, 1), &e);
+        assert_eq!(d.record.chosen, E);
+        let bad = ControllerSpec::AffectiveResponses(ResponseConfig {
+            p_z_c_lim: 1.5,
+            ..ResponseConfig::paper()
+        });
+        assert_eq!(bad.build::<2, 2>().err().unwrap().field, "p_z_c_lim");
+    }
+
+    #[test]
+    fn decision_record_round_trips_through_json() {
+        let mut e = base();
+        stuck_goal(&mut e);
+        explorable(&mut e);
+        let mut c = controller();
+        let mut record = c.decide_with(&input(0.0, true, 1), &e).record;
+        // Wall times do not round-trip bit-exactly through decimal text.
+        record.timings = Timings::default();
+        let json = serde_json::to_string(&record).unwrap();
+        assert!(json.contains(r#""algorithms":["A1","A2"]"#), "{json}");
+        assert!(json.contains(r#""impasse":"no_change""#), "{json}");
+        let back: DecisionRecord = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, record);
+    }
+
+    #[test]
+    fn targets_share_one_baseline_per_decision_and_are_seeded() {
+        let s = state(0.0);
+        let g = IsoGaussian::new(Vector2::new(3.0, 0.0), 0.5 / 3.0);
+        let ctx = ProposalContext {
+            state: &s,
+            goal: Some(&g),
+            backtracking: &[],
+            seed: 9,
+        };
+        let a = propose(Algorithm::A1, &ctx);
+        let b = propose(Algorithm::A1, &ctx);
+        assert_eq!(a, b);
+        use appraise_idiom::AttentionMechanism;
+        let baselines: Vec<f64> = a[1..]
+            .iter()
+            .map(|p| p.mechanism.target().unwrap().baseline)
+            .collect();
+        assert!(baselines.iter().all(|&x| x == baselines[0]));
+        let other = propose(Algorithm::A1, &ProposalContext { seed: 10, ..ctx });
+        assert_ne!(other[1].mechanism.target().unwrap().baseline, baselines[0]);
+    }
+}
+
+mod tree {
+    use super::*;
+    use appraise_idiom::stream_rng;
+    use proptest::prelude::*;
+
+    fn s(x: f64) -> IsoGaussian<1> {
+        IsoGaussian::new(SVector::<f64, 1>::new(x), 0.1)
+    }
+
+    fn line(n: usize) -> StateTree<1> {
+        let mut t = StateTree::new();
+        for i in 0..n {
+            t.visit(i, s(i as f64));
+        }
+        t
+    }
+
+    #[test]
+    fn split_in_the_middle() {
+        let mut t = line(5);
+        t.set_path_to_backtrack(&mut stream_rng(0, 0));
+        assert_eq!(t.path(), &[3, 2, 1, 0]);
+        assert!(!t.consume(1)); // reached node 2
+        assert_eq!(t.cursor(), Some(2));
+        let b = t.open_branch();
+        assert!(t.path().is_empty());
+        assert_eq!(t.branches()[0].nodes, vec![0, 1, 2]);
+        assert_eq!(t.branches()[1].nodes, vec![3, 4]);
+        assert_eq!(t.branches()[1].parent, Some(2));
+        assert_eq!(t.branches()[b].parent, Some(2));
+        assert_eq!(t.node(3).branch, 1);
+        let n = t.visit(5, s(2.5));
+        assert_eq!(t.node(n).parent, Some(2));
+        assert_eq!(t.node(n).branch, b);
+        // Opening again at once is a no-op.
+        assert_eq!(t.open_branch(), b);
+    }
+
+    #[test]
+    fn split_at_the_end() {
+        let mut t = line(3);
+        // A second branch from node 1, then the robot goes back to the leaf 2 of branch 0.
+        t.split(1);
+        // Cursor at the end of the current branch: visit just appends.
+        assert_eq!(t.current_branch(), 1);
+        let mut t = line(3);
+        t.set_path_to_backtrack(&mut stream_rng(0, 0));
+        t.consume(0); // reach node 1
+        t.open_branch();
+        t.visit(3, s(1.5)); // node 3 in branch 2 from node 1
+        // Back to the end of branch 1 (node 2), which is a leaf of another branch.
+        let mut rng = stream_rng(1, 0);
+        t.set_path_to_backtrack(&mut rng);
+        assert_eq!(t.path(), &[1, 2]);
+        assert!(t.consume(1));
+        assert_eq!(t.cursor(), Some(2));
+        let branches_before = t.branches().len();
+        assert_eq!(t.split(2), None, "nothing to split at the end");
+        let b = t.open_branch();
+        assert_eq!(t.branches().len(), branches_before + 1);
+        assert_eq!(t.branches()[b].parent, Some(2));
+        assert_eq!(t.branches()[1].nodes, vec![2]);
+        t.visit(4, s(2.5));
+        assert_eq!(t.node(4).parent, Some(2));
+    }
+
+    #[test]
+    fn ancestors_across_branches() {
+        let mut t = line(4); // 0 1 2 3
+        t.set_path_to_backtrack(&mut stream_rng(0, 0));
+        t.consume(1); // at 1
+        t.open_branch();
+        t.visit(4, s(1.1)); // 4
+        t.visit(5, s(1.2)); // 5
+        t.set_path_to_backtrack(&mut stream_rng(0, 1));
+        t.consume(0); // at 4
+        t.open_branch(); // split branch of 4 after 4
+        t.visit(6, s(1.3)); // 6
+        let anc: Vec<_> = t.ancestors(6).collect();
+        assert_eq!(anc, vec![4, 1, 0]);
+        assert_eq!(t.path_to_start(6), vec![4, 1, 0]);
+        assert_eq!(t.path_between(6, 3), vec![4, 1, 2, 3]);
+        assert_eq!(t.path_between(0, 5), vec![1, 4, 5]);
+        let mut leaves = t.other_leaves(6);
+        leaves.sort();
+        assert_eq!(leaves, vec![3, 5]);
+    }
+
+    #[derive(Clone, Debug)]
+    enum Op {
+        Visit,
+        SetPath(u64),
+        Consume(usize),
+        OpenBranch,
+    }
+
+    fn op() -> impl Strategy<Value = Op> {
+        prop_oneof![
+            3 => Just(Op::Visit),
+            1 => any::<u64>().prop_map(Op::SetPath),
+            2 => (0usize..4).prop_map(Op::Consume),
+            1 => Just(Op::OpenBranch),
+        ]
+    }
+
+    fn apply(t: &mut StateTree<1>, ops: &[Op]) {
+        for (step, o) in ops.iter().enumerate() {
+            match *o {
+                Op::Visit => {
+                    t.visit(step, s(step as f64));
+                }
+                Op::SetPath(seed) => {
+                    t.set_path_to_backtrack(&mut stream_rng(seed, 0));
+                }
+                Op::Consume(k) => {
+                    if k < t.path().len() {
+                        t.consume(k);
+                    }
+                }
+                Op::OpenBranch => {
+                    t.open_branch();
+                }
+            }
+        }
+    }
+
+    fn is_walk(t: &StateTree<1>, from: NodeId, path: &[NodeId]) -> bool {
+        let mut prev = from;
+        for &n in path {
+            let adjacent = t.node(n).parent == Some(prev) || t.node(prev).parent == Some(n);
+            if !adjacent {
+                return false;
+            }
+            prev = n;
+        }
+        true
+    }
+
+    fn well_formed(t: &StateTree<1>) {
+        for (b, br) in t.branches().iter().enumerate() {
+            let mut prev = br.parent;
+            for &n in &br.nodes {
+                assert_eq!(t.node(n).branch, b);
+                assert_eq!(t.node(n).parent, prev, "branches are chains");
+                prev = Some(n);
+            }
+        }
+        let total: usize = t.branches().iter().map(|b| b.nodes.len()).sum();
+        assert_eq!(total, t.nodes().len());
+    }
+
+    proptest! {
+        #[test]
+        fn a_path_to_the_start_exists_after_any_sequence(ops in prop::collection::vec(op(), 0..60)) {
+            let mut t = StateTree::new();
+            apply(&mut t, &ops);
+            well_formed(&t);
+            if let Some(c) = t.cursor() {
+                let p = t.path_to_start(c);
+                prop_assert!(is_walk(&t, c, &p));
+                if c != 0 {
+                    prop_assert_eq!(p.last().copied(), Some(0));
+                } else {
+                    prop_assert!(p.is_empty());
+                }
+            }
+            for n in 0..t.nodes().len() {
+                prop_assert_eq!(t.ancestors(n).last().unwrap_or(0), 0);
+            }
+            // The backtracking path is always a walk from the cursor.
+            if let Some(c) = t.cursor() {
+                prop_assert!(is_walk(&t, c, t.path()));
+            }
+        }
+
+        #[test]
+        fn random_paths_never_return_to_the_current_branch(
+            ops in prop::collection::vec(op(), 1..60),
+            seed in any::<u64>(),
+        ) {
+            let mut t = StateTree::new();
+            apply(&mut t, &ops);
+            let Some(c) = t.cursor() else { return Ok(()); };
+            let p = t.random_path(c, &mut stream_rng(seed, 0));
+            prop_assert!(is_walk(&t, c, &p));
+            let own = t.node(c).branch;
+            if t.other_leaves(c).is_empty() {
+                prop_assert_eq!(p, t.path_to_start(c));
+            } else {
+                let last = *p.last().unwrap();
+                prop_assert!(t.is_leaf(last));
+                prop_assert_ne!(t.node(last).branch, own);
+                // Once off the current branch, never back on it.
+                let first_off = p.iter().position(|&n| t.node(n).branch != own).unwrap();
+                prop_assert!(p[first_off..].iter().all(|&n| t.node(n).branch != own));
+            }
+        }
+    }
+}
+
+mod config {
+    use super::*;
+
+    #[test]
+    fn validate_names_the_bad_field() {
+        assert!(ResponseConfig::paper().validate().is_ok());
+        let cases: Vec<(&str, ResponseConfig)> = vec![
+            (
+                "p_z_p_lim",
+                ResponseConfig {
+                    p_z_p_lim: -0.1,
+                    ..ResponseConfig::paper()
+                },
+            ),
+            (
+                "p_z_i_lim",
+                ResponseConfig {
+                    p_z_i_lim: 1.0,
+                    ..ResponseConfig::paper()
+                },
+            ),
+            (
+                "p_z_i_delta",
+                ResponseConfig {
+                    p_z_i_delta: f64::NAN,
+                    ..ResponseConfig::paper()
+                },
+            ),
+            (
+                "p_z_c_lim",
+                ResponseConfig {
+                    p_z_c_lim: 2.0,
+                    ..ResponseConfig::paper()
+                },
+            ),
+            (
+                "p_min_backtracking",
+                ResponseConfig {
+                    p_min_backtracking: -1.0,
+                    ..ResponseConfig::paper()
+                },
+            ),
+            (
+                "max_backtracking_evaluations",
+                ResponseConfig {
+                    max_backtracking_evaluations: 0,
+                    ..ResponseConfig::paper()
+                },
+            ),
+        ];
+        for (field, c) in cases {
+            let err = c.validate().unwrap_err();
+            assert_eq!(err.field, field);
+            assert!(err.to_string().contains(field));
+            assert!(AffectiveController::<2>::new(c).is_err());
+        }
+    }
+
+    #[test]
+    fn unknown_fields_are_rejected() {
+        let json = serde_json::to_string(&ResponseConfig::paper()).unwrap();
+        let back: ResponseConfig = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, ResponseConfig::paper());
+        let bad = json.replace("p_z_p_lim", "p_z_p_limit");
+        let err = serde_json::from_str::<ResponseConfig>(&bad).unwrap_err();
+        assert!(err.to_string().contains("p_z_p_limit"), "{err}");
+    }
+}

@@ -1,0 +1,283 @@
+//! The state tree of visited decision steps and the backtracking path through it.
+
+use appraise_idiom::{DecisionRng, IsoGaussian};
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+
+/// Index of a node (a visited decision step) in a [`StateTree`]; nodes are numbered in the order
+/// they were visited, the root (the start) is node 0.
+pub type NodeId = usize;
+/// Index of a branch in a [`StateTree`]; the root branch is branch 0.
+pub type BranchId = usize;
+
+/// One visited decision step.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TreeNode<const DS: usize> {
+    /// The decision step at which the state was visited.
+    pub step: usize,
+    /// The state distribution `p(z_s^t)` at that step (its mean is the visited state); a
+    /// backtracking target towards this node uses it as `p(Z_s^*)`.
+    pub state: IsoGaussian<DS>,
+    /// The node this one was reached from (`None` for the root).
+    pub parent: Option<NodeId>,
+    /// The branch the node belongs to.
+    pub branch: BranchId,
+}
+
+/// A branch: a chain of nodes, each the child of the one before; its first node is a child of
+/// [`Branch::parent`] (a node of another branch), or the root.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Branch {
+    /// The node the branch grows from (`None` for the root branch).
+    pub parent: Option<NodeId>,
+    /// The branch's nodes, in visiting order.
+    pub nodes: Vec<NodeId>,
+}
+
+/// The state tree of Algorithm A3: every visited decision step, organised in branches, with the
+/// robot's position in it (the *cursor*) and the path currently being backtracked, `ℙ_BT`.
+///
+/// * [`visit`](Self::visit) appends a state as a child of the cursor: to the end of the current
+///   branch, or — when backtracking moved the cursor elsewhere — to a new branch opened there.
+/// * [`open_branch`](Self::open_branch) (`create_new_state_branch()`) opens a new branch at the
+///   cursor, splitting the cursor's branch when the cursor is in its middle.
+/// * [`set_path_to_backtrack`](Self::set_path_to_backtrack): the first path leads back to the
+///   start ([`path_to_start`](Self::path_to_start)); later ones lead to a random other leaf
+///   ([`random_path`](Self::random_path)).
+/// * [`consume`](Self::consume) drops the reached states from the path and moves the cursor.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StateTree<const DS: usize> {
+    nodes: Vec<TreeNode<DS>>,
+    branches: Vec<Branch>,
+    current: BranchId,
+    cursor: Option<NodeId>,
+    path: Vec<NodeId>,
+    paths_built: usize,
+}
+
+impl<const DS: usize> Default for StateTree<DS> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const DS: usize> StateTree<DS> {
+    /// An empty tree with an empty root branch.
+    pub fn new() -> Self {
+        Self {
+            nodes: Vec::new(),
+            branches: vec![Branch::default()],
+            current: 0,
+            cursor: None,
+            path: Vec::new(),
+            paths_built: 0,
+        }
+    }
+
+    /// All nodes, by [`NodeId`].
+    pub fn nodes(&self) -> &[TreeNode<DS>] {
+        &self.nodes
+    }
+
+    /// Node `id`.
+    pub fn node(&self, id: NodeId) -> &TreeNode<DS> {
+        &self.nodes[id]
+    }
+
+    /// All branches, by [`BranchId`].
+    pub fn branches(&self) -> &[Branch] {
+        &self.branches
+    }
+
+    /// The branch new visits are appended to.
+    pub fn current_branch(&self) -> BranchId {
+        self.current
+    }
+
+    /// The node the robot is at: the last visited node, or the last backtracking state reached.
+    pub fn cursor(&self) -> Option<NodeId> {
+        self.cursor
+    }
+
+    /// The path being backtracked, `ℙ_BT`, nearest state first (the cursor excluded).
+    pub fn path(&self) -> &[NodeId] {
+        &self.path
+    }
+
+    /// How many backtracking paths have been set so far.
+    pub fn paths_built(&self) -> usize {
+        self.paths_built
+    }
+
+    /// The children of `id` (in node order).
+    pub fn children(&self, id: NodeId) -> impl Iterator<Item = NodeId> + '_ {
+        self.nodes
+            .iter()
+            .enumerate()
+            .filter(move |(_, n)| n.parent == Some(id))
+            .map(|(i, _)| i)
+    }
+
+    /// Whether `id` has no children.
+    pub fn is_leaf(&self, id: NodeId) -> bool {
+        self.children(id).next().is_none()
+    }
+
+    /// Record a visited decision step as a child of the cursor and move the cursor to it.
+    ///
+    /// The node is appended to the current branch when the cursor is that branch's last node (or
+    /// the branch is still empty and grows from the cursor); otherwise a branch is first opened
+    /// at the cursor ([`open_branch`](Self::open_branch)). A visit ends backtracking: the path is
+    /// cleared.
+    pub fn visit(&mut self, step: usize, state: IsoGaussian<DS>) -> NodeId {
+        self.open_branch();
+        let id = self.nodes.len();
+        self.nodes.push(TreeNode {
+            step,
+            state,
+            parent: self.cursor,
+            branch: self.current,
+        });
+        self.branches[self.current].nodes.push(id);
+        self.cursor = Some(id);
+        id
+    }
+
+    fn appends_at_cursor(&self) -> bool {
+        let b = &self.branches[self.current];
+        match b.nodes.last() {
+            Some(&last) => self.cursor == Some(last),
+            None => b.parent == self.cursor,
+        }
+    }
+
+    /// `create_new_state_branch()`: clear the backtracking path and open a new, empty branch
+    /// growing from the cursor, which becomes the current branch. When the cursor is in the middle
+    /// of its branch, that branch is split there first ([`split`](Self::split)); at the end of
+    /// another branch the new branch is a continuation of it. Nothing is opened on an empty tree
+    /// or when the current branch already continues at the cursor (the cursor is its last node,
+    /// or it is empty and grows from the cursor): the robot never left the frontier, so its
+    /// branch simply goes on. Returns the current branch.
+    pub fn open_branch(&mut self) -> BranchId {
+        self.path.clear();
+        let Some(at) = self.cursor else {
+            return self.current;
+        };
+        if self.appends_at_cursor() {
+            return self.current;
+        }
+        self.split(at);
+        self.branches.push(Branch {
+            parent: Some(at),
+            nodes: Vec::new(),
+        });
+        self.current = self.branches.len() - 1;
+        self.current
+    }
+
+    /// Split the branch of `at` after `at`: the nodes after it move to a new branch growing from
+    /// `at`. Returns the new branch, or `None` when `at` is the last node of its branch (nothing
+    /// to split). The current branch follows its last node (it becomes the new branch when that
+    /// node moved).
+    pub fn split(&mut self, at: NodeId) -> Option<BranchId> {
+        let b = self.nodes[at].branch;
+        let pos = self.branches[b]
+            .nodes
+            .iter()
+            .position(|&n| n == at)
+            .expect("a node is in its branch");
+        if pos + 1 == self.branches[b].nodes.len() {
+            return None;
+        }
+        let tail = self.branches[b].nodes.split_off(pos + 1);
+        let nb = self.branches.len();
+        for &n in &tail {
+            self.nodes[n].branch = nb;
+        }
+        self.branches.push(Branch {
+            parent: Some(at),
+            nodes: tail,
+        });
+        if self.current == b {
+            self.current = nb;
+        }
+        Some(nb)
+    }
+
+    /// The ancestors of `id`, nearest first, across branches, ending at the root.
+    pub fn ancestors(&self, id: NodeId) -> impl Iterator<Item = NodeId> + '_ {
+        std::iter::successors(self.nodes[id].parent, move |&n| self.nodes[n].parent)
+    }
+
+    /// The path from `from` back to the start (the root), nearest first, `from` excluded.
+    pub fn path_to_start(&self, from: NodeId) -> Vec<NodeId> {
+        self.ancestors(from).collect()
+    }
+
+    /// The leaves a random path from `from` may lead to: every leaf not in `from`'s branch, in
+    /// node order.
+    pub fn other_leaves(&self, from: NodeId) -> Vec<NodeId> {
+        let b = self.nodes[from].branch;
+        (0..self.nodes.len())
+            .filter(|&n| self.nodes[n].branch != b && self.is_leaf(n))
+            .collect()
+    }
+
+    /// The tree path from `from` to `to`, `from` excluded, `to` included: up to their lowest
+    /// common ancestor, then down.
+    pub fn path_between(&self, from: NodeId, to: NodeId) -> Vec<NodeId> {
+        let up: Vec<NodeId> = std::iter::once(from).chain(self.ancestors(from)).collect();
+        let mut down: Vec<NodeId> = Vec::new();
+        let mut n = Some(to);
+        while let Some(x) = n {
+            if let Some(k) = up.iter().position(|&u| u == x) {
+                let mut path: Vec<NodeId> = up[1..=k].to_vec();
+                down.reverse();
+                path.extend(down);
+                return path;
+            }
+            down.push(x);
+            n = self.nodes[x].parent;
+        }
+        unreachable!("every node descends from the root")
+    }
+
+    /// A path from `from` to a leaf chosen uniformly among [`other_leaves`](Self::other_leaves):
+    /// once it leaves `from`'s branch it never returns to it. Without another leaf, the path to
+    /// the start.
+    pub fn random_path(&self, from: NodeId, rng: &mut DecisionRng) -> Vec<NodeId> {
+        let leaves = self.other_leaves(from);
+        if leaves.is_empty() {
+            return self.path_to_start(from);
+        }
+        let leaf = leaves[rng.random_range(0..leaves.len())];
+        self.path_between(from, leaf)
+    }
+
+    /// `set_path_to_backtrack()`: the first path (of the whole run) leads from the cursor back to
+    /// the start, every later one to a random other leaf. Returns the new path (empty on an empty
+    /// tree or a tree of only the start).
+    pub fn set_path_to_backtrack(&mut self, rng: &mut DecisionRng) -> &[NodeId] {
+        self.path = match self.cursor {
+            None => Vec::new(),
+            Some(c) if self.paths_built == 0 => self.path_to_start(c),
+            Some(c) => self.random_path(c, rng),
+        };
+        self.paths_built += 1;
+        &self.path
+    }
+
+    /// The next `count` states of the backtracking path, nearest first.
+    pub fn next_path_states(&self, count: usize) -> &[NodeId] {
+        &self.path[..count.min(self.path.len())]
+    }
+
+    /// The robot is heading for path state `index`: drop it and every nearer state from the path
+    /// (`ℙ_BT ← ℙ_BT \ DAMS`) and move the cursor there. Returns whether the path is used up.
+    pub fn consume(&mut self, index: usize) -> bool {
+        let reached = self.path[index];
+        self.path.drain(..=index);
+        self.cursor = Some(reached);
+        self.path.is_empty()
+    }
+}
