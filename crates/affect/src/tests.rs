@@ -678,6 +678,17 @@ mod controller {
         let d = c.decide_with(&input(5.0, false, 100), &e);
         assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
         assert_eq!(d.record.chosen, "SR[bt 3]");
+        let names: Vec<_> = d
+            .record
+            .mechanisms
+            .iter()
+            .map(|m| m.name.as_str())
+            .collect();
+        assert_eq!(
+            names,
+            vec![CA, E, EP, "SR[bt 4]", "SR[bt 3]"],
+            "T_BT = 2 states"
+        );
         assert_eq!(d.action, act(13.0));
         assert_eq!(d.record.next_algorithm, Algorithm::A3);
         assert_eq!(
@@ -832,6 +843,127 @@ mod controller {
         assert!(json.contains(r#""impasse":"no_change""#), "{json}");
         let back: DecisionRecord = serde_json::from_str(&json).unwrap();
         assert_eq!(back, record);
+    }
+
+    #[test]
+    fn proposals_per_algorithm() {
+        let s = state(0.0);
+        let g = IsoGaussian::new(Vector2::new(3.0, 0.0), 0.5 / 3.0);
+        let bt = [(4, state(4.0)), (3, state(3.0))];
+        let names =
+            |alg, goal: Option<&IsoGaussian<2>>, backtracking: &[(NodeId, IsoGaussian<2>)]| {
+                propose(
+                    alg,
+                    &ProposalContext {
+                        state: &s,
+                        goal,
+                        backtracking,
+                        seed: 1,
+                    },
+                )
+                .iter()
+                .map(|p| (p.name().to_string(), p.role, p.proposed_by))
+                .collect::<Vec<_>>()
+            };
+        let n = |v: Vec<(String, Role, Algorithm)>| v.into_iter().map(|x| x.0).collect::<Vec<_>>();
+        let table: Vec<(
+            Algorithm,
+            Option<&IsoGaussian<2>>,
+            &[(NodeId, IsoGaussian<2>)],
+            Vec<&str>,
+        )> = vec![
+            (Algorithm::A1, Some(&g), &[], vec![CA, SR, SRP, SRE]),
+            (Algorithm::A1, None, &[], vec![CA]),
+            (Algorithm::A2, Some(&g), &[], vec![CA, E, EP, SR]),
+            (Algorithm::A2, None, &[], vec![CA, E, EP]),
+            (
+                Algorithm::A3,
+                Some(&g),
+                &bt,
+                vec![CA, E, EP, "SR[bt 4]", "SR[bt 3]"],
+            ),
+            (Algorithm::A3, None, &[], vec![CA, E, EP]),
+            (Algorithm::Aks, Some(&g), &[], vec![AKS]),
+        ];
+        for (alg, goal, backtracking, want) in table {
+            assert_eq!(
+                n(names(alg, goal, backtracking)),
+                want,
+                "{alg} goal {}",
+                goal.is_some()
+            );
+        }
+        let roles: Vec<_> = names(Algorithm::A3, None, &bt)
+            .into_iter()
+            .map(|x| x.1)
+            .collect();
+        assert_eq!(
+            roles,
+            vec![
+                Role::ConstraintAvoidance,
+                Role::Explore,
+                Role::Explore,
+                Role::Backtrack(4),
+                Role::Backtrack(3)
+            ]
+        );
+        // The backtracking target is the past state's distribution.
+        use appraise_idiom::AttentionMechanism;
+        let p = propose(
+            Algorithm::A3,
+            &ProposalContext {
+                state: &s,
+                goal: None,
+                backtracking: &bt,
+                seed: 1,
+            },
+        );
+        assert_eq!(p[3].mechanism.target().unwrap().distribution, state(4.0));
+    }
+
+    /// Returns appraisals drawn from the random stream it is given.
+    struct RngEcho;
+    impl MechanismEvaluator<2, 2> for RngEcho {
+        fn evaluate(
+            &self,
+            mechanism: &dyn appraise_idiom::AttentionMechanism<2>,
+            rng: &mut appraise_idiom::DecisionRng,
+        ) -> Evaluation<2, 2> {
+            use rand::RngExt;
+            let mut e = ScriptedEvaluator::<2, 2>::new().evaluate(mechanism, rng);
+            e.expected.information_gain = rng.random::<f64>();
+            e
+        }
+    }
+
+    #[test]
+    fn each_mechanism_has_its_own_stream_whatever_the_order() {
+        let s = state(0.0);
+        let ctx = ProposalContext {
+            state: &s,
+            goal: None,
+            backtracking: &[],
+            seed: 5,
+        };
+        let mut forward = EvaluationCache::<2, 2>::new(5);
+        forward.evaluate(&RngEcho, propose(Algorithm::A2, &ctx));
+        let mut backward = EvaluationCache::<2, 2>::new(5);
+        let mut reversed = propose(Algorithm::A2, &ctx);
+        reversed.reverse();
+        backward.evaluate(&RngEcho, reversed);
+        assert_eq!(forward.expected(), backward.expected());
+        let ex = forward.expected();
+        assert_ne!(ex[E].information_gain, ex[EP].information_gain);
+        // A different decision seed gives different streams.
+        let mut other = EvaluationCache::<2, 2>::new(6);
+        other.evaluate(&RngEcho, propose(Algorithm::A2, &ctx));
+        assert_ne!(other.expected()[E], ex[E]);
+        // Already evaluated names are not evaluated again.
+        let e = ScriptedEvaluator::<2, 2>::new();
+        let mut cache = EvaluationCache::<2, 2>::new(5);
+        cache.evaluate(&e, propose(Algorithm::A2, &ctx));
+        cache.evaluate(&e, propose(Algorithm::A3, &ctx));
+        assert_eq!(e.calls().len(), 3);
     }
 
     #[test]
