@@ -866,12 +866,13 @@ mod controller {
                 .collect::<Vec<_>>()
             };
         let n = |v: Vec<(String, Role, Algorithm)>| v.into_iter().map(|x| x.0).collect::<Vec<_>>();
-        let table: Vec<(
+        type Row<'a> = (
             Algorithm,
-            Option<&IsoGaussian<2>>,
-            &[(NodeId, IsoGaussian<2>)],
-            Vec<&str>,
-        )> = vec![
+            Option<&'a IsoGaussian<2>>,
+            &'a [(NodeId, IsoGaussian<2>)],
+            Vec<&'static str>,
+        );
+        let table: Vec<Row<'_>> = vec![
             (Algorithm::A1, Some(&g), &[], vec![CA, SR, SRP, SRE]),
             (Algorithm::A1, None, &[], vec![CA]),
             (Algorithm::A2, Some(&g), &[], vec![CA, E, EP, SR]),
