@@ -358,9 +358,8 @@ impl<const DS: usize> AffectiveController<DS> {
             let mut new_branch = false;
             let (chosen, fallback) = match response.verdict {
                 Verdict::Reflect(next) => {
-                    if next == Algorithm::A3 {
-                        self.tree.set_path_to_backtrack(&mut path_rng);
-                    }
+                    // A2 -> A3 sets the backtracking path: the path is always empty here (the
+                    // visit at the start of the decision cleared it), so A3's proposal sets it.
                     rec.timings.response_seconds += t.elapsed().as_secs_f64();
                     algorithm = next;
                     continue;
