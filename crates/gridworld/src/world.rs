@@ -115,55 +115,108 @@ pub struct StepOutcome<'a> {
     pub travelled: f64,
 }
 
-/// Precomputed lidar beams: for each beam the cells hit by samples at 1-cell radial steps from the
-/// robot's cell centre, duplicates removed, as (dx, dy) and as linear index offsets.
+/// Precomputed lidar beams, merged into a prefix tree.
+///
+/// Beam `k` is the sequence of cells `(round(j cos a), round(j sin a))`, `j = 1..=floor(range *
+/// resolution)`, relative to the robot's cell, with repeats removed. Beams with a common prefix of
+/// cells share it, so the beams form a tree; it is stored in preorder with, per node, the index
+/// just past its subtree. A scan walks the nodes in order and, at a cell that stops a beam (not
+/// free, or outside the grid), skips the node's subtree: exactly the beams through that cell, each
+/// of which would stop there. This visits every distinct beam prefix once.
 #[derive(Debug, Clone)]
 struct Lidar {
     reach: i64,
-    starts: Vec<usize>,
     dxy: Vec<(i32, i32)>,
-    lin: Vec<isize>,
+    lin: Vec<i32>,
+    end: Vec<u32>,
 }
 
 impl Lidar {
-    fn new(spec: &GridSpec, range_m: f64, res_deg: f64) -> Self {
-        let samples = (range_m * spec.resolution + 1e-9).floor() as i64;
+    fn new(spec: &GridSpec, range_m: f64, res_deg: f64) -> Result<Self> {
+        let samples = (range_m * spec.resolution + 1e-9).floor();
+        if samples > 100_000.0 {
+            return Err(config_err(
+                "lidar_range",
+                format!("{range_m} m is more than 100000 cells at this resolution"),
+            ));
+        }
+        let samples = samples as i64;
         let n_beams = ((360.0 / res_deg).round() as usize).max(1);
-        let mut starts = Vec::with_capacity(n_beams + 1);
-        let mut dxy = Vec::new();
+        // Trie: node 0 is the robot's own cell.
+        let mut offs: Vec<(i32, i32)> = vec![(0, 0)];
+        let mut children: Vec<Vec<usize>> = vec![Vec::new()];
+        let mut index: std::collections::HashMap<(usize, (i32, i32)), usize> =
+            std::collections::HashMap::new();
         let mut reach = 0i64;
         for k in 0..n_beams {
-            starts.push(dxy.len());
             let a = (k as f64 * res_deg).to_radians();
             let (s, c) = (a.sin(), a.cos());
             let mut last = (0i32, 0i32);
+            let mut node = 0usize;
             for j in 1..=samples {
                 let o = ((j as f64 * c).round() as i32, (j as f64 * s).round() as i32);
-                if o != last {
-                    dxy.push(o);
-                    reach = reach.max(o.0.unsigned_abs().max(o.1.unsigned_abs()) as i64);
-                    last = o;
+                if o == last {
+                    continue;
+                }
+                last = o;
+                reach = reach.max(o.0.unsigned_abs().max(o.1.unsigned_abs()) as i64);
+                node = *index.entry((node, o)).or_insert_with(|| {
+                    offs.push(o);
+                    children.push(Vec::new());
+                    children[node].push(offs.len() - 1);
+                    offs.len() - 1
+                });
+            }
+        }
+        let w = spec.width as i64;
+        if (reach + 1).saturating_mul(w + 1) > i32::MAX as i64 {
+            return Err(config_err(
+                "lidar_range",
+                "range x grid width too large for the precomputed beam offsets",
+            ));
+        }
+        // Preorder without the root, with subtree ends.
+        let mut dxy = Vec::with_capacity(offs.len());
+        let mut end = Vec::with_capacity(offs.len());
+        let mut stack: Vec<(usize, usize, usize)> = Vec::new(); // (node, next child, out index)
+        for &c in &children[0] {
+            stack.push((c, 0, dxy.len()));
+            dxy.push(offs[c]);
+            end.push(0u32);
+            while let Some(top) = stack.last_mut() {
+                let (n, next, out) = *top;
+                if next < children[n].len() {
+                    top.1 += 1;
+                    let ch = children[n][next];
+                    stack.push((ch, 0, dxy.len()));
+                    dxy.push(offs[ch]);
+                    end.push(0);
+                } else {
+                    end[out] = dxy.len() as u32;
+                    stack.pop();
                 }
             }
         }
-        starts.push(dxy.len());
-        let w = spec.width as isize;
         let lin = dxy
             .iter()
-            .map(|&(dx, dy)| dy as isize * w + dx as isize)
+            .map(|&(dx, dy)| (dy as i64 * w + dx as i64) as i32)
             .collect();
-        Lidar {
+        Ok(Lidar {
             reach,
-            starts,
             dxy,
             lin,
-        }
+            end,
+        })
     }
 }
 
 const CODE_FREE: u8 = 0;
 const CODE_UNKNOWN: u8 = 1;
 const CODE_OCCUPIED: u8 = 2;
+const CODE_MASK: u8 = 3;
+/// Flag in `World::state`: the cell has been seen by the lidar.
+const KNOWN: u8 = 4;
+const FREE_KNOWN: u8 = CODE_FREE | KNOWN;
 
 /// The simulated world and gym-like environment.
 ///
@@ -184,6 +237,8 @@ const CODE_OCCUPIED: u8 = 2;
 pub struct World {
     truth: OccupancyGrid,
     codes: Vec<u8>,
+    /// Per cell: truth code | KNOWN once the lidar has seen it.
+    state: Vec<u8>,
     config: WorldConfig,
     lidar: Lidar,
     start: [f64; 2],
@@ -245,11 +300,12 @@ impl World {
             });
         }
         let free_total = codes.iter().filter(|&&c| c == CODE_FREE).count();
-        let lidar = Lidar::new(&spec, config.lidar_range, config.lidar_resolution_deg);
+        let lidar = Lidar::new(&spec, config.lidar_range, config.lidar_resolution_deg)?;
         let mut world = World {
             belief: truth.unknown_like(),
             scanned: vec![false; spec.len()],
             truth,
+            state: codes.clone(),
             codes,
             config,
             lidar,
@@ -294,6 +350,7 @@ impl World {
     /// Starts the episode again: unknown belief map, robot at the start, one lidar scan.
     pub fn reset(&mut self) -> Observation<'_> {
         self.belief.cells.fill(UNKNOWN);
+        self.state.copy_from_slice(&self.codes);
         self.scanned.fill(false);
         self.explored = 0;
         self.position = self.start;
@@ -400,52 +457,48 @@ impl World {
             return;
         }
         self.scanned[base] = true;
-        let codes = &self.codes;
+        let state = &mut self.state;
         let belief = &mut self.belief.cells;
         let mut explored = self.explored;
         // The robot's own cell (sample j = 0 of every beam).
-        let own = codes[base];
-        write_cell(belief, &mut explored, base, own);
+        let own = state[base] & CODE_MASK;
+        reveal(state, belief, &mut explored, base);
         if own != CODE_FREE {
             self.explored = explored;
             return;
         }
-        let r = self.lidar.reach;
-        let inside =
-            cx - r >= 0 && cy - r >= 0 && cx + r < spec.width as i64 && cy + r < spec.height as i64;
         let lidar = &self.lidar;
-        if inside {
-            let b = base as isize;
-            for w in lidar.starts.windows(2) {
-                for &o in &lidar.lin[w[0]..w[1]] {
-                    let i = (b + o) as usize;
-                    let c = codes[i];
-                    if c == CODE_FREE {
-                        if belief[i] != FREE {
-                            belief[i] = FREE;
-                            explored += 1;
-                        }
-                    } else {
-                        if c == CODE_OCCUPIED {
-                            belief[i] = OCCUPIED;
-                        }
-                        break;
-                    }
+        let (xlo, xhi) = (-cx, spec.width as i64 - 1 - cx);
+        let (ylo, yhi) = (-cy, spec.height as i64 - 1 - cy);
+        let all_inside =
+            xlo <= -lidar.reach && ylo <= -lidar.reach && xhi >= lidar.reach && yhi >= lidar.reach;
+        let b = base as isize;
+        let n = lidar.lin.len();
+        let mut k = 0usize;
+        while k < n {
+            if !all_inside {
+                let (dx, dy) = lidar.dxy[k];
+                let (dx, dy) = (dx as i64, dy as i64);
+                if dx < xlo || dx > xhi || dy < ylo || dy > yhi {
+                    // Leaving the grid ends the beams through this cell.
+                    k = lidar.end[k] as usize;
+                    continue;
                 }
             }
-        } else {
-            for w in lidar.starts.windows(2) {
-                for &(dx, dy) in &lidar.dxy[w[0]..w[1]] {
-                    let Some((x, y)) = spec.checked_cell(cx + dx as i64, cy + dy as i64) else {
-                        break;
-                    };
-                    let i = spec.index(x, y);
-                    let c = codes[i];
-                    write_cell(belief, &mut explored, i, c);
-                    if c != CODE_FREE {
-                        break;
-                    }
-                }
+            // In the grid (checked above, or the whole scan fits), so a valid index.
+            let i = (b + lidar.lin[k] as isize) as usize;
+            let st = state[i];
+            if st == FREE_KNOWN {
+                k += 1;
+                continue;
+            }
+            if st & KNOWN == 0 {
+                reveal(state, belief, &mut explored, i);
+            }
+            if st & CODE_MASK != CODE_FREE {
+                k = lidar.end[k] as usize;
+            } else {
+                k += 1;
             }
         }
         self.explored = explored;
@@ -521,10 +574,16 @@ impl World {
     }
 }
 
+/// Marks cell `i` as seen: the belief takes the true value (unknown truth stays unknown).
 #[inline]
-fn write_cell(belief: &mut [f32], explored: &mut usize, i: usize, code: u8) {
-    match code {
-        CODE_FREE if belief[i] != FREE => {
+fn reveal(state: &mut [u8], belief: &mut [f32], explored: &mut usize, i: usize) {
+    let st = state[i];
+    if st & KNOWN != 0 {
+        return;
+    }
+    state[i] = st | KNOWN;
+    match st & CODE_MASK {
+        CODE_FREE => {
             belief[i] = FREE;
             *explored += 1;
         }
