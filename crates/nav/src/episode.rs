@@ -1,0 +1,161 @@
+//! Running one navigation episode: decide, act, repeat.
+
+use crate::perception::LidarPerception;
+use crate::settings::NavSettings;
+use appraise_affect::{Controller, Decision, DecisionInput, DecisionRecord, SviEvaluator};
+use appraise_gridworld::World;
+use appraise_idiom::{DecisionModel, GaussianPointModel, IsoGaussian, PlanningModel, derive_seed};
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+use std::time::{Duration, Instant};
+
+/// What happened in one step, handed to the episode observer (with the full decision, for
+/// pictures and logs).
+pub struct StepReport<'a> {
+    /// The decision step.
+    pub step: usize,
+    /// The position the decision was made at.
+    pub position: [f64; 2],
+    /// The decision (record, action and every mechanism's posterior).
+    pub decision: &'a Decision<2, 2>,
+    /// The world after the action.
+    pub world: &'a World,
+    /// Whether the motion was stopped by an obstacle.
+    pub collided: bool,
+    /// Wall time of the decision.
+    pub decision_time: Duration,
+}
+
+/// One step of an episode, as logged.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StepSummary {
+    /// Position after the step.
+    pub position: [f64; 2],
+    /// The chosen mechanism.
+    pub mechanism: String,
+    /// The algorithms run.
+    pub algorithms: Vec<String>,
+    /// Explored fraction after the step.
+    pub explored: f64,
+    /// Whether the motion collided.
+    pub collided: bool,
+    /// Decision wall time, milliseconds.
+    pub decision_ms: f64,
+}
+
+/// The result of one episode.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeOutcome {
+    /// The start position actually used.
+    pub start: [f64; 2],
+    /// Whether the goal zone was reached.
+    pub reached_goal: bool,
+    /// Decisions taken.
+    pub steps: usize,
+    /// Travelled distance: the sum of straight-line lengths between consecutive positions.
+    pub travelled: f64,
+    /// Steps whose motion collided.
+    pub collisions: usize,
+    /// Explored fraction at the end.
+    pub explored: f64,
+    /// Per step.
+    pub trajectory: Vec<StepSummary>,
+    /// Wall time of the episode.
+    pub wall_time_s: f64,
+}
+
+/// The planning model at `position` under `settings`.
+pub fn planning_model(settings: &NavSettings, position: [f64; 2]) -> GaussianPointModel<2> {
+    GaussianPointModel::from_three_sigma(
+        Vector2::new(position[0], position[1]),
+        settings.planning.initial_3_sigma,
+        settings.planning.movement_3_sigma,
+        Vector2::new(settings.planning.a_support[0], settings.planning.a_support[1]),
+    )
+}
+
+/// One decision at the world's current state: builds the planning and perception models, the
+/// evaluator and the controller input, and asks the controller.
+pub fn decide(
+    world: &World,
+    settings: &NavSettings,
+    controller: &mut dyn Controller<2, 2>,
+    history: &[[f64; 2]],
+    seed: u64,
+) -> Decision<2, 2> {
+    let position = world.position();
+    let model = planning_model(settings, position);
+    let perception = LidarPerception::new(world.belief(), settings.beams(), settings.range_likelihood(), settings.indicator());
+    let past: Vec<IsoGaussian<2>> = history
+        .iter()
+        .rev()
+        .take(settings.appraisal.l)
+        .map(|p| model.remembered_state(&Vector2::new(p[0], p[1])))
+        .collect();
+    let decision_model = DecisionModel { planning: &model, perception: &perception, params: &settings.appraisal, past_states: &past };
+    let evaluator = SviEvaluator::new(&decision_model, settings.svi.clone()).expect("settings validated");
+    let goal = world
+        .goal()
+        .map(|g| IsoGaussian::new(Vector2::new(g[0], g[1]), settings.goal_radius / 3.0));
+    let input = DecisionInput { state: model.current_state(), goal, seed };
+    controller.decide(&input, &evaluator)
+}
+
+/// Run an episode in `world` (already reset) until it is done (goal reached, exploration
+/// complete or `t_max` decisions), calling `observe` after every step.
+///
+/// Every random choice derives from `seed` (decision `t` uses `derive_seed(seed, t)`), so the
+/// episode is reproducible on any number of threads.
+pub fn run_episode(
+    world: &mut World,
+    settings: &NavSettings,
+    controller: &mut dyn Controller<2, 2>,
+    seed: u64,
+    mut observe: impl FnMut(&StepReport<'_>),
+) -> EpisodeOutcome {
+    let t0 = Instant::now();
+    let mut history: Vec<[f64; 2]> = Vec::new();
+    let mut trajectory = Vec::new();
+    let mut reached = world.reached_goal();
+    let mut step = 0;
+    while !reached && step < settings.t_max {
+        if world.goal().is_none() && world.explored_fraction() > settings.explore_done_fraction {
+            break;
+        }
+        let position = world.position();
+        let t = Instant::now();
+        let decision = decide(world, settings, controller, &history, derive_seed(seed, step as u64));
+        let decision_time = t.elapsed();
+        history.push(position);
+        let out = world.step([decision.action.x, decision.action.y]);
+        let (collided, done) = (out.collided, out.done);
+        reached = out.reached_goal;
+        trajectory.push(summary(&decision.record, world, collided, decision_time));
+        observe(&StepReport { step, position, decision: &decision, world, collided, decision_time });
+        step += 1;
+        if done {
+            break;
+        }
+    }
+    EpisodeOutcome {
+        start: world.start(),
+        reached_goal: reached,
+        steps: step,
+        travelled: world.total_travelled(),
+        collisions: world.collisions(),
+        explored: world.explored_fraction(),
+        trajectory,
+        wall_time_s: t0.elapsed().as_secs_f64(),
+    }
+}
+
+fn summary(record: &DecisionRecord, world: &World, collided: bool, time: Duration) -> StepSummary {
+    StepSummary {
+        position: world.position(),
+        mechanism: record.chosen.clone(),
+        algorithms: record.algorithms.iter().map(|a| a.name().to_string()).collect(),
+        explored: world.explored_fraction(),
+        collided,
+        decision_ms: time.as_secs_f64() * 1e3,
+    }
+}

@@ -1,0 +1,111 @@
+//! The lidar perception model on the robot's belief map.
+
+use appraise_gridworld::{OccupancyGrid, traverse_ray};
+use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
+use appraise_idiom::{DecisionRng, PerceptionModel, Scalar};
+use nalgebra::SVector;
+use rand::RngExt;
+
+/// A 360-beam lidar reasoning over the belief map (REFERENCE-NOTES "Appraisals"):
+///
+/// * a context is one beam direction `k · resolution`;
+/// * a map sample along a beam walks the cells the beam crosses (exact Amanatides-Woo traversal)
+///   and makes each cell with belief `p > 0` occupied with probability `p`; the first occupied
+///   cell is the hit (cells outside the map count as occupied);
+/// * the reading is the distance from the position to the hit cell's centre under the
+///   [`RangeLikelihood`] beam model (range maximum when nothing is hit);
+/// * `I_c = σ(P_z_C_scale · (reading − d_min))` with `d_min = robot_radius + distance_buffer`.
+#[derive(Clone, Debug)]
+pub struct LidarPerception<'m> {
+    belief: &'m OccupancyGrid,
+    directions: Vec<f64>,
+    /// The beam model.
+    pub likelihood: RangeLikelihood,
+    /// The constraint indicator.
+    pub indicator: LogisticIndicator,
+}
+
+impl<'m> LidarPerception<'m> {
+    /// A lidar of `beams` evenly spaced beams over `belief`.
+    pub fn new(belief: &'m OccupancyGrid, beams: usize, likelihood: RangeLikelihood, indicator: LogisticIndicator) -> Self {
+        let beams = beams.max(1);
+        let directions = (0..beams).map(|k| k as f64 * std::f64::consts::TAU / beams as f64).collect();
+        Self { belief, directions, likelihood, indicator }
+    }
+
+    /// Number of beams.
+    pub fn beams(&self) -> usize {
+        self.directions.len()
+    }
+
+    /// The belief map.
+    pub fn belief(&self) -> &OccupancyGrid {
+        self.belief
+    }
+}
+
+impl PerceptionModel<2> for LidarPerception<'_> {
+    type Context = u16;
+    /// The centre of the hit cell, or `None` when the beam hits nothing within range.
+    type MemorySample = Option<[f64; 2]>;
+
+    fn sample_contexts(&self, count: usize, rng: &mut DecisionRng, out: &mut Vec<u16>) {
+        out.clear();
+        let n = self.directions.len();
+        let count = count.min(n);
+        while out.len() < count {
+            let b = rng.random_range(0..n) as u16;
+            if !out.contains(&b) {
+                out.push(b);
+            }
+        }
+    }
+
+    fn sample_memory(&self, ctx: &u16, state: &SVector<f64, 2>, rng: &mut DecisionRng) -> Option<[f64; 2]> {
+        let spec = &self.belief.spec;
+        let mut hit = None;
+        traverse_ray(spec, [state[0], state[1]], self.directions[*ctx as usize], self.likelihood.range, |ix, iy, _| {
+            let p = self.belief.get_i64(ix, iy);
+            if p <= 0.0 {
+                return true;
+            }
+            if p >= 1.0 || rng.random::<f32>() < p {
+                hit = Some(spec.cell_center_i64(ix, iy));
+                return false;
+            }
+            true
+        });
+        hit
+    }
+
+    fn sample_reading<S: Scalar>(&self, _ctx: &u16, memory: &Option<[f64; 2]>, state: &SVector<S, 2>, rng: &mut DecisionRng) -> S {
+        self.likelihood.sample(self.distance(memory, state), rng)
+    }
+
+    fn reading_log_likelihood<S: Scalar>(&self, reading: f64, _ctx: &u16, memory: &Option<[f64; 2]>, state: &SVector<S, 2>) -> S {
+        self.likelihood.log_likelihood(reading, self.distance(memory, state))
+    }
+
+    fn sample_prior_reading(&self, _ctx: &u16, rng: &mut DecisionRng) -> f64 {
+        self.likelihood.sample_prior(rng)
+    }
+
+    fn constraint_indicator<S: Scalar>(&self, reading: S) -> S {
+        self.indicator.eval(reading)
+    }
+}
+
+impl LidarPerception<'_> {
+    #[inline]
+    fn distance<S: Scalar>(&self, memory: &Option<[f64; 2]>, state: &SVector<S, 2>) -> S {
+        match memory {
+            Some(h) => {
+                let dx = state[0] - S::from(h[0]);
+                let dy = state[1] - S::from(h[1]);
+                let d2 = dx * dx + dy * dy;
+                if d2.value() > 1e-18 { d2.sqrt() } else { S::zero() }
+            }
+            None => S::from(self.likelihood.range),
+        }
+    }
+}

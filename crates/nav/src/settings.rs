@@ -1,0 +1,188 @@
+//! Validated settings of the navigation application.
+
+use appraise_affect::ControllerSpec;
+use appraise_gridworld::WorldConfig;
+use appraise_idiom::AppraisalParams;
+use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
+use appraise_svi::SviConfig;
+use serde::{Deserialize, Serialize};
+
+/// The planning model's parameters (REFERENCE-NOTES "Planning model").
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanningSettings {
+    /// `3 s_0` of the current state (0.2 m; 0.1 for "AR small").
+    pub initial_3_sigma: f64,
+    /// `3 s_m` of the motion (0.2 m; 0.1 for "AR small").
+    pub movement_3_sigma: f64,
+    /// `a_support` ([2, 2]: steps in `[−1, 1]²` m).
+    pub a_support: [f64; 2],
+}
+
+/// The lidar and its beam model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LidarSettings {
+    /// Range in metres (4 goal seeking, 2 exploration).
+    pub range: f64,
+    /// Angle between beams in degrees (1).
+    pub resolution_deg: f64,
+    /// `σ_hit` (0.1).
+    pub sigma_hit: f64,
+    /// `P_hit` (0.99999).
+    pub p_hit: f64,
+    /// `P_rand` (0.00001).
+    pub p_rand: f64,
+}
+
+/// The robot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSettings {
+    /// Disc radius in metres (0.35 goal seeking, 0.2 exploration, 0.1 "AR small").
+    pub radius: f64,
+    /// `P_z_C_scale` of the constraint indicator (500; 19.75 for AKS).
+    pub p_z_c_scale: f64,
+    /// Safety distance added to the radius in `d_min` (0; 0.05 for AKS).
+    pub distance_buffer: f64,
+}
+
+/// Everything one navigation episode needs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NavSettings {
+    /// Appraisal parameters.
+    pub appraisal: AppraisalParams,
+    /// Planning model.
+    pub planning: PlanningSettings,
+    /// SVI.
+    pub svi: SviConfig,
+    /// The controller and its response thresholds.
+    pub controller: ControllerSpec,
+    /// Lidar.
+    pub lidar: LidarSettings,
+    /// Robot.
+    pub robot: RobotSettings,
+    /// Goal zone radius in metres (0.5); the goal distribution is `N(goal, (goal_radius/3)² I)`.
+    pub goal_radius: f64,
+    /// Episode length in decisions (400 goal seeking, 200 exploration).
+    pub t_max: usize,
+    /// Without a goal, the episode ends above this explored fraction (0.95).
+    pub explore_done_fraction: f64,
+    /// Sub-steps of one motion (50).
+    pub substeps: usize,
+}
+
+/// A settings field that is out of range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("invalid setting `{field}`: {reason}")]
+#[non_exhaustive]
+pub struct SettingsError {
+    /// The dotted field path.
+    pub field: String,
+    /// Why.
+    pub reason: String,
+}
+
+fn err(field: impl Into<String>, reason: impl Into<String>) -> SettingsError {
+    SettingsError { field: field.into(), reason: reason.into() }
+}
+
+fn positive(field: &str, v: f64) -> Result<(), SettingsError> {
+    if v.is_finite() && v > 0.0 { Ok(()) } else { Err(err(field, format!("must be a finite number > 0, got {v}"))) }
+}
+
+impl NavSettings {
+    /// The paper's goal-seeking settings (REFERENCE-NOTES "Experiment settings").
+    pub fn paper_goal_seeking() -> Self {
+        Self {
+            appraisal: AppraisalParams::paper_goal_seeking(),
+            planning: PlanningSettings { initial_3_sigma: 0.2, movement_3_sigma: 0.2, a_support: [2.0, 2.0] },
+            svi: SviConfig::paper(),
+            controller: ControllerSpec::AffectiveResponses(appraise_affect::ResponseConfig::paper()),
+            lidar: LidarSettings { range: 4.0, resolution_deg: 1.0, sigma_hit: 0.1, p_hit: 0.99999, p_rand: 0.00001 },
+            robot: RobotSettings { radius: 0.35, p_z_c_scale: 500.0, distance_buffer: 0.0 },
+            goal_radius: 0.5,
+            t_max: 400,
+            explore_done_fraction: 0.95,
+            substeps: 50,
+        }
+    }
+
+    /// Check every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        self.appraisal.validate().map_err(|e| err(format!("appraisal.{}", e.field), e.reason))?;
+        self.svi.validate(2).map_err(|e| match e {
+            appraise_svi::SviError::InvalidParameter { field, reason } => err(format!("svi.{field}"), reason),
+            other => err("svi", other.to_string()),
+        })?;
+        match &self.controller {
+            ControllerSpec::AffectiveResponses(r) => {
+                r.validate().map_err(|e| err("controller.affective_responses", e.to_string()))?
+            }
+            ControllerSpec::ActiveKnowledgeSearch => {}
+        }
+        positive("planning.initial_3_sigma", self.planning.initial_3_sigma)?;
+        positive("planning.movement_3_sigma", self.planning.movement_3_sigma)?;
+        positive("planning.a_support[0]", self.planning.a_support[0])?;
+        positive("planning.a_support[1]", self.planning.a_support[1])?;
+        positive("lidar.range", self.lidar.range)?;
+        positive("lidar.resolution_deg", self.lidar.resolution_deg)?;
+        if self.lidar.resolution_deg > 360.0 {
+            return Err(err("lidar.resolution_deg", "must not exceed 360"));
+        }
+        positive("lidar.sigma_hit", self.lidar.sigma_hit)?;
+        positive("lidar.p_hit", self.lidar.p_hit)?;
+        if !(self.lidar.p_rand.is_finite() && self.lidar.p_rand >= 0.0) {
+            return Err(err("lidar.p_rand", "must be a finite number >= 0"));
+        }
+        positive("robot.radius", self.robot.radius)?;
+        positive("robot.p_z_c_scale", self.robot.p_z_c_scale)?;
+        if !(self.robot.distance_buffer.is_finite() && self.robot.distance_buffer >= 0.0) {
+            return Err(err("robot.distance_buffer", "must be a finite number >= 0"));
+        }
+        positive("goal_radius", self.goal_radius)?;
+        if self.t_max == 0 {
+            return Err(err("t_max", "must be at least 1"));
+        }
+        if !(0.0..=1.0).contains(&self.explore_done_fraction) {
+            return Err(err("explore_done_fraction", "must be in [0, 1]"));
+        }
+        if self.substeps == 0 {
+            return Err(err("substeps", "must be at least 1"));
+        }
+        Ok(())
+    }
+
+    /// The simulator configuration these settings imply.
+    pub fn world_config(&self) -> WorldConfig {
+        WorldConfig {
+            robot_radius: self.robot.radius,
+            lidar_range: self.lidar.range,
+            lidar_resolution_deg: self.lidar.resolution_deg,
+            substeps: self.substeps,
+            goal_radius: self.goal_radius,
+            max_steps: self.t_max,
+            explore_done_fraction: self.explore_done_fraction,
+        }
+    }
+
+    /// The beam model.
+    pub fn range_likelihood(&self) -> RangeLikelihood {
+        RangeLikelihood { range: self.lidar.range, sigma_hit: self.lidar.sigma_hit, p_hit: self.lidar.p_hit, p_rand: self.lidar.p_rand }
+    }
+
+    /// The constraint indicator.
+    pub fn indicator(&self) -> LogisticIndicator {
+        LogisticIndicator { scale: self.robot.p_z_c_scale, d_min: self.robot.radius + self.distance_buffer() }
+    }
+
+    fn distance_buffer(&self) -> f64 {
+        self.robot.distance_buffer
+    }
+
+    /// Number of lidar beams.
+    pub fn beams(&self) -> usize {
+        ((360.0 / self.lidar.resolution_deg).round() as usize).max(1)
+    }
+}
