@@ -70,7 +70,10 @@ pub fn planning_model(settings: &NavSettings, position: [f64; 2]) -> GaussianPoi
         Vector2::new(position[0], position[1]),
         settings.planning.initial_3_sigma,
         settings.planning.movement_3_sigma,
-        Vector2::new(settings.planning.a_support[0], settings.planning.a_support[1]),
+        Vector2::new(
+            settings.planning.a_support[0],
+            settings.planning.a_support[1],
+        ),
     )
 }
 
@@ -85,19 +88,34 @@ pub fn decide(
 ) -> Decision<2, 2> {
     let position = world.position();
     let model = planning_model(settings, position);
-    let perception = LidarPerception::new(world.belief(), settings.beams(), settings.range_likelihood(), settings.indicator());
+    let perception = LidarPerception::new(
+        world.belief(),
+        settings.beams(),
+        settings.range_likelihood(),
+        settings.indicator(),
+    );
     let past: Vec<IsoGaussian<2>> = history
         .iter()
         .rev()
         .take(settings.appraisal.l)
         .map(|p| model.remembered_state(&Vector2::new(p[0], p[1])))
         .collect();
-    let decision_model = DecisionModel { planning: &model, perception: &perception, params: &settings.appraisal, past_states: &past };
-    let evaluator = SviEvaluator::new(&decision_model, settings.svi.clone()).expect("settings validated");
+    let decision_model = DecisionModel {
+        planning: &model,
+        perception: &perception,
+        params: &settings.appraisal,
+        past_states: &past,
+    };
+    let evaluator =
+        SviEvaluator::new(&decision_model, settings.svi.clone()).expect("settings validated");
     let goal = world
         .goal()
         .map(|g| IsoGaussian::new(Vector2::new(g[0], g[1]), settings.goal_radius / 3.0));
-    let input = DecisionInput { state: model.current_state(), goal, seed };
+    let input = DecisionInput {
+        state: model.current_state(),
+        goal,
+        seed,
+    };
     controller.decide(&input, &evaluator)
 }
 
@@ -124,14 +142,27 @@ pub fn run_episode(
         }
         let position = world.position();
         let t = Instant::now();
-        let decision = decide(world, settings, controller, &history, derive_seed(seed, step as u64));
+        let decision = decide(
+            world,
+            settings,
+            controller,
+            &history,
+            derive_seed(seed, step as u64),
+        );
         let decision_time = t.elapsed();
         history.push(position);
         let out = world.step([decision.action.x, decision.action.y]);
         let (collided, done) = (out.collided, out.done);
         reached = out.reached_goal;
         trajectory.push(summary(&decision.record, world, collided, decision_time));
-        observe(&StepReport { step, position, decision: &decision, world, collided, decision_time });
+        observe(&StepReport {
+            step,
+            position,
+            decision: &decision,
+            world,
+            collided,
+            decision_time,
+        });
         step += 1;
         if done {
             break;
@@ -153,7 +184,11 @@ fn summary(record: &DecisionRecord, world: &World, collided: bool, time: Duratio
     StepSummary {
         position: world.position(),
         mechanism: record.chosen.clone(),
-        algorithms: record.algorithms.iter().map(|a| a.name().to_string()).collect(),
+        algorithms: record
+            .algorithms
+            .iter()
+            .map(|a| a.name().to_string())
+            .collect(),
         explored: world.explored_fraction(),
         collided,
         decision_ms: time.as_secs_f64() * 1e3,

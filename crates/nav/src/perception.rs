@@ -27,10 +27,22 @@ pub struct LidarPerception<'m> {
 
 impl<'m> LidarPerception<'m> {
     /// A lidar of `beams` evenly spaced beams over `belief`.
-    pub fn new(belief: &'m OccupancyGrid, beams: usize, likelihood: RangeLikelihood, indicator: LogisticIndicator) -> Self {
+    pub fn new(
+        belief: &'m OccupancyGrid,
+        beams: usize,
+        likelihood: RangeLikelihood,
+        indicator: LogisticIndicator,
+    ) -> Self {
         let beams = beams.max(1);
-        let directions = (0..beams).map(|k| k as f64 * std::f64::consts::TAU / beams as f64).collect();
-        Self { belief, directions, likelihood, indicator }
+        let directions = (0..beams)
+            .map(|k| k as f64 * std::f64::consts::TAU / beams as f64)
+            .collect();
+        Self {
+            belief,
+            directions,
+            likelihood,
+            indicator,
+        }
     }
 
     /// Number of beams.
@@ -61,29 +73,53 @@ impl PerceptionModel<2> for LidarPerception<'_> {
         }
     }
 
-    fn sample_memory(&self, ctx: &u16, state: &SVector<f64, 2>, rng: &mut DecisionRng) -> Option<[f64; 2]> {
+    fn sample_memory(
+        &self,
+        ctx: &u16,
+        state: &SVector<f64, 2>,
+        rng: &mut DecisionRng,
+    ) -> Option<[f64; 2]> {
         let spec = &self.belief.spec;
         let mut hit = None;
-        traverse_ray(spec, [state[0], state[1]], self.directions[*ctx as usize], self.likelihood.range, |ix, iy, _| {
-            let p = self.belief.get_i64(ix, iy);
-            if p <= 0.0 {
-                return true;
-            }
-            if p >= 1.0 || rng.random::<f32>() < p {
-                hit = Some(spec.cell_center_i64(ix, iy));
-                return false;
-            }
-            true
-        });
+        traverse_ray(
+            spec,
+            [state[0], state[1]],
+            self.directions[*ctx as usize],
+            self.likelihood.range,
+            |ix, iy, _| {
+                let p = self.belief.get_i64(ix, iy);
+                if p <= 0.0 {
+                    return true;
+                }
+                if p >= 1.0 || rng.random::<f32>() < p {
+                    hit = Some(spec.cell_center_i64(ix, iy));
+                    return false;
+                }
+                true
+            },
+        );
         hit
     }
 
-    fn sample_reading<S: Scalar>(&self, _ctx: &u16, memory: &Option<[f64; 2]>, state: &SVector<S, 2>, rng: &mut DecisionRng) -> S {
+    fn sample_reading<S: Scalar>(
+        &self,
+        _ctx: &u16,
+        memory: &Option<[f64; 2]>,
+        state: &SVector<S, 2>,
+        rng: &mut DecisionRng,
+    ) -> S {
         self.likelihood.sample(self.distance(memory, state), rng)
     }
 
-    fn reading_log_likelihood<S: Scalar>(&self, reading: f64, _ctx: &u16, memory: &Option<[f64; 2]>, state: &SVector<S, 2>) -> S {
-        self.likelihood.log_likelihood(reading, self.distance(memory, state))
+    fn reading_log_likelihood<S: Scalar>(
+        &self,
+        reading: f64,
+        _ctx: &u16,
+        memory: &Option<[f64; 2]>,
+        state: &SVector<S, 2>,
+    ) -> S {
+        self.likelihood
+            .log_likelihood(reading, self.distance(memory, state))
     }
 
     fn sample_prior_reading(&self, _ctx: &u16, rng: &mut DecisionRng) -> f64 {
@@ -103,7 +139,11 @@ impl LidarPerception<'_> {
                 let dx = state[0] - S::from(h[0]);
                 let dy = state[1] - S::from(h[1]);
                 let d2 = dx * dx + dy * dy;
-                if d2.value() > 1e-18 { d2.sqrt() } else { S::zero() }
+                if d2.value() > 1e-18 {
+                    d2.sqrt()
+                } else {
+                    S::zero()
+                }
             }
             None => S::from(self.likelihood.range),
         }

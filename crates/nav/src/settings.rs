@@ -85,11 +85,18 @@ pub struct SettingsError {
 }
 
 fn err(field: impl Into<String>, reason: impl Into<String>) -> SettingsError {
-    SettingsError { field: field.into(), reason: reason.into() }
+    SettingsError {
+        field: field.into(),
+        reason: reason.into(),
+    }
 }
 
 fn positive(field: &str, v: f64) -> Result<(), SettingsError> {
-    if v.is_finite() && v > 0.0 { Ok(()) } else { Err(err(field, format!("must be a finite number > 0, got {v}"))) }
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(err(field, format!("must be a finite number > 0, got {v}")))
+    }
 }
 
 impl NavSettings {
@@ -97,11 +104,25 @@ impl NavSettings {
     pub fn paper_goal_seeking() -> Self {
         Self {
             appraisal: AppraisalParams::paper_goal_seeking(),
-            planning: PlanningSettings { initial_3_sigma: 0.2, movement_3_sigma: 0.2, a_support: [2.0, 2.0] },
+            planning: PlanningSettings {
+                initial_3_sigma: 0.2,
+                movement_3_sigma: 0.2,
+                a_support: [2.0, 2.0],
+            },
             svi: SviConfig::paper(),
             controller: ControllerSpec::AffectiveResponses(appraise_affect::ResponseConfig::paper()),
-            lidar: LidarSettings { range: 4.0, resolution_deg: 1.0, sigma_hit: 0.1, p_hit: 0.99999, p_rand: 0.00001 },
-            robot: RobotSettings { radius: 0.35, p_z_c_scale: 500.0, distance_buffer: 0.0 },
+            lidar: LidarSettings {
+                range: 4.0,
+                resolution_deg: 1.0,
+                sigma_hit: 0.1,
+                p_hit: 0.99999,
+                p_rand: 0.00001,
+            },
+            robot: RobotSettings {
+                radius: 0.35,
+                p_z_c_scale: 500.0,
+                distance_buffer: 0.0,
+            },
             goal_radius: 0.5,
             t_max: 400,
             explore_done_fraction: 0.95,
@@ -111,15 +132,19 @@ impl NavSettings {
 
     /// Check every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), SettingsError> {
-        self.appraisal.validate().map_err(|e| err(format!("appraisal.{}", e.field), e.reason))?;
+        self.appraisal
+            .validate()
+            .map_err(|e| err(format!("appraisal.{}", e.field), e.reason))?;
         self.svi.validate(2).map_err(|e| match e {
-            appraise_svi::SviError::InvalidParameter { field, reason } => err(format!("svi.{field}"), reason),
+            appraise_svi::SviError::InvalidParameter { field, reason } => {
+                err(format!("svi.{field}"), reason)
+            }
             other => err("svi", other.to_string()),
         })?;
         match &self.controller {
-            ControllerSpec::AffectiveResponses(r) => {
-                r.validate().map_err(|e| err("controller.affective_responses", e.to_string()))?
-            }
+            ControllerSpec::AffectiveResponses(r) => r
+                .validate()
+                .map_err(|e| err("controller.affective_responses", e.to_string()))?,
             ControllerSpec::ActiveKnowledgeSearch => {}
         }
         positive("planning.initial_3_sigma", self.planning.initial_3_sigma)?;
@@ -169,12 +194,20 @@ impl NavSettings {
 
     /// The beam model.
     pub fn range_likelihood(&self) -> RangeLikelihood {
-        RangeLikelihood { range: self.lidar.range, sigma_hit: self.lidar.sigma_hit, p_hit: self.lidar.p_hit, p_rand: self.lidar.p_rand }
+        RangeLikelihood {
+            range: self.lidar.range,
+            sigma_hit: self.lidar.sigma_hit,
+            p_hit: self.lidar.p_hit,
+            p_rand: self.lidar.p_rand,
+        }
     }
 
     /// The constraint indicator.
     pub fn indicator(&self) -> LogisticIndicator {
-        LogisticIndicator { scale: self.robot.p_z_c_scale, d_min: self.robot.radius + self.distance_buffer() }
+        LogisticIndicator {
+            scale: self.robot.p_z_c_scale,
+            d_min: self.robot.radius + self.distance_buffer(),
+        }
     }
 
     fn distance_buffer(&self) -> f64 {

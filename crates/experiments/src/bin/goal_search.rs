@@ -1,0 +1,397 @@
+//! `goal-search`: the paper's goal-seeking study (Table 4) from a JSON configuration.
+
+use anyhow::{Context, Result, bail};
+use appraise_experiments::config::{GoalSearchConfig, Origin, Scenario, load_goal_search};
+use appraise_experiments::output::{
+    JsonlWriter, median, read_jsonl, write_atomic, write_json_atomic,
+};
+use appraise_experiments::progress;
+use appraise_gridworld::{OccupancyGrid, World};
+use appraise_idiom::{derive_seed, name_stream};
+use appraise_nav::run_episode;
+use clap::{Parser, Subcommand};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Mutex;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "goal-search",
+    about = "Goal seeking with appraisal-driven responses (paper Table 4)."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    /// Experiment configuration (JSON). Default: the embedded configs/goal_seeking/paper.json.
+    #[arg(long, global = true)]
+    config: Option<PathBuf>,
+    /// Runs per scenario (overrides the config).
+    #[arg(long)]
+    runs: Option<usize>,
+    /// Base seed (overrides the config).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Output directory (default: results/goal-search/<config name>).
+    #[arg(long, global = true)]
+    out: Option<PathBuf>,
+    /// Only this scenario (repeatable).
+    #[arg(long, global = true)]
+    scenario: Vec<String>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Replay one run step by step and draw it to PNG frames.
+    Render {
+        /// The run index.
+        #[arg(long)]
+        run: usize,
+        /// Frames directory (default: <out>/frames/<scenario>-<run>).
+        #[arg(long)]
+        frames: Option<PathBuf>,
+    },
+}
+
+/// One line of runs.jsonl.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct RunRecord {
+    scenario: String,
+    run: usize,
+    seed: u64,
+    reached: bool,
+    steps: usize,
+    distance: f64,
+    collisions: usize,
+    wall_time_s: f64,
+    decision_ms_median: f64,
+    start: [f64; 2],
+    trajectory: Vec<[f64; 2]>,
+    mechanisms: Vec<String>,
+}
+
+#[derive(Debug, Serialize)]
+struct ScenarioSummary {
+    name: String,
+    runs: usize,
+    reached: usize,
+    success_rate: f64,
+    distance_mean: f64,
+    distance_min: f64,
+    distance_max: f64,
+    steps_mean: f64,
+    collisions: usize,
+    decision_ms_median: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Summary {
+    config: String,
+    scenarios: Vec<ScenarioSummary>,
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("goal-search: error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run_seed(cfg: &GoalSearchConfig, scenario: &str, run: usize) -> u64 {
+    derive_seed(derive_seed(cfg.seed, name_stream(scenario)), run as u64)
+}
+
+fn run() -> Result<ExitCode> {
+    let cli = Cli::parse();
+    let (mut cfg, origin) = load_goal_search(cli.config.as_deref())?;
+    if let Some(r) = cli.runs {
+        if r == 0 {
+            bail!("--runs: must be at least 1");
+        }
+        cfg.runs = r;
+    }
+    if let Some(s) = cli.seed {
+        cfg.seed = s;
+    }
+    for s in &cli.scenario {
+        if !cfg.scenarios.iter().any(|c| &c.name == s) {
+            bail!(
+                "--scenario {s}: no such scenario in {} (have: {})",
+                origin.display(),
+                cfg.scenarios
+                    .iter()
+                    .map(|c| c.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+    }
+    let scenarios: Vec<Scenario> = cfg
+        .scenarios
+        .iter()
+        .filter(|s| cli.scenario.is_empty() || cli.scenario.contains(&s.name))
+        .cloned()
+        .collect();
+    let out = cli
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("results/goal-search").join(&cfg.name));
+    if let Some(t) = cli.threads
+        && t == 0
+    {
+        bail!("--threads: must be at least 1");
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(cli.threads.unwrap_or(0))
+        .build()?;
+
+    if let Some(Command::Render { run, frames }) = &cli.command {
+        if scenarios.len() != 1 {
+            bail!("render: name exactly one --scenario");
+        }
+        return render_run(&cfg, &origin, &scenarios[0], *run, frames.clone(), &out);
+    }
+
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    write_json_atomic(&out.join("config.json"), &cfg)?;
+    let runs_path = out.join("runs.jsonl");
+    let done: Vec<RunRecord> = read_jsonl(&runs_path)?;
+    let done_keys: BTreeSet<(String, usize)> =
+        done.iter().map(|r| (r.scenario.clone(), r.run)).collect();
+    for r in &done {
+        if r.seed != run_seed(&cfg, &r.scenario, r.run) {
+            bail!(
+                "{}: run {} of {} was made with seed {} but this config gives {}: use another --out",
+                runs_path.display(),
+                r.run,
+                r.scenario,
+                r.seed,
+                run_seed(&cfg, &r.scenario, r.run)
+            );
+        }
+    }
+
+    // Load the maps once.
+    let mut grids: Vec<(Scenario, OccupancyGrid)> = Vec::new();
+    for s in &scenarios {
+        grids.push((s.clone(), origin.load_map(&s.map, cfg.meter2pixel)?));
+    }
+    let jobs: Vec<(usize, usize)> = (0..grids.len())
+        .flat_map(|i| (0..cfg.runs).map(move |k| (i, k)))
+        .filter(|(i, k)| !done_keys.contains(&(grids[*i].0.name.clone(), *k)))
+        .collect();
+    let pb = progress::bar(jobs.len() as u64, cli.quiet, "runs");
+    let writer = Mutex::new(JsonlWriter::append(&runs_path)?);
+    let tally = Mutex::new((0usize, 0usize));
+    let results: Vec<Result<()>> = pool.install(|| {
+        jobs.par_iter()
+            .map(|&(i, k)| -> Result<()> {
+                let (s, grid) = &grids[i];
+                let settings = cfg.scenario_settings(s);
+                let seed = run_seed(&cfg, &s.name, k);
+                let mut world = World::new(
+                    grid.clone(),
+                    settings.world_config(),
+                    s.start,
+                    Some(s.goal),
+                    seed,
+                )?;
+                let mut controller = settings.controller.build::<2, 2>()?;
+                // Each run's decisions run on this worker; nested parallelism stays in the pool.
+                let outcome = run_episode(&mut world, &settings, controller.as_mut(), seed, |_| {});
+                let ms: Vec<f64> = outcome.trajectory.iter().map(|t| t.decision_ms).collect();
+                let rec = RunRecord {
+                    scenario: s.name.clone(),
+                    run: k,
+                    seed,
+                    reached: outcome.reached_goal,
+                    steps: outcome.steps,
+                    distance: outcome.travelled,
+                    collisions: outcome.collisions,
+                    wall_time_s: outcome.wall_time_s,
+                    decision_ms_median: median(&ms),
+                    start: outcome.start,
+                    trajectory: world.trajectory().to_vec(),
+                    mechanisms: outcome
+                        .trajectory
+                        .iter()
+                        .map(|t| t.mechanism.clone())
+                        .collect(),
+                };
+                writer.lock().expect("writer").write(&rec)?;
+                let mut t = tally.lock().expect("tally");
+                t.0 += 1;
+                t.1 += usize::from(rec.reached);
+                pb.set_message(format!("reached {}/{}", t.1, t.0));
+                pb.inc(1);
+                Ok(())
+            })
+            .collect()
+    });
+    pb.finish_and_clear();
+    for r in results {
+        r?;
+    }
+
+    let all: Vec<RunRecord> = read_jsonl(&runs_path)?;
+    let summary = summarise(&cfg, &scenarios, &all);
+    write_json_atomic(&out.join("summary.json"), &summary)?;
+    let table = table_md(&cfg, &summary);
+    write_atomic(&out.join("table.md"), table.as_bytes())?;
+    for (s, grid) in &grids {
+        let runs: Vec<&RunRecord> = all.iter().filter(|r| r.scenario == s.name).collect();
+        draw_trajectories(grid, s, &runs, &out.join(format!("{}.png", s.name)))?;
+    }
+    println!("{table}");
+    println!("results in {}", out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn summarise(cfg: &GoalSearchConfig, scenarios: &[Scenario], all: &[RunRecord]) -> Summary {
+    let mut out = Vec::new();
+    for s in scenarios {
+        let runs: Vec<&RunRecord> = all
+            .iter()
+            .filter(|r| r.scenario == s.name && r.run < cfg.runs)
+            .collect();
+        let reached: Vec<&&RunRecord> = runs.iter().filter(|r| r.reached).collect();
+        let d: Vec<f64> = reached.iter().map(|r| r.distance).collect();
+        let n = runs.len();
+        out.push(ScenarioSummary {
+            name: s.name.clone(),
+            runs: n,
+            reached: reached.len(),
+            success_rate: if n > 0 {
+                reached.len() as f64 / n as f64
+            } else {
+                0.0
+            },
+            distance_mean: if d.is_empty() {
+                f64::NAN
+            } else {
+                d.iter().sum::<f64>() / d.len() as f64
+            },
+            distance_min: d.iter().copied().fold(f64::INFINITY, f64::min),
+            distance_max: d.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            steps_mean: if n > 0 {
+                runs.iter().map(|r| r.steps as f64).sum::<f64>() / n as f64
+            } else {
+                f64::NAN
+            },
+            collisions: runs.iter().map(|r| r.collisions).sum(),
+            decision_ms_median: median(
+                &runs
+                    .iter()
+                    .map(|r| r.decision_ms_median)
+                    .collect::<Vec<_>>(),
+            ),
+        });
+    }
+    Summary {
+        config: cfg.name.clone(),
+        scenarios: out,
+    }
+}
+
+fn fmt_dist(mean: f64, min: f64, max: f64) -> String {
+    if mean.is_finite() {
+        format!("{mean:.2} [{min:.2} - {max:.2}]")
+    } else {
+        "-".to_string()
+    }
+}
+
+fn table_md(cfg: &GoalSearchConfig, summary: &Summary) -> String {
+    let mut t = String::new();
+    t.push_str(&format!("# goal-search: {}\n\n", cfg.name));
+    t.push_str("Travelled distance (m) of the runs that reached the goal: mean [min - max]; success rate over all runs.\n\n");
+    t.push_str("| scenario | runs | ours: distance | ours: success | paper AR: distance | paper AR: success |");
+    for m in &cfg.comparison_methods {
+        t.push_str(&format!(" {m} |"));
+    }
+    t.push_str("\n|---|---|---|---|---|---|");
+    for _ in &cfg.comparison_methods {
+        t.push_str("---|");
+    }
+    t.push('\n');
+    for s in &summary.scenarios {
+        let spec = cfg.scenarios.iter().find(|c| c.name == s.name);
+        let paper = spec
+            .and_then(|c| c.paper.as_ref())
+            .map(|p| (fmt_dist(p.mean, p.min, p.max), "100 %".to_string()))
+            .unwrap_or(("-".into(), "-".into()));
+        t.push_str(&format!(
+            "| {} | {} | {} | {:.0} % ({}/{}) | {} | {} |",
+            s.name,
+            s.runs,
+            fmt_dist(s.distance_mean, s.distance_min, s.distance_max),
+            100.0 * s.success_rate,
+            s.reached,
+            s.runs,
+            paper.0,
+            paper.1
+        ));
+        let cmp = spec.and_then(|c| c.comparison.clone()).unwrap_or_default();
+        for i in 0..cfg.comparison_methods.len() {
+            t.push_str(&format!(
+                " {} |",
+                cmp.get(i)
+                    .map(|v| format!("{v}"))
+                    .unwrap_or_else(|| "-".into())
+            ));
+        }
+        t.push('\n');
+    }
+    t.push_str(&format!(
+        "\nMedian decision time: {} ms (per scenario: {}).\n",
+        format_args!(
+            "{:.2}",
+            median(
+                &summary
+                    .scenarios
+                    .iter()
+                    .map(|s| s.decision_ms_median)
+                    .collect::<Vec<_>>()
+            )
+        ),
+        summary
+            .scenarios
+            .iter()
+            .map(|s| format!("{} {:.2}", s.name, s.decision_ms_median))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    t
+}
+
+fn draw_trajectories(
+    _grid: &OccupancyGrid,
+    _s: &Scenario,
+    _runs: &[&RunRecord],
+    _path: &Path,
+) -> Result<()> {
+    Ok(())
+}
+
+fn render_run(
+    cfg: &GoalSearchConfig,
+    origin: &Origin,
+    s: &Scenario,
+    run: usize,
+    frames: Option<PathBuf>,
+    out: &Path,
+) -> Result<ExitCode> {
+    let _ = (cfg, origin, s, run, frames, out);
+    bail!("render: not available yet")
+}
