@@ -62,13 +62,21 @@
 pub mod connectivity;
 pub mod error;
 pub mod floorplan;
+pub mod generator;
 pub mod grid;
+pub mod render;
 pub mod rosmap;
 pub mod world;
 
 pub use connectivity::{ConfigSpace, disc_collides, reachable};
 pub use error::{GridError, Result};
 pub use floorplan::{BBox, FloorPlan, RasterOptions, load_floor_plan, save_floor_plan};
+pub use generator::{
+    GeneratorOptions, generate_floor_plan, generate_plan_set, try_generate_floor_plan,
+};
 pub use grid::{CellClass, FREE, GridSpec, OCCUPIED, OccupancyGrid, UNKNOWN, traverse_ray};
+pub use render::{
+    Rgb, Scene, Trajectory, render_png, render_png_bytes, render_svg, render_svg_string,
+};
 pub use rosmap::{RosMapMeta, load_ros_map, parse_ros_map_yaml, save_ros_map};
 pub use world::{Observation, StepOutcome, World, WorldConfig};

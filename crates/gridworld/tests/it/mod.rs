@@ -1,4 +1,5 @@
 pub mod errors;
+pub mod generator;
 pub mod maps;
 pub mod ray;
 pub mod rosmap;
