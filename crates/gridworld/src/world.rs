@@ -125,10 +125,10 @@ pub struct StepOutcome<'a> {
 /// of which would stop there. This visits every distinct beam prefix once.
 #[derive(Debug, Clone)]
 struct Lidar {
+    /// Largest |dx| or |dy| of any beam cell.
     reach: i64,
-    dxy: Vec<(i32, i32)>,
-    lin: Vec<i32>,
-    end: Vec<u32>,
+    /// Preorder nodes: (linear offset in the padded state array, index past the subtree).
+    nodes: Vec<(i32, u32)>,
 }
 
 impl Lidar {
@@ -168,8 +168,11 @@ impl Lidar {
                 });
             }
         }
-        let w = spec.width as i64;
-        if (reach + 1).saturating_mul(w + 1) > i32::MAX as i64 {
+        // Stride of the padded state array (see `World::state`).
+        let w = spec.width as i64 + 2 * reach;
+        if (reach + 1).saturating_mul(w + 1) > i32::MAX as i64
+            || (spec.height as i64 + 2 * reach).saturating_mul(w) > isize::MAX as i64 / 2
+        {
             return Err(config_err(
                 "lidar_range",
                 "range x grid width too large for the precomputed beam offsets",
@@ -197,16 +200,12 @@ impl Lidar {
                 }
             }
         }
-        let lin = dxy
+        let nodes = dxy
             .iter()
-            .map(|&(dx, dy)| (dy as i64 * w + dx as i64) as i32)
+            .zip(&end)
+            .map(|(&(dx, dy), &e)| ((dy as i64 * w + dx as i64) as i32, e))
             .collect();
-        Ok(Lidar {
-            reach,
-            dxy,
-            lin,
-            end,
-        })
+        Ok(Lidar { reach, nodes })
     }
 }
 
@@ -217,6 +216,8 @@ const CODE_MASK: u8 = 3;
 /// Flag in `World::state`: the cell has been seen by the lidar.
 const KNOWN: u8 = 4;
 const FREE_KNOWN: u8 = CODE_FREE | KNOWN;
+/// Outside the grid: stops every beam and is never written.
+const SENTINEL: u8 = CODE_OCCUPIED | KNOWN;
 
 /// The simulated world and gym-like environment.
 ///
@@ -237,8 +238,11 @@ const FREE_KNOWN: u8 = CODE_FREE | KNOWN;
 pub struct World {
     truth: OccupancyGrid,
     codes: Vec<u8>,
-    /// Per cell: truth code | KNOWN once the lidar has seen it.
+    /// Per cell: truth code | KNOWN once the lidar has seen it, on the grid padded by
+    /// `lidar.reach` cells of `SENTINEL` on every side, so beam walks need no bounds checks.
     state: Vec<u8>,
+    /// Width of the padded state array.
+    state_stride: usize,
     config: WorldConfig,
     lidar: Lidar,
     start: [f64; 2],
@@ -305,7 +309,8 @@ impl World {
             belief: truth.unknown_like(),
             scanned: vec![false; spec.len()],
             truth,
-            state: codes.clone(),
+            state: Vec::new(),
+            state_stride: 0,
             codes,
             config,
             lidar,
@@ -325,6 +330,21 @@ impl World {
         }
         world.reset();
         Ok(world)
+    }
+
+    /// Fills the padded state array from the true map.
+    fn init_state(&mut self) {
+        let spec = self.truth.spec;
+        let r = self.lidar.reach as usize;
+        let stride = spec.width + 2 * r;
+        self.state_stride = stride;
+        self.state.clear();
+        self.state.resize(stride * (spec.height + 2 * r), SENTINEL);
+        for iy in 0..spec.height {
+            let dst = (iy + r) * stride + r;
+            let src = iy * spec.width;
+            self.state[dst..dst + spec.width].copy_from_slice(&self.codes[src..src + spec.width]);
+        }
     }
 
     fn random_start(&self) -> Result<[f64; 2]> {
@@ -350,7 +370,7 @@ impl World {
     /// Starts the episode again: unknown belief map, robot at the start, one lidar scan.
     pub fn reset(&mut self) -> Observation<'_> {
         self.belief.cells.fill(UNKNOWN);
-        self.state.copy_from_slice(&self.codes);
+        self.init_state();
         self.scanned.fill(false);
         self.explored = 0;
         self.position = self.start;
@@ -457,46 +477,41 @@ impl World {
             return;
         }
         self.scanned[base] = true;
+        let r = self.lidar.reach as usize;
+        let stride = self.state_stride;
+        let width = spec.width;
         let state = &mut self.state;
         let belief = &mut self.belief.cells;
         let mut explored = self.explored;
+        // Padded index -> grid index (only for newly seen cells).
+        let to_grid = |pi: usize| (pi / stride - r) * width + (pi % stride - r);
+        let pbase = (uy + r) * stride + ux + r;
         // The robot's own cell (sample j = 0 of every beam).
-        let own = state[base] & CODE_MASK;
-        reveal(state, belief, &mut explored, base);
-        if own != CODE_FREE {
+        let own = state[pbase];
+        reveal(state, belief, &mut explored, pbase, to_grid(pbase));
+        if own & CODE_MASK != CODE_FREE {
             self.explored = explored;
             return;
         }
-        let lidar = &self.lidar;
-        let (xlo, xhi) = (-cx, spec.width as i64 - 1 - cx);
-        let (ylo, yhi) = (-cy, spec.height as i64 - 1 - cy);
-        let all_inside =
-            xlo <= -lidar.reach && ylo <= -lidar.reach && xhi >= lidar.reach && yhi >= lidar.reach;
-        let b = base as isize;
-        let n = lidar.lin.len();
+        let b = pbase as isize;
+        let nodes = &self.lidar.nodes;
+        let n = nodes.len();
         let mut k = 0usize;
         while k < n {
-            if !all_inside {
-                let (dx, dy) = lidar.dxy[k];
-                let (dx, dy) = (dx as i64, dy as i64);
-                if dx < xlo || dx > xhi || dy < ylo || dy > yhi {
-                    // Leaving the grid ends the beams through this cell.
-                    k = lidar.end[k] as usize;
-                    continue;
-                }
-            }
-            // In the grid (checked above, or the whole scan fits), so a valid index.
-            let i = (b + lidar.lin[k] as isize) as usize;
+            let (off, end) = nodes[k];
+            // Every beam cell lies within `reach` of the robot, inside the padded array.
+            let i = (b + off as isize) as usize;
             let st = state[i];
             if st == FREE_KNOWN {
                 k += 1;
                 continue;
             }
             if st & KNOWN == 0 {
-                reveal(state, belief, &mut explored, i);
+                reveal(state, belief, &mut explored, i, to_grid(i));
             }
             if st & CODE_MASK != CODE_FREE {
-                k = lidar.end[k] as usize;
+                // A blocking cell (or the outside) ends every beam through it.
+                k = end as usize;
             } else {
                 k += 1;
             }
@@ -576,7 +591,7 @@ impl World {
 
 /// Marks cell `i` as seen: the belief takes the true value (unknown truth stays unknown).
 #[inline]
-fn reveal(state: &mut [u8], belief: &mut [f32], explored: &mut usize, i: usize) {
+fn reveal(state: &mut [u8], belief: &mut [f32], explored: &mut usize, i: usize, g: usize) {
     let st = state[i];
     if st & KNOWN != 0 {
         return;
@@ -584,10 +599,10 @@ fn reveal(state: &mut [u8], belief: &mut [f32], explored: &mut usize, i: usize) 
     state[i] = st | KNOWN;
     match st & CODE_MASK {
         CODE_FREE => {
-            belief[i] = FREE;
+            belief[g] = FREE;
             *explored += 1;
         }
-        CODE_OCCUPIED => belief[i] = OCCUPIED,
+        CODE_OCCUPIED => belief[g] = OCCUPIED,
         _ => {}
     }
 }
