@@ -26,6 +26,31 @@ pub struct ResponseConfig {
     pub p_min_backtracking: f64,
     /// `T_BT`: how many of the next states of the backtracking path A3 evaluates (2).
     pub max_backtracking_evaluations: usize,
+    /// Which states leave the backtracking path when A3 heads for one of them.
+    #[serde(default)]
+    pub path_consumption: PathConsumption,
+}
+
+/// Which states leave the backtracking path `ℙ_BT` when A3 takes path state `k` (path states are
+/// numbered nearest first). The paper's pseudo-code and REFERENCE-NOTES ("dropping the reached
+/// states") read differently here; the choice decides whether backtracking keeps pace with the
+/// robot, so it is configurable (docs/DEVIATIONS.md has the measurements).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PathConsumption {
+    /// The states nearer than `k` leave the path (the robot passes them on its way); `k` stays as
+    /// the next intermediate target until a farther state is taken, except the last state of the
+    /// path, which leaves when taken. The robot keeps aiming one to `T_BT` states ahead.
+    #[default]
+    Passed,
+    /// Algorithm A3 as printed, `ℙ_BT ← ℙ_BT \ DAMS`: candidates are tried farthest first and
+    /// accumulated in `DAMS`, so `k` and the farther candidates tried before it leave; nearer
+    /// states stay. A passed state can then linger at the front of the path, and once it is the
+    /// last one left and out of reach, A3 falls back to CA for ever.
+    Considered,
+    /// `k` and every nearer state leave. The path then shrinks by up to `T_BT` states per decision
+    /// while the robot covers about one, so the next targets drift out of reach.
+    ChosenAndNearer,
 }
 
 impl Default for ResponseConfig {
@@ -64,6 +89,7 @@ impl ResponseConfig {
             p_z_c_lim: 0.95,
             p_min_backtracking: 0.1,
             max_backtracking_evaluations: 2,
+            path_consumption: PathConsumption::Passed,
         }
     }
 

@@ -1,7 +1,7 @@
 //! The controllers: the affective-response controller (Algorithms A1-A3, Figure 4) and the AKS
 //! controller (one fixed mechanism, Eq. 2), behind one [`Controller`] trait.
 
-use crate::config::{ConfigError, ResponseConfig};
+use crate::config::{ConfigError, PathConsumption, ResponseConfig};
 use crate::evaluator::{Evaluation, MechanismEvaluator};
 use crate::proposal::{Algorithm, ProposalContext, ProposedMechanism, backtracking_name, propose};
 use crate::record::{DecisionRecord, ImpasseRecord, MechanismRecord, Timings};
@@ -380,7 +380,14 @@ impl<const DS: usize> AffectiveController<DS> {
                     (mechanism, fallback)
                 }
                 Verdict::Backtrack { index, mechanism } => {
-                    if self.tree.consume(index) {
+                    let used_up = match self.config.path_consumption {
+                        PathConsumption::Passed => self.tree.consume_passed(index),
+                        PathConsumption::ChosenAndNearer => self.tree.consume(index),
+                        PathConsumption::Considered => self
+                            .tree
+                            .consume_considered(index, self.config.max_backtracking_evaluations),
+                    };
+                    if used_up {
                         self.tree.set_path_to_backtrack(&mut path_rng);
                     }
                     (mechanism, false)

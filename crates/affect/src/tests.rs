@@ -492,6 +492,14 @@ mod controller {
         AffectiveController::new(ResponseConfig::paper()).unwrap()
     }
 
+    fn controller_consuming(path_consumption: crate::PathConsumption) -> AffectiveController<2> {
+        AffectiveController::new(ResponseConfig {
+            path_consumption,
+            ..ResponseConfig::paper()
+        })
+        .unwrap()
+    }
+
     #[test]
     fn first_decision_a1_with_goal_a2_without() {
         let mut e = base();
@@ -667,9 +675,72 @@ mod controller {
         e
     }
 
+    /// The default consumption (`Passed`): the chosen state stays as the next target, the nearer
+    /// ones leave; the last state leaves when taken.
+    #[test]
+    fn passed_consumption_keeps_the_chosen_state_until_a_farther_one_is_taken() {
+        let mut c = controller();
+        let mut e = explored_line(&mut c, 5);
+        e.set("SR[bt 4]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(14.0)]);
+        e.set("SR[bt 3]", ap(SAFE, 0.5, 0.0, 0.0), vec![act(13.0)]);
+        let d = c.decide_with(&input(5.0, false, 100), &e);
+        assert_eq!(d.record.chosen, "SR[bt 3]");
+        assert_eq!(
+            d.record.backtracking_path,
+            vec![3, 2, 1, 0],
+            "4 passed, 3 still the target"
+        );
+        assert_eq!(c.tree().cursor(), Some(3));
+        // Next: SR towards 3 and 2; 2 taken, 3 leaves.
+        e.set("SR[bt 2]", ap(SAFE, 0.6, 0.0, 0.0), vec![act(12.0)]);
+        let d = c.decide_with(&input(4.0, false, 101), &e);
+        assert_eq!(d.record.chosen, "SR[bt 2]");
+        assert_eq!(d.record.backtracking_path, vec![2, 1, 0]);
+        // The farther (1) not desirable enough: the nearer (2) is taken and stays.
+        e.set("SR[bt 1]", ap(SAFE, 0.05, 0.0, 0.0), vec![act(11.0)]);
+        let d = c.decide_with(&input(3.0, false, 102), &e);
+        assert_eq!(d.record.chosen, "SR[bt 2]");
+        assert_eq!(d.record.backtracking_path, vec![2, 1, 0]);
+        // Down to the last state: taking it uses the path up and a new one is set.
+        e.set("SR[bt 1]", ap(SAFE, 0.6, 0.0, 0.0), vec![act(11.0)]);
+        let d = c.decide_with(&input(2.5, false, 103), &e);
+        assert_eq!(d.record.backtracking_path, vec![1, 0]);
+        e.set("SR[bt 0]", ap(SAFE, 0.6, 0.0, 0.0), vec![act(10.0)]);
+        let d = c.decide_with(&input(1.5, false, 104), &e);
+        assert_eq!(d.record.chosen, "SR[bt 0]");
+        assert!(d.record.backtracking_path.is_empty());
+        assert_eq!(
+            c.tree().paths_built(),
+            2,
+            "the last state taken: a new path"
+        );
+    }
+
+    /// Algorithm A3 as printed (`Considered`): the chosen and the farther candidates leave, the
+    /// nearer stay.
+    #[test]
+    fn considered_consumption_follows_the_printed_pseudo_code() {
+        let mut c = controller_consuming(crate::PathConsumption::Considered);
+        let mut e = explored_line(&mut c, 5);
+        e.set("SR[bt 4]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(14.0)]);
+        e.set("SR[bt 3]", ap(SAFE, 0.5, 0.0, 0.0), vec![act(13.0)]);
+        let d = c.decide_with(&input(5.0, false, 100), &e);
+        assert_eq!(d.record.chosen, "SR[bt 3]");
+        assert_eq!(
+            d.record.backtracking_path,
+            vec![4, 2, 1, 0],
+            "DAMS = {{3}}: 4 stays"
+        );
+        // The farther (2) fails, the nearer (4) is taken: DAMS = {2, 4} both leave.
+        e.set("SR[bt 2]", ap(SAFE, 0.05, 0.0, 0.0), vec![act(12.0)]);
+        let d = c.decide_with(&input(4.0, false, 101), &e);
+        assert_eq!(d.record.chosen, "SR[bt 4]");
+        assert_eq!(d.record.backtracking_path, vec![1, 0]);
+    }
+
     #[test]
     fn backtracking_target_choice_and_path_consumption() {
-        let mut c = controller();
+        let mut c = controller_consuming(crate::PathConsumption::ChosenAndNearer);
         let mut e = explored_line(&mut c, 5);
         // Impasse at x = 5 (node 5): path back to the start [4, 3, 2, 1, 0]; SR towards 4 and 3
         // evaluated; the farther (3) desirable and safe.

@@ -280,4 +280,30 @@ impl<const DS: usize> StateTree<DS> {
         self.cursor = Some(reached);
         self.path.is_empty()
     }
+
+    /// The robot is heading for path state `index`: drop every nearer state; drop `index` too
+    /// only when it is the last state of the path. Moves the cursor there. Returns whether the
+    /// path is used up.
+    pub fn consume_passed(&mut self, index: usize) -> bool {
+        let reached = self.path[index];
+        if index + 1 == self.path.len() {
+            self.path.clear();
+        } else {
+            self.path.drain(..index);
+        }
+        self.cursor = Some(reached);
+        self.path.is_empty()
+    }
+
+    /// Algorithm A3 as printed (`ℙ_BT ← ℙ_BT \ DAMS`): the robot is heading for path state
+    /// `index` after trying the farther candidates `index+1 .. considered` first; drop the chosen
+    /// and those farther candidates, keep the nearer states, move the cursor to the chosen.
+    /// Returns whether the path is used up.
+    pub fn consume_considered(&mut self, index: usize, considered: usize) -> bool {
+        let reached = self.path[index];
+        let end = considered.clamp(index + 1, self.path.len());
+        self.path.drain(index..end);
+        self.cursor = Some(reached);
+        self.path.is_empty()
+    }
 }

@@ -17,10 +17,68 @@ fn main() {
     );
     let plan = load_floor_plan(format!("{root}{name}.json")).expect("map");
     let grid = plan.rasterize(&RasterOptions::default()).expect("raster");
-    let settings = NavSettings::paper_goal_seeking();
+    let mut settings = NavSettings::paper_goal_seeking();
+    if let appraise_affect::ControllerSpec::AffectiveResponses(r) = &mut settings.controller {
+        if let Ok(v) = std::env::var("PZILIM") {
+            r.p_z_i_lim = v.parse().unwrap();
+        }
+        if let Ok(v) = std::env::var("PMINBT") {
+            r.p_min_backtracking = v.parse().unwrap();
+        }
+        if let Ok(v) = std::env::var("CONSUME") {
+            r.path_consumption = serde_json::from_str(&format!("\"{v}\"")).unwrap();
+        }
+    }
+    if let Ok(v) = std::env::var("GATE") {
+        settings.appraisal.gate_tolerance = v.parse().unwrap();
+    }
+    if let Ok(v) = std::env::var("EPOCHS") {
+        settings.svi.epochs = v.parse().unwrap();
+    }
+    if let Ok(v) = std::env::var("LR") {
+        settings.svi.initial_lr = v.parse().unwrap();
+    }
     let mut world = World::new(grid, settings.world_config(), start, Some(goal), seed).unwrap();
     let mut controller = settings.controller.build::<2, 2>().unwrap();
     let out = run_episode(&mut world, &settings, controller.as_mut(), seed, |r| {
+        if std::env::var("DEBUG_AT")
+            .ok()
+            .and_then(|v| v.parse::<usize>().ok())
+            == Some(r.step)
+        {
+            let b = r.world.belief();
+            for p in [
+                [5.5, 11.0],
+                [4.5, 10.5],
+                [3.5, 10.0],
+                [4.0, 12.5],
+                [3.0, 12.5],
+            ] {
+                let mut n_unknown = 0;
+                for k in 0..360 {
+                    let mut seen = false;
+                    appraise_gridworld::traverse_ray(
+                        &b.spec,
+                        p,
+                        (k as f64).to_radians(),
+                        4.0,
+                        |ix, iy, _| {
+                            let v = b.get_i64(ix, iy);
+                            if v >= 1.0 {
+                                return false;
+                            }
+                            if v > 0.0 {
+                                seen = true;
+                                return false;
+                            }
+                            true
+                        },
+                    );
+                    n_unknown += usize::from(seen);
+                }
+                eprintln!("from {p:?}: {n_unknown}/360 beams reach unknown cells within 4 m");
+            }
+        }
         if std::env::var("VERBOSE").is_ok() {
             let rec = &r.decision.record;
             let ms: Vec<String> = rec
@@ -28,7 +86,7 @@ fn main() {
                 .iter()
                 .map(|m| {
                     format!(
-                        "{}(ac {:.2} d {:.3} p {:.2} i {:.4})",
+                        "{}(ac {:.2} d {:.3} p {:.2} i {:.1e})",
                         m.name,
                         m.expected.accumulated_constraints,
                         m.expected.desirability,
@@ -64,6 +122,15 @@ fn main() {
             );
         }
     });
+    let scene = appraise_gridworld::render::Scene::new()
+        .truth(world.truth())
+        .belief(world.belief())
+        .trajectory(world.trajectory())
+        .start(start)
+        .goal(goal, 0.5)
+        .robot(world.position(), 0.35)
+        .title(format!("{name} seed {seed}"));
+    appraise_gridworld::render::render_png(&scene, format!("/tmp/{name}-{seed}.png")).unwrap();
     let mut ms: Vec<f64> = out.trajectory.iter().map(|s| s.decision_ms).collect();
     ms.sort_by(f64::total_cmp);
     println!(
