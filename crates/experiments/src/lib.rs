@@ -6,5 +6,7 @@
 #![deny(missing_docs)]
 
 pub mod config;
+pub mod explore;
 pub mod output;
+pub mod plot;
 pub mod progress;

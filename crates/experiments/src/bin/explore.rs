@@ -1,0 +1,231 @@
+//! `explore`: the paper's exploration study (Table 3, Figure 5) from a JSON configuration, on
+//! generated floor plans or a directory of HouseExpo / ROS maps, sharded and merged for clusters.
+
+use anyhow::{Context, Result, bail};
+use appraise_experiments::explore::{
+    ExploreConfig, PlanRef, PlanSource, RunOptions, RunRecord, Shard, load_explore, load_plan,
+    merge, plan_list, run_study, table_md,
+};
+use appraise_experiments::plot::PALETTE;
+use appraise_gridworld::{Rgb, Scene, render_png, render_svg};
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "explore",
+    about = "Exploration with appraisal-driven responses vs AKS (paper Table 3, Figure 5).",
+    args_conflicts_with_subcommands = true
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    /// Experiment configuration (JSON). Default: the embedded configs/exploration/paper.json.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Floor plans instead of the config's: a directory or a comma-separated list of HouseExpo
+    /// JSON / ROS map YAML files and directories.
+    #[arg(long)]
+    maps: Option<String>,
+    /// Number of plans: generated plans to make, or the first N files.
+    #[arg(long)]
+    count: Option<usize>,
+    /// Base seed of the starts and episodes (overrides the config).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Output directory (default: results/explore/<config name>[/shard-K-of-N]).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Run only the K-th of N disjoint slices of the plan list (1-based: 1/4 .. 4/4; plan i,
+    /// counted from 0, is in shard i mod N + 1).
+    #[arg(long)]
+    shard: Option<String>,
+    /// Also draw every plan's trajectories (PNG and SVG under <out>/trajectories/).
+    #[arg(long)]
+    render: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Combine shard output directories into one summary.json / table.md / Figure 5.
+    Merge {
+        /// The shard output directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory (default: the parent of the first shard directory).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("explore: error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run() -> Result<ExitCode> {
+    let cli = Cli::parse();
+    if let Some(Command::Merge { dirs, out }) = &cli.command {
+        let out = match out {
+            Some(o) => o.clone(),
+            None => dirs[0]
+                .parent()
+                .map(Path::to_path_buf)
+                .filter(|p| !p.as_os_str().is_empty())
+                .unwrap_or_else(|| PathBuf::from(".")),
+        };
+        for d in dirs {
+            if same_dir(d, &out) {
+                bail!(
+                    "merge: --out {} is one of the shard directories: choose another",
+                    out.display()
+                );
+            }
+        }
+        let (summary, missing) = merge(dirs, &out)?;
+        let cfg: appraise_experiments::explore::Manifest =
+            appraise_experiments::config::read_json(&out.join("manifest.json"))?;
+        println!("{}", table_md(&cfg.config, &summary));
+        if missing > 0 {
+            eprintln!(
+                "explore merge: warning: {missing} (plan, method) runs are missing from the shards given"
+            );
+        }
+        println!(
+            "merged {} shard directories into {}",
+            dirs.len(),
+            out.display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+
+    let (mut cfg, mut base, source) = load_explore(cli.config.as_deref())?;
+    if let Some(maps) = &cli.maps {
+        let list: Vec<String> = maps
+            .split(',')
+            .map(str::trim)
+            .filter(|s| !s.is_empty())
+            .map(String::from)
+            .collect();
+        if list.is_empty() {
+            bail!("--maps `{maps}`: no file or directory given");
+        }
+        cfg.plans = PlanSource::Files(list);
+        base = PathBuf::from(".");
+    }
+    if let Some(s) = cli.seed {
+        cfg.seed = s;
+    }
+    if let Some(n) = cli.count {
+        if n == 0 {
+            bail!("--count: must be at least 1");
+        }
+        if let PlanSource::Generate { count, .. } = &mut cfg.plans {
+            *count = n;
+        }
+    }
+    cfg.validate(&source)?;
+    let mut plans: Vec<PlanRef> =
+        plan_list(&cfg, &base).with_context(|| format!("{source}: field `plans`"))?;
+    if let (Some(n), PlanSource::Files(_)) = (cli.count, &cfg.plans) {
+        plans.truncate(n);
+    }
+    let shard = cli.shard.as_deref().map(Shard::parse).transpose()?;
+    if let Some(t) = cli.threads
+        && t == 0
+    {
+        bail!("--threads: must be at least 1");
+    }
+    let out = cli.out.clone().unwrap_or_else(|| {
+        let d = PathBuf::from("results/explore").join(&cfg.name);
+        match shard {
+            Some(s) => d.join(format!("shard-{}-of-{}", s.k, s.n)),
+            None => d,
+        }
+    });
+    let opts = RunOptions {
+        out: out.clone(),
+        threads: cli.threads.unwrap_or(0),
+        shard,
+        quiet: cli.quiet,
+    };
+    let report = run_study(&cfg, &plans, &opts)?;
+    if cli.render {
+        render_all(&cfg, &plans, &report.records, &out.join("trajectories"))?;
+    }
+    println!("{}", table_md(&cfg, &report.summary));
+    println!(
+        "{} runs now, {} resumed{}; results in {}",
+        report.ran,
+        report.resumed,
+        shard.map(|s| format!(", shard {s}")).unwrap_or_default(),
+        out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn same_dir(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// One picture per plan: the true map, the shared start and every method's trajectory.
+fn render_all(
+    cfg: &ExploreConfig,
+    plans: &[PlanRef],
+    records: &[RunRecord],
+    dir: &Path,
+) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    for p in plans {
+        let runs: Vec<&RunRecord> = records.iter().filter(|r| r.plan == p.id).collect();
+        if runs.is_empty() {
+            continue;
+        }
+        let plan = load_plan(cfg, p)?;
+        let legend: Vec<String> = cfg
+            .methods
+            .iter()
+            .enumerate()
+            .filter_map(|(i, m)| {
+                runs.iter().find(|r| r.method == m.name).map(|r| {
+                    format!(
+                        "{} ({}) {:.0} %",
+                        m.name,
+                        ["red", "blue", "green", "orange", "purple", "brown"][i % 6],
+                        100.0 * r.final_explored()
+                    )
+                })
+            })
+            .collect();
+        let mut scene = Scene::new()
+            .truth(&plan.grid)
+            .start(runs[0].start)
+            .title(format!("{}: {}", p.id, legend.join(", ")));
+        for (i, m) in cfg.methods.iter().enumerate() {
+            if let Some(r) = runs.iter().find(|r| r.method == m.name) {
+                let c = PALETTE[i % PALETTE.len()];
+                scene = scene.trajectory_colored(&r.trajectory, Rgb(c.0, c.1, c.2));
+            }
+        }
+        render_png(&scene, dir.join(format!("{}.png", p.id)))
+            .with_context(|| format!("rendering plan {}", p.id))?;
+        render_svg(&scene, dir.join(format!("{}.svg", p.id)))
+            .with_context(|| format!("rendering plan {}", p.id))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,647 @@
+//! Small charts for the experiment outputs (Figure 5 scatter + moving average, Figure 7 bars),
+//! written as SVG and PNG from one list of drawing operations. Text in PNGs uses the DejaVu Sans
+//! font shipped with `appraise-gridworld`.
+
+use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
+use anyhow::{Result, anyhow};
+
+static FONT_BYTES: &[u8] = include_bytes!("../../gridworld/assets/DejaVuSans.ttf");
+
+/// An RGB colour.
+pub type Colour = (u8, u8, u8);
+
+/// Series colours, in order.
+pub const PALETTE: [Colour; 6] = [
+    (214, 39, 40),
+    (31, 119, 180),
+    (44, 160, 44),
+    (255, 127, 14),
+    (148, 103, 189),
+    (140, 86, 75),
+];
+
+const BLACK: Colour = (0, 0, 0);
+const GREY: Colour = (200, 200, 200);
+
+/// Horizontal text anchor.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Anchor {
+    /// Left aligned.
+    Start,
+    /// Centred.
+    Middle,
+    /// Right aligned.
+    End,
+}
+
+/// One drawing operation in pixel coordinates (y down).
+#[derive(Clone, Debug)]
+pub enum Op {
+    /// A line segment.
+    Line {
+        /// From.
+        a: (f64, f64),
+        /// To.
+        b: (f64, f64),
+        /// Width, px.
+        width: f64,
+        /// Colour.
+        colour: Colour,
+    },
+    /// A filled disc.
+    Circle {
+        /// Centre.
+        c: (f64, f64),
+        /// Radius, px.
+        r: f64,
+        /// Colour.
+        colour: Colour,
+    },
+    /// A filled rectangle.
+    Rect {
+        /// Top-left corner.
+        p: (f64, f64),
+        /// Width and height.
+        size: (f64, f64),
+        /// Colour.
+        colour: Colour,
+    },
+    /// Text with its baseline at `p.1`.
+    Text {
+        /// Anchor point.
+        p: (f64, f64),
+        /// Font size, px.
+        size: f64,
+        /// Anchor.
+        anchor: Anchor,
+        /// The text.
+        text: String,
+        /// Colour.
+        colour: Colour,
+    },
+}
+
+/// A picture: a size and drawing operations.
+#[derive(Clone, Debug)]
+pub struct Canvas {
+    /// Width, px.
+    pub width: usize,
+    /// Height, px.
+    pub height: usize,
+    /// Operations, painted in order.
+    pub ops: Vec<Op>,
+}
+
+fn hex(c: Colour) -> String {
+    format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+impl Canvas {
+    /// An empty canvas.
+    pub fn new(width: usize, height: usize) -> Self {
+        Canvas {
+            width,
+            height,
+            ops: Vec::new(),
+        }
+    }
+
+    /// SVG text.
+    pub fn to_svg(&self) -> String {
+        let mut s = format!(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"DejaVu Sans, sans-serif\">\n<rect width=\"{w}\" height=\"{h}\" fill=\"#ffffff\"/>\n",
+            w = self.width,
+            h = self.height
+        );
+        for op in &self.ops {
+            match op {
+                Op::Line { a, b, width, colour } => s.push_str(&format!(
+                    "<line x1=\"{:.2}\" y1=\"{:.2}\" x2=\"{:.2}\" y2=\"{:.2}\" stroke=\"{}\" stroke-width=\"{width}\" stroke-linecap=\"round\"/>\n",
+                    a.0,
+                    a.1,
+                    b.0,
+                    b.1,
+                    hex(*colour)
+                )),
+                Op::Circle { c, r, colour } => {
+                    s.push_str(&format!("<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{r}\" fill=\"{}\"/>\n", c.0, c.1, hex(*colour)))
+                }
+                Op::Rect { p, size, colour } => s.push_str(&format!(
+                    "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"{}\"/>\n",
+                    p.0,
+                    p.1,
+                    size.0,
+                    size.1,
+                    hex(*colour)
+                )),
+                Op::Text { p, size, anchor, text, colour } => s.push_str(&format!(
+                    "<text x=\"{:.2}\" y=\"{:.2}\" font-size=\"{size}\" text-anchor=\"{}\" fill=\"{}\">{}</text>\n",
+                    p.0,
+                    p.1,
+                    match anchor {
+                        Anchor::Start => "start",
+                        Anchor::Middle => "middle",
+                        Anchor::End => "end",
+                    },
+                    hex(*colour),
+                    esc(text)
+                )),
+            }
+        }
+        s.push_str("</svg>\n");
+        s
+    }
+
+    /// PNG bytes (RGB, 8 bit).
+    pub fn to_png(&self) -> Result<Vec<u8>> {
+        let font =
+            FontRef::try_from_slice(FONT_BYTES).map_err(|e| anyhow!("embedded font: {e}"))?;
+        let (w, h) = (self.width, self.height);
+        let mut px = vec![255u8; w * h * 3];
+        let mut blend = |x: i64, y: i64, c: Colour, a: f32| {
+            if x < 0 || y < 0 || x >= w as i64 || y >= h as i64 || a <= 0.0 {
+                return;
+            }
+            let a = a.min(1.0);
+            let i = (y as usize * w + x as usize) * 3;
+            for (k, v) in [c.0, c.1, c.2].into_iter().enumerate() {
+                px[i + k] = (f32::from(px[i + k]) * (1.0 - a) + f32::from(v) * a).round() as u8;
+            }
+        };
+        // A disc with a one-pixel soft edge.
+        let disc =
+            |blend: &mut dyn FnMut(i64, i64, Colour, f32), cx: f64, cy: f64, r: f64, c: Colour| {
+                let r = r.max(0.5);
+                for y in (cy - r - 1.0).floor() as i64..=(cy + r + 1.0).ceil() as i64 {
+                    for x in (cx - r - 1.0).floor() as i64..=(cx + r + 1.0).ceil() as i64 {
+                        let d =
+                            ((x as f64 + 0.5 - cx).powi(2) + (y as f64 + 0.5 - cy).powi(2)).sqrt();
+                        blend(x, y, c, (r + 0.5 - d).clamp(0.0, 1.0) as f32);
+                    }
+                }
+            };
+        for op in &self.ops {
+            match op {
+                Op::Line {
+                    a,
+                    b,
+                    width,
+                    colour,
+                } => {
+                    // A capsule: every pixel within width/2 of the segment.
+                    let r = (width / 2.0).max(0.5);
+                    let (x0, x1) = (a.0.min(b.0) - r - 1.0, a.0.max(b.0) + r + 1.0);
+                    let (y0, y1) = (a.1.min(b.1) - r - 1.0, a.1.max(b.1) + r + 1.0);
+                    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+                    let l2 = dx * dx + dy * dy;
+                    for y in y0.floor() as i64..=y1.ceil() as i64 {
+                        for x in x0.floor() as i64..=x1.ceil() as i64 {
+                            let (qx, qy) = (x as f64 + 0.5, y as f64 + 0.5);
+                            let t = if l2 > 0.0 {
+                                (((qx - a.0) * dx + (qy - a.1) * dy) / l2).clamp(0.0, 1.0)
+                            } else {
+                                0.0
+                            };
+                            let d =
+                                ((qx - a.0 - t * dx).powi(2) + (qy - a.1 - t * dy).powi(2)).sqrt();
+                            blend(x, y, *colour, (r + 0.5 - d).clamp(0.0, 1.0) as f32);
+                        }
+                    }
+                }
+                Op::Circle { c, r, colour } => disc(&mut blend, c.0, c.1, *r, *colour),
+                Op::Rect { p, size, colour } => {
+                    for y in p.1.round() as i64..(p.1 + size.1).round() as i64 {
+                        for x in p.0.round() as i64..(p.0 + size.0).round() as i64 {
+                            blend(x, y, *colour, 1.0);
+                        }
+                    }
+                }
+                Op::Text {
+                    p,
+                    size,
+                    anchor,
+                    text,
+                    colour,
+                } => {
+                    let scale = PxScale::from(*size as f32);
+                    let sf = font.as_scaled(scale);
+                    let width: f32 = text.chars().map(|ch| sf.h_advance(font.glyph_id(ch))).sum();
+                    let mut pen = p.0 as f32
+                        - match anchor {
+                            Anchor::Start => 0.0,
+                            Anchor::Middle => width / 2.0,
+                            Anchor::End => width,
+                        };
+                    for ch in text.chars() {
+                        let id = font.glyph_id(ch);
+                        let g = id.with_scale_and_position(scale, ab_glyph::point(pen, p.1 as f32));
+                        pen += sf.h_advance(id);
+                        if let Some(og) = font.outline_glyph(g) {
+                            let bb = og.px_bounds();
+                            og.draw(|gx, gy, cov| {
+                                blend(
+                                    bb.min.x as i64 + gx as i64,
+                                    bb.min.y as i64 + gy as i64,
+                                    *colour,
+                                    cov,
+                                );
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        let mut out = Vec::new();
+        {
+            let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
+            enc.set_color(png::ColorType::Rgb);
+            enc.set_depth(png::BitDepth::Eight);
+            let mut wr = enc.write_header()?;
+            wr.write_image_data(&px)?;
+        }
+        Ok(out)
+    }
+}
+
+/// A series of an x-y chart.
+#[derive(Clone, Debug)]
+pub struct Series {
+    /// Legend label.
+    pub label: String,
+    /// Colour.
+    pub colour: Colour,
+    /// Points.
+    pub points: Vec<(f64, f64)>,
+    /// Drawn as a line (else as dots).
+    pub line: bool,
+}
+
+/// An x-y chart with dots and lines.
+#[derive(Clone, Debug)]
+pub struct Chart {
+    /// Title.
+    pub title: String,
+    /// X axis label.
+    pub x_label: String,
+    /// Y axis label.
+    pub y_label: String,
+    /// Fixed y range (else from the data).
+    pub y_range: Option<(f64, f64)>,
+    /// The series.
+    pub series: Vec<Series>,
+    /// X values are whole numbers (ticks at least 1 apart).
+    pub x_integer: bool,
+}
+
+fn nice_ticks(lo: f64, hi: f64, n: usize, min_step: f64) -> Vec<f64> {
+    let span = (hi - lo).max(1e-12);
+    let raw = (span / n.max(1) as f64).max(min_step);
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
+    let mut t = (lo / step).ceil() * step;
+    let mut out = Vec::new();
+    while t <= hi + 1e-9 * span {
+        out.push(t);
+        t += step;
+    }
+    out
+}
+
+fn fmt_tick(v: f64) -> String {
+    if v.abs() >= 100.0 || v.fract().abs() < 1e-9 {
+        format!("{v:.0}")
+    } else {
+        format!("{v:.2}").trim_end_matches('0').to_string()
+    }
+}
+
+impl Chart {
+    /// An empty chart.
+    pub fn new(title: &str, x_label: &str, y_label: &str) -> Self {
+        Chart {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            y_range: None,
+            series: Vec::new(),
+            x_integer: false,
+        }
+    }
+
+    /// Add dots.
+    pub fn scatter(&mut self, label: &str, colour: Colour, points: Vec<(f64, f64)>) {
+        self.series.push(Series {
+            label: label.into(),
+            colour,
+            points,
+            line: false,
+        });
+    }
+
+    /// Add a line.
+    pub fn line(&mut self, label: &str, colour: Colour, points: Vec<(f64, f64)>) {
+        self.series.push(Series {
+            label: label.into(),
+            colour,
+            points,
+            line: true,
+        });
+    }
+
+    /// Lay the chart out on a canvas.
+    pub fn canvas(&self) -> Canvas {
+        let (w, h) = (900.0, 560.0);
+        let (l, r, t, b) = (70.0, 240.0, 50.0, 60.0);
+        let mut c = Canvas::new(w as usize, h as usize);
+        let pts = self.series.iter().flat_map(|s| s.points.iter());
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for p in pts {
+            x0 = x0.min(p.0);
+            x1 = x1.max(p.0);
+            y0 = y0.min(p.1);
+            y1 = y1.max(p.1);
+        }
+        if !x0.is_finite() {
+            (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+        }
+        if x1 - x0 < 1e-9 {
+            x0 -= 0.5;
+            x1 += 0.5;
+        }
+        if let Some((a, bb)) = self.y_range {
+            (y0, y1) = (a, bb);
+        } else if y1 - y0 < 1e-9 {
+            y0 -= 0.5;
+            y1 += 0.5;
+        }
+        let (pw, ph) = (w - l - r, h - t - b);
+        let sx = |x: f64| l + (x - x0) / (x1 - x0) * pw;
+        let sy = |y: f64| t + ph - (y - y0) / (y1 - y0) * ph;
+        c.ops.push(Op::Text {
+            p: (w / 2.0 - r / 2.0, 30.0),
+            size: 16.0,
+            anchor: Anchor::Middle,
+            text: self.title.clone(),
+            colour: BLACK,
+        });
+        for ty in nice_ticks(y0, y1, 5, 0.0) {
+            c.ops.push(Op::Line {
+                a: (l, sy(ty)),
+                b: (l + pw, sy(ty)),
+                width: 1.0,
+                colour: GREY,
+            });
+            c.ops.push(Op::Text {
+                p: (l - 6.0, sy(ty) + 4.0),
+                size: 11.0,
+                anchor: Anchor::End,
+                text: fmt_tick(ty),
+                colour: BLACK,
+            });
+        }
+        for tx in nice_ticks(x0, x1, 6, if self.x_integer { 1.0 } else { 0.0 }) {
+            c.ops.push(Op::Line {
+                a: (sx(tx), t + ph),
+                b: (sx(tx), t + ph + 5.0),
+                width: 1.0,
+                colour: BLACK,
+            });
+            c.ops.push(Op::Text {
+                p: (sx(tx), t + ph + 18.0),
+                size: 11.0,
+                anchor: Anchor::Middle,
+                text: fmt_tick(tx),
+                colour: BLACK,
+            });
+        }
+        c.ops.push(Op::Line {
+            a: (l, t),
+            b: (l, t + ph),
+            width: 1.0,
+            colour: BLACK,
+        });
+        c.ops.push(Op::Line {
+            a: (l, t + ph),
+            b: (l + pw, t + ph),
+            width: 1.0,
+            colour: BLACK,
+        });
+        c.ops.push(Op::Text {
+            p: (l + pw / 2.0, h - 18.0),
+            size: 13.0,
+            anchor: Anchor::Middle,
+            text: self.x_label.clone(),
+            colour: BLACK,
+        });
+        c.ops.push(Op::Text {
+            p: (8.0, t - 12.0),
+            size: 13.0,
+            anchor: Anchor::Start,
+            text: self.y_label.clone(),
+            colour: BLACK,
+        });
+        for s in &self.series {
+            if s.line {
+                for wpair in s.points.windows(2) {
+                    c.ops.push(Op::Line {
+                        a: (sx(wpair[0].0), sy(wpair[0].1)),
+                        b: (sx(wpair[1].0), sy(wpair[1].1)),
+                        width: 2.5,
+                        colour: s.colour,
+                    });
+                }
+            } else {
+                let light = (
+                    (u16::from(s.colour.0) + 2 * 255) as f64 / 3.0,
+                    (u16::from(s.colour.1) + 2 * 255) as f64 / 3.0,
+                    (u16::from(s.colour.2) + 2 * 255) as f64 / 3.0,
+                );
+                let light = (light.0 as u8, light.1 as u8, light.2 as u8);
+                for p in &s.points {
+                    c.ops.push(Op::Circle {
+                        c: (sx(p.0), sy(p.1)),
+                        r: 2.5,
+                        colour: light,
+                    });
+                }
+            }
+        }
+        for (i, s) in self.series.iter().enumerate() {
+            let y = t + 10.0 + 20.0 * i as f64;
+            let x = l + pw + 15.0;
+            if s.line {
+                c.ops.push(Op::Line {
+                    a: (x, y - 4.0),
+                    b: (x + 20.0, y - 4.0),
+                    width: 2.5,
+                    colour: s.colour,
+                });
+            } else {
+                c.ops.push(Op::Circle {
+                    c: (x + 10.0, y - 4.0),
+                    r: 3.0,
+                    colour: s.colour,
+                });
+            }
+            c.ops.push(Op::Text {
+                p: (x + 26.0, y),
+                size: 11.0,
+                anchor: Anchor::Start,
+                text: s.label.clone(),
+                colour: BLACK,
+            });
+        }
+        c
+    }
+
+    /// SVG text.
+    pub fn to_svg(&self) -> String {
+        self.canvas().to_svg()
+    }
+
+    /// PNG bytes.
+    pub fn to_png(&self) -> Result<Vec<u8>> {
+        self.canvas().to_png()
+    }
+}
+
+/// One bar: a label, a median and a spread.
+#[derive(Clone, Debug)]
+pub struct Bar {
+    /// Label.
+    pub label: String,
+    /// Value (the median).
+    pub value: f64,
+    /// Lower whisker (p10).
+    pub lo: f64,
+    /// Upper whisker (p90).
+    pub hi: f64,
+    /// Colour.
+    pub colour: Colour,
+}
+
+/// A horizontal bar chart with whiskers.
+#[derive(Clone, Debug)]
+pub struct BarChart {
+    /// Title.
+    pub title: String,
+    /// Value axis label.
+    pub x_label: String,
+    /// Bars, top to bottom.
+    pub bars: Vec<Bar>,
+}
+
+impl BarChart {
+    /// Lay the chart out on a canvas.
+    pub fn canvas(&self) -> Canvas {
+        let bh = 22.0;
+        let (l, r, t, b) = (330.0, 40.0, 50.0, 60.0);
+        let w = 960.0;
+        let h = t + b + bh * self.bars.len() as f64 * 1.3;
+        let mut c = Canvas::new(w as usize, h as usize);
+        let vmax = self
+            .bars
+            .iter()
+            .map(|b| b.hi.max(b.value))
+            .fold(0.0, f64::max)
+            .max(1e-12);
+        let pw = w - l - r;
+        let sx = |v: f64| l + v / vmax * pw;
+        c.ops.push(Op::Text {
+            p: (w / 2.0, 30.0),
+            size: 16.0,
+            anchor: Anchor::Middle,
+            text: self.title.clone(),
+            colour: BLACK,
+        });
+        let ph = h - t - b;
+        for tx in nice_ticks(0.0, vmax, 6, 0.0) {
+            c.ops.push(Op::Line {
+                a: (sx(tx), t),
+                b: (sx(tx), t + ph),
+                width: 1.0,
+                colour: GREY,
+            });
+            c.ops.push(Op::Text {
+                p: (sx(tx), t + ph + 16.0),
+                size: 11.0,
+                anchor: Anchor::Middle,
+                text: fmt_tick(tx),
+                colour: BLACK,
+            });
+        }
+        c.ops.push(Op::Text {
+            p: (l + pw / 2.0, h - 16.0),
+            size: 13.0,
+            anchor: Anchor::Middle,
+            text: self.x_label.clone(),
+            colour: BLACK,
+        });
+        for (i, bar) in self.bars.iter().enumerate() {
+            let y = t + 1.3 * bh * i as f64 + 0.15 * bh;
+            c.ops.push(Op::Rect {
+                p: (l, y),
+                size: ((sx(bar.value) - l).max(0.5), bh),
+                colour: bar.colour,
+            });
+            let ym = y + bh / 2.0;
+            c.ops.push(Op::Line {
+                a: (sx(bar.lo), ym),
+                b: (sx(bar.hi), ym),
+                width: 1.5,
+                colour: BLACK,
+            });
+            c.ops.push(Op::Line {
+                a: (sx(bar.lo), ym - 5.0),
+                b: (sx(bar.lo), ym + 5.0),
+                width: 1.5,
+                colour: BLACK,
+            });
+            c.ops.push(Op::Line {
+                a: (sx(bar.hi), ym - 5.0),
+                b: (sx(bar.hi), ym + 5.0),
+                width: 1.5,
+                colour: BLACK,
+            });
+            c.ops.push(Op::Text {
+                p: (l - 8.0, ym + 4.0),
+                size: 12.0,
+                anchor: Anchor::End,
+                text: bar.label.clone(),
+                colour: BLACK,
+            });
+        }
+        c.ops.push(Op::Line {
+            a: (l, t),
+            b: (l, t + ph),
+            width: 1.0,
+            colour: BLACK,
+        });
+        c
+    }
+
+    /// SVG text.
+    pub fn to_svg(&self) -> String {
+        self.canvas().to_svg()
+    }
+
+    /// PNG bytes.
+    pub fn to_png(&self) -> Result<Vec<u8>> {
+        self.canvas().to_png()
+    }
+}

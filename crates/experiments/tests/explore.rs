@@ -1,0 +1,240 @@
+//! The exploration study end to end on two tiny generated plans: shards, resume, merge,
+//! thread-count independence, and the `explore` binary's error reporting.
+
+use appraise_experiments::explore::{
+    ExploreConfig, PlanSource, RunOptions, RunRecord, Shard, Summary, load_explore, merge,
+    plan_list, run_study,
+};
+use appraise_experiments::output::read_jsonl;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn smoke_path() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/exploration/smoke.json")
+}
+
+fn tiny() -> ExploreConfig {
+    let (mut cfg, _, _) = load_explore(Some(&smoke_path())).expect("smoke config");
+    for m in &mut cfg.methods {
+        m.settings.t_max = 3;
+    }
+    cfg.plans = PlanSource::Generate {
+        count: 2,
+        seed: 11,
+        options: None,
+    };
+    cfg
+}
+
+fn opts(out: &Path, threads: usize, shard: Option<Shard>) -> RunOptions {
+    RunOptions {
+        out: out.to_path_buf(),
+        threads,
+        shard,
+        quiet: true,
+    }
+}
+
+/// The summary without the measured decision times.
+fn strip(mut s: Summary) -> Summary {
+    for m in &mut s.methods {
+        m.decision_ms_median = 0.0;
+    }
+    s
+}
+
+/// A record without its wall times.
+fn strip_rec(mut r: RunRecord) -> RunRecord {
+    r.wall_time_s = 0.0;
+    r.decision_ms.iter_mut().for_each(|v| *v = 0.0);
+    r
+}
+
+#[test]
+fn shards_are_disjoint_and_cover_the_list() {
+    let list: Vec<usize> = (0..23).collect();
+    for n in 1..=7 {
+        let mut seen = Vec::new();
+        for k in 1..=n {
+            let s = Shard::parse(&format!("{k}/{n}")).unwrap();
+            seen.extend(s.select(&list));
+        }
+        seen.sort();
+        assert_eq!(seen, list, "N = {n}");
+    }
+}
+
+#[test]
+fn bad_shards_are_refused_with_a_reason() {
+    for (s, why) in [
+        ("3/2", "1..=2"),
+        ("0/2", "numbered from 1"),
+        ("1/0", "N must"),
+        ("a/2", "K is not"),
+        ("2", "K/N"),
+    ] {
+        let e = Shard::parse(s).unwrap_err().to_string();
+        assert!(e.contains("--shard") && e.contains(why), "{s}: {e}");
+    }
+}
+
+#[test]
+fn run_resumes_and_is_independent_of_threads() {
+    let cfg = tiny();
+    let plans = plan_list(&cfg, Path::new(".")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("one"), dir.path().join("two"));
+    let ra = run_study(&cfg, &plans, &opts(&a, 1, None)).unwrap();
+    assert_eq!((ra.ran, ra.resumed), (6, 0));
+    assert!(a.join("summary.json").exists() && a.join("table.md").exists());
+    assert!(a.join("figure5.png").exists() && a.join("figure5.svg").exists());
+    let rb = run_study(&cfg, &plans, &opts(&b, 2, None)).unwrap();
+    assert_eq!(strip(ra.summary.clone()), strip(rb.summary.clone()));
+    let sa: Vec<RunRecord> = ra.records.into_iter().map(strip_rec).collect();
+    let sb: Vec<RunRecord> = rb.records.into_iter().map(strip_rec).collect();
+    assert_eq!(sa, sb);
+    // Every method starts from the same place on a plan.
+    assert_eq!(sa[0].start, sa[1].start);
+    assert_eq!(sa[0].start, sa[2].start);
+
+    // Resume: nothing to do.
+    let again = run_study(&cfg, &plans, &opts(&a, 2, None)).unwrap();
+    assert_eq!((again.ran, again.resumed), (0, 6));
+    // Drop the last record and cut the one before in half (an interrupted write): one run is
+    // redone... the cut-off line is dropped, so two are.
+    let runs = a.join("runs.jsonl");
+    let text = std::fs::read_to_string(&runs).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let mut cut = lines[..4].join("\n");
+    cut.push('\n');
+    cut.push_str(&lines[4][..lines[4].len() / 2]);
+    std::fs::write(&runs, cut).unwrap();
+    let redo = run_study(&cfg, &plans, &opts(&a, 2, None)).unwrap();
+    assert_eq!((redo.ran, redo.resumed), (2, 4));
+    assert_eq!(strip(redo.summary), strip(ra.summary.clone()));
+    assert_eq!(read_jsonl::<RunRecord>(&runs).unwrap().len(), 6);
+
+    // Another configuration in the same directory is refused.
+    let mut other = cfg.clone();
+    other.seed += 1;
+    let e = run_study(&other, &plans, &opts(&a, 1, None))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("another configuration"), "{e}");
+}
+
+#[test]
+fn shards_merge_to_the_whole_and_overlaps_are_refused() {
+    let cfg = tiny();
+    let plans = plan_list(&cfg, Path::new(".")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let whole = run_study(&cfg, &plans, &opts(&dir.path().join("whole"), 2, None)).unwrap();
+    let s1 = dir.path().join("s1");
+    let s2 = dir.path().join("s2");
+    let r1 = run_study(&cfg, &plans, &opts(&s1, 1, Some(Shard { k: 1, n: 2 }))).unwrap();
+    let r2 = run_study(&cfg, &plans, &opts(&s2, 1, Some(Shard { k: 2, n: 2 }))).unwrap();
+    assert_eq!((r1.ran, r2.ran), (3, 3));
+    let merged_dir = dir.path().join("merged");
+    let (merged, missing) = merge(&[s1.clone(), s2.clone()], &merged_dir).unwrap();
+    assert_eq!(missing, 0);
+    assert_eq!(strip(merged), strip(whole.summary));
+    assert!(merged_dir.join("table.md").exists() && merged_dir.join("figure5.png").exists());
+
+    // Overlap: the same shard twice (a copy) is refused.
+    let copy = dir.path().join("s1-copy");
+    std::fs::create_dir_all(&copy).unwrap();
+    for f in ["manifest.json", "runs.jsonl"] {
+        std::fs::copy(s1.join(f), copy.join(f)).unwrap();
+    }
+    let e = merge(&[s1.clone(), copy], &dir.path().join("m2"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("overlapping"), "{e}");
+
+    // Inconsistent: a shard of another configuration is refused.
+    let mut other = cfg.clone();
+    other.seed += 1;
+    let s2b = dir.path().join("s2-other");
+    run_study(&other, &plans, &opts(&s2b, 1, Some(Shard { k: 2, n: 2 }))).unwrap();
+    let e = merge(&[s1, s2b], &dir.path().join("m3"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("different configurations"), "{e}");
+}
+
+#[test]
+fn binary_runs_and_reports_bad_input() {
+    let exe = env!("CARGO_BIN_EXE_explore");
+    let dir = tempfile::tempdir().unwrap();
+    let cfg_path = dir.path().join("tiny.json");
+    std::fs::write(&cfg_path, serde_json::to_string_pretty(&tiny()).unwrap()).unwrap();
+    let out = dir.path().join("out");
+    let o = Command::new(exe)
+        .args([
+            "--config",
+            cfg_path.to_str().unwrap(),
+            "--count",
+            "1",
+            "--quiet",
+            "--threads",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("| Mean explored |"), "{stdout}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["methods"].as_array().unwrap().len(), 3);
+    for k in [
+        "name",
+        "maps",
+        "not_fully_explored",
+        "mean_explored",
+        "maps_with_collisions",
+        "collisions_per_timestep",
+    ] {
+        assert!(s["methods"][0].get(k).is_some(), "summary field {k}");
+    }
+
+    let o = Command::new(exe)
+        .args([
+            "--config",
+            cfg_path.to_str().unwrap(),
+            "--shard",
+            "3/2",
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("--shard `3/2`"), "{e}");
+
+    let bad = dir.path().join("bad.json");
+    let text = std::fs::read_to_string(&cfg_path)
+        .unwrap()
+        .replace("\"meter2pixel\"", "\"meter2pixels\"");
+    std::fs::write(&bad, text).unwrap();
+    let o = Command::new(exe)
+        .args(["--config", bad.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("bad.json") && e.contains("meter2pixels"), "{e}");
+
+    let o = Command::new(exe)
+        .args([
+            "--maps",
+            dir.path().join("nope").to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no such file"));
+}
