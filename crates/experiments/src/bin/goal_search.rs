@@ -6,6 +6,7 @@ use appraise_experiments::output::{
     JsonlWriter, median, read_jsonl, write_atomic, write_json_atomic,
 };
 use appraise_experiments::progress;
+use appraise_gridworld::render::{Scene, render_png};
 use appraise_gridworld::{OccupancyGrid, World};
 use appraise_idiom::{derive_seed, name_stream};
 use appraise_nav::run_episode;
@@ -376,14 +377,30 @@ fn table_md(cfg: &GoalSearchConfig, summary: &Summary) -> String {
 }
 
 fn draw_trajectories(
-    _grid: &OccupancyGrid,
-    _s: &Scenario,
-    _runs: &[&RunRecord],
-    _path: &Path,
+    grid: &OccupancyGrid,
+    s: &Scenario,
+    runs: &[&RunRecord],
+    path: &Path,
 ) -> Result<()> {
+    let reached = runs.iter().filter(|r| r.reached).count();
+    let scene = Scene::new()
+        .truth(grid)
+        .trajectories(runs.iter().map(|r| r.trajectory.as_slice()))
+        .color_by_length(true)
+        .start(s.start)
+        .goal(s.goal, 0.5)
+        .title(format!(
+            "{}: {} runs, {} reached the goal (colour: travelled length)",
+            s.name,
+            runs.len(),
+            reached
+        ));
+    render_png(&scene, path).with_context(|| format!("writing {}", path.display()))?;
     Ok(())
 }
 
+/// Replay run `run` of scenario `s` (same seed, so the same run) and draw every step: belief map,
+/// the chosen mechanism's planned-trajectory samples, the trajectory so far and the mechanism.
 fn render_run(
     cfg: &GoalSearchConfig,
     origin: &Origin,
@@ -392,6 +409,81 @@ fn render_run(
     frames: Option<PathBuf>,
     out: &Path,
 ) -> Result<ExitCode> {
-    let _ = (cfg, origin, s, run, frames, out);
-    bail!("render: not available yet")
+    if run >= cfg.runs {
+        bail!("render --run {run}: the config has runs 0..{}", cfg.runs);
+    }
+    let dir = frames.unwrap_or_else(|| out.join("frames").join(format!("{}-{run:03}", s.name)));
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let grid = origin.load_map(&s.map, cfg.meter2pixel)?;
+    let settings = cfg.scenario_settings(s);
+    let seed = run_seed(cfg, &s.name, run);
+    let mut world = World::new(grid, settings.world_config(), s.start, Some(s.goal), seed)?;
+    let mut controller = settings.controller.build::<2, 2>()?;
+    let mut failure: Option<anyhow::Error> = None;
+    let mut log = String::from("step,x,y,algorithms,mechanism,collided,decision_ms\n");
+    let outcome = run_episode(&mut world, &settings, controller.as_mut(), seed, |r| {
+        if failure.is_some() {
+            return;
+        }
+        let chosen = r.decision.chosen();
+        let planned: Vec<Vec<[f64; 2]>> = chosen
+            .trajectories
+            .iter()
+            .map(|t| {
+                std::iter::once(r.position)
+                    .chain(t.iter().map(|z| [z.x, z.y]))
+                    .collect()
+            })
+            .collect();
+        let algorithms: Vec<&str> = r
+            .decision
+            .record
+            .algorithms
+            .iter()
+            .map(|a| a.name())
+            .collect();
+        let scene = Scene::new()
+            .truth(r.world.truth())
+            .belief(r.world.belief())
+            .trajectory(r.world.trajectory())
+            .planned(&planned)
+            .robot(r.world.position(), settings.robot.radius)
+            .start(s.start)
+            .goal(s.goal, settings.goal_radius)
+            .title(format!(
+                "{} run {run} step {}: {} via {}",
+                s.name,
+                r.step,
+                r.decision.record.chosen,
+                algorithms.join(" > ")
+            ));
+        let path = dir.join(format!("step-{:04}.png", r.step));
+        if let Err(e) = render_png(&scene, &path) {
+            failure = Some(anyhow::Error::new(e).context(format!("writing {}", path.display())));
+        }
+        log.push_str(&format!(
+            "{},{:.3},{:.3},{},{},{},{:.2}\n",
+            r.step,
+            r.world.position()[0],
+            r.world.position()[1],
+            algorithms.join(">"),
+            r.decision.record.chosen,
+            r.collided,
+            r.decision_time.as_secs_f64() * 1e3
+        ));
+    });
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    write_atomic(&dir.join("steps.csv"), log.as_bytes())?;
+    println!(
+        "{} run {run}: reached {} after {} steps, {:.2} m; {} frames in {}",
+        s.name,
+        outcome.reached_goal,
+        outcome.steps,
+        outcome.travelled,
+        outcome.steps,
+        dir.display()
+    );
+    Ok(ExitCode::SUCCESS)
 }
