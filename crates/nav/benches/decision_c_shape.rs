@@ -1,1 +1,94 @@
-fn main() {}
+//! `decision_c_shape`: one full decision (proposal + every evaluation + response) at the start of
+//! the paper's C_shape scenario, single-threaded, with the paper's parameters. The first decision
+//! runs Algorithm A1 (CA, SR, SRP, SRE); a second group measures a decision with two impasses
+//! (A1 -> A2 -> A3: 9 mechanisms), as in Figure 7's upper bound.
+
+use appraise_affect::{
+    AffectiveController, Controller, DecisionInput, ResponseConfig, SviEvaluator,
+};
+use appraise_gridworld::{RasterOptions, World, load_floor_plan};
+use appraise_idiom::{DecisionModel, IsoGaussian, PlanningModel};
+use appraise_nav::{LidarPerception, NavSettings, planning_model};
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::Vector2;
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../configs/goal_seeking/maps/C_shape.json"
+    );
+    let grid = load_floor_plan(path)
+        .unwrap()
+        .rasterize(&RasterOptions::default())
+        .unwrap();
+    let settings = NavSettings::paper_goal_seeking();
+    let (start, goal) = ([4.0, 12.0], [16.28, 7.04]);
+    let world = World::new(grid.clone(), settings.world_config(), start, Some(goal), 1).unwrap();
+    let model = planning_model(&settings, world.position());
+    let perception = LidarPerception::new(
+        world.belief(),
+        settings.beams(),
+        settings.range_likelihood(),
+        settings.indicator(),
+    );
+    let decision = DecisionModel {
+        planning: &model,
+        perception: &perception,
+        params: &settings.appraisal,
+        past_states: &[],
+    };
+    let evaluator = SviEvaluator::new(&decision, settings.svi.clone()).unwrap();
+    let input = DecisionInput {
+        state: model.current_state(),
+        goal: Some(IsoGaussian::new(
+            Vector2::new(goal[0], goal[1]),
+            settings.goal_radius / 3.0,
+        )),
+        seed: 0,
+    };
+    let mut seed = 0;
+    c.bench_function("decision_c_shape/first_decision_A1", |b| {
+        b.iter(|| {
+            seed += 1;
+            let mut controller = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
+            let input = DecisionInput { seed, ..input };
+            pool.install(|| black_box(controller.decide(&input, &evaluator)))
+        })
+    });
+
+    // Drive a run into the C until a decision with two impasses (A1 -> A2 -> A3) comes up, then
+    // time that decision again and again from a clone of the controller and world.
+    let mut world = World::new(grid, settings.world_config(), start, Some(goal), 1).unwrap();
+    let mut controller = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
+    let mut snapshot = None;
+    let mut history: Vec<[f64; 2]> = Vec::new();
+    for step in 0..60u64 {
+        let before = (controller.clone(), world.clone(), history.clone());
+        let d = pool
+            .install(|| appraise_nav::decide(&world, &settings, &mut controller, &history, step));
+        if d.record.algorithms.len() == 3 {
+            snapshot = Some((before, step));
+            break;
+        }
+        history.push(world.position());
+        world.step([d.action.x, d.action.y]);
+    }
+    if let Some(((ctrl, w, hist), step)) = snapshot {
+        c.bench_function("decision_c_shape/two_impasses_A1_A2_A3", |b| {
+            b.iter(|| {
+                let mut ctrl = ctrl.clone();
+                pool.install(|| {
+                    black_box(appraise_nav::decide(&w, &settings, &mut ctrl, &hist, step))
+                })
+            })
+        });
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,164 @@
+//! Integration tests of the navigation application.
+
+use appraise_gridworld::{
+    FREE, GridSpec, OCCUPIED, OccupancyGrid, RasterOptions, UNKNOWN, World, load_floor_plan,
+};
+use appraise_idiom::{PerceptionModel, stream_rng};
+use appraise_nav::{LidarPerception, NavSettings, run_episode};
+use nalgebra::Vector2;
+
+/// A walled room `w` x `h` metres at 25 cells per metre.
+fn room(w: usize, h: usize) -> OccupancyGrid {
+    let spec = GridSpec {
+        width: w * 25,
+        height: h * 25,
+        resolution: 25.0,
+        origin: [0.0, 0.0],
+    };
+    let mut g = OccupancyGrid::filled(spec, FREE);
+    for ix in 0..spec.width {
+        g.set(ix, 0, OCCUPIED);
+        g.set(ix, spec.height - 1, OCCUPIED);
+    }
+    for iy in 0..spec.height {
+        g.set(0, iy, OCCUPIED);
+        g.set(spec.width - 1, iy, OCCUPIED);
+    }
+    g
+}
+
+#[test]
+fn lidar_map_samples_hit_known_walls_and_sample_unknown_cells() {
+    let mut g = room(6, 4);
+    let settings = NavSettings::paper_goal_seeking();
+    let p = LidarPerception::new(&g, 360, settings.range_likelihood(), settings.indicator());
+    let mut rng = stream_rng(1, 1);
+    // Beam 0 points along +x: from x = 3 the wall cell at x ~ 5.98 is hit.
+    let hit = p
+        .sample_memory(&0, &Vector2::new(3.0, 2.0), &mut rng)
+        .expect("hit");
+    assert!(
+        (hit[0] - (5.0 + 24.5 / 25.0)).abs() < 1e-9 && (hit[1] - 2.02).abs() < 0.03,
+        "{hit:?}"
+    );
+    // A reading from 0.2 m of a wall is a constraint violation, from 2 m it is not.
+    let near = p.sample_reading(&0, &Some([3.2, 2.0]), &Vector2::new(3.0, 2.0), &mut rng);
+    let far = p.sample_reading(&0, &Some([5.0, 2.0]), &Vector2::new(3.0, 2.0), &mut rng);
+    assert!(p.constraint_indicator(near) < 0.01 && p.constraint_indicator(far) > 0.99);
+    // Nothing within range: no hit.
+    assert!(
+        p.sample_memory(&90, &Vector2::new(3.0, 0.5), &mut stream_rng(2, 2))
+            .is_some()
+    );
+    // An unknown band at x in [4, 4.4): a hit inside it in about half of the samples at its
+    // first cell, never beyond the known wall.
+    for iy in 0..g.spec.height {
+        for ix in 100..110 {
+            g.set(ix, iy, UNKNOWN);
+        }
+    }
+    let p = LidarPerception::new(&g, 360, settings.range_likelihood(), settings.indicator());
+    let mut first = 0;
+    let n = 2000;
+    for k in 0..n {
+        let h = p
+            .sample_memory(&0, &Vector2::new(3.0, 2.0), &mut stream_rng(k, 3))
+            .expect("hit");
+        assert!(h[0] >= 4.0 && h[0] < 6.0);
+        if h[0] < 4.04 {
+            first += 1;
+        }
+    }
+    let share = first as f64 / n as f64;
+    assert!(
+        (share - 0.5).abs() < 0.05,
+        "first unknown cell hit in {share} of samples"
+    );
+}
+
+#[test]
+fn goal_seeking_reaches_the_goal_in_an_open_room_without_collisions() {
+    let mut settings = NavSettings::paper_goal_seeking();
+    settings.t_max = 60;
+    let mut world = World::new(
+        room(8, 5),
+        settings.world_config(),
+        [1.0, 1.0],
+        Some([7.0, 4.0]),
+        3,
+    )
+    .unwrap();
+    let mut controller = settings.controller.build::<2, 2>().unwrap();
+    let out = run_episode(&mut world, &settings, controller.as_mut(), 11, |_| {});
+    assert!(
+        out.reached_goal,
+        "{} steps, {:.2} m",
+        out.steps, out.travelled
+    );
+    assert_eq!(out.collisions, 0);
+    // The straight line is 6.7 m; allow a detour but not wandering.
+    assert!(out.travelled < 12.0, "{:.2} m", out.travelled);
+}
+
+#[test]
+fn same_seed_same_episode_on_one_and_two_threads() {
+    let mut settings = NavSettings::paper_goal_seeking();
+    settings.t_max = 8;
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut world = World::new(
+                room(6, 4),
+                settings.world_config(),
+                [1.0, 1.0],
+                Some([5.0, 3.0]),
+                1,
+            )
+            .unwrap();
+            let mut controller = settings.controller.build::<2, 2>().unwrap();
+            let out = run_episode(&mut world, &settings, controller.as_mut(), 5, |_| {});
+            (
+                world.trajectory().to_vec(),
+                out.trajectory
+                    .iter()
+                    .map(|s| s.mechanism.clone())
+                    .collect::<Vec<_>>(),
+            )
+        })
+    };
+    assert_eq!(run(1), run(2));
+}
+
+/// One run of the paper's C_shape scenario to the goal (slow; `cargo test -p appraise-nav --
+/// --ignored`).
+#[test]
+#[ignore]
+fn c_shape_run_reaches_the_goal() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../configs/goal_seeking/maps/C_shape.json"
+    );
+    let grid = load_floor_plan(path)
+        .unwrap()
+        .rasterize(&RasterOptions::default())
+        .unwrap();
+    let settings = NavSettings::paper_goal_seeking();
+    let mut world = World::new(
+        grid,
+        settings.world_config(),
+        [4.0, 12.0],
+        Some([16.28, 7.04]),
+        1,
+    )
+    .unwrap();
+    let mut controller = settings.controller.build::<2, 2>().unwrap();
+    let out = run_episode(&mut world, &settings, controller.as_mut(), 1, |_| {});
+    assert!(
+        out.reached_goal,
+        "not reached after {} steps ({:.1} m)",
+        out.steps, out.travelled
+    );
+}
