@@ -1,2 +1,540 @@
-//! placeholder
-fn main() {}
+//! `timing`: where the time of one decision goes (paper Figure 7), on the goal-seeking (C_shape)
+//! and exploration settings, plus decisions per second on one and on all threads.
+
+use anyhow::{Context, Result, anyhow, bail};
+use appraise_affect::{Controller, DecisionInput, DecisionRecord, SviEvaluator};
+use appraise_experiments::config::{load_goal_search, parse_json, read_json};
+use appraise_experiments::explore::{load_explore, load_plan, plan_list, shared_start};
+use appraise_experiments::output::{write_atomic, write_json_atomic};
+use appraise_experiments::plot::{Bar, BarChart, PALETTE};
+use appraise_gridworld::{OccupancyGrid, World};
+use appraise_idiom::{
+    DecisionModel, DecisionRng, IsoGaussian, PerceptionModel, PlanningModel, Scalar, derive_seed,
+};
+use appraise_nav::{LidarPerception, NavSettings, planning_model};
+use clap::Parser;
+use nalgebra::{SVector, Vector2};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+const EMBEDDED: &str = include_str!("../../../../configs/timing/paper.json");
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "timing",
+    about = "Time split of one decision (paper Figure 7) and decisions per second."
+)]
+struct Cli {
+    /// Timing configuration (JSON). Default: the embedded configs/timing/paper.json.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Decisions per setting (overrides the config).
+    #[arg(long)]
+    decisions: Option<usize>,
+    /// Output directory (default: results/timing/<config name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Threads of the "all threads" measurement (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+/// `configs/timing/*.json`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TimingConfig {
+    name: String,
+    #[serde(default)]
+    about: String,
+    /// Decisions per setting.
+    decisions: usize,
+    seed: u64,
+    /// Goal-seeking scenario of the embedded goal-search config.
+    goal_seeking_scenario: String,
+    /// Exploration method of the embedded explore config, run on its first plan.
+    exploration_method: String,
+}
+
+/// A perception model that measures the application's own methods (summed CPU time over the
+/// threads that call them).
+struct Timed<'a, P> {
+    inner: &'a P,
+    memory_ns: AtomicU64,
+    likelihood_ns: AtomicU64,
+    memory_calls: AtomicU64,
+}
+
+impl<P: PerceptionModel<2>> PerceptionModel<2> for Timed<'_, P> {
+    type Context = P::Context;
+    type MemorySample = P::MemorySample;
+    fn sample_contexts(&self, count: usize, rng: &mut DecisionRng, out: &mut Vec<Self::Context>) {
+        self.inner.sample_contexts(count, rng, out)
+    }
+    fn sample_memory(
+        &self,
+        context: &Self::Context,
+        state: &SVector<f64, 2>,
+        rng: &mut DecisionRng,
+    ) -> Self::MemorySample {
+        let t = Instant::now();
+        let m = self.inner.sample_memory(context, state, rng);
+        self.memory_ns
+            .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
+        self.memory_calls.fetch_add(1, Ordering::Relaxed);
+        m
+    }
+    fn sample_reading<S: Scalar>(
+        &self,
+        c: &Self::Context,
+        m: &Self::MemorySample,
+        s: &SVector<S, 2>,
+        rng: &mut DecisionRng,
+    ) -> S {
+        self.inner.sample_reading(c, m, s, rng)
+    }
+    fn reading_log_likelihood<S: Scalar>(
+        &self,
+        r: f64,
+        c: &Self::Context,
+        m: &Self::MemorySample,
+        s: &SVector<S, 2>,
+    ) -> S {
+        let t = Instant::now();
+        let v = self.inner.reading_log_likelihood(r, c, m, s);
+        self.likelihood_ns
+            .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
+        v
+    }
+    fn sample_prior_reading(&self, c: &Self::Context, rng: &mut DecisionRng) -> f64 {
+        self.inner.sample_prior_reading(c, rng)
+    }
+    fn constraint_indicator<S: Scalar>(&self, reading: S) -> S {
+        self.inner.constraint_indicator(reading)
+    }
+}
+
+/// One measured decision.
+#[derive(Clone, Debug, Serialize)]
+struct Sample {
+    record_timings: appraise_affect::Timings,
+    sample_memory_s: f64,
+    beam_likelihood_s: f64,
+    sample_memory_calls: u64,
+    impasses: usize,
+    algorithms: Vec<String>,
+}
+
+/// One decision like `appraise_nav::decide`, with the perception wrapped.
+fn timed_decide(
+    world: &World,
+    settings: &NavSettings,
+    controller: &mut dyn Controller<2, 2>,
+    history: &[[f64; 2]],
+    seed: u64,
+) -> (appraise_affect::Decision<2, 2>, Sample) {
+    let position = world.position();
+    let model = planning_model(settings, position);
+    let lidar = LidarPerception::new(
+        world.belief(),
+        settings.beams(),
+        settings.range_likelihood(),
+        settings.indicator(),
+    );
+    let perception = Timed {
+        inner: &lidar,
+        memory_ns: AtomicU64::new(0),
+        likelihood_ns: AtomicU64::new(0),
+        memory_calls: AtomicU64::new(0),
+    };
+    let past: Vec<IsoGaussian<2>> = history
+        .iter()
+        .rev()
+        .take(settings.appraisal.l)
+        .map(|p| model.remembered_state(&Vector2::new(p[0], p[1])))
+        .collect();
+    let dm = DecisionModel {
+        planning: &model,
+        perception: &perception,
+        params: &settings.appraisal,
+        past_states: &past,
+    };
+    let evaluator = SviEvaluator::new(&dm, settings.svi.clone()).expect("settings validated");
+    let goal = world
+        .goal()
+        .map(|g| IsoGaussian::new(Vector2::new(g[0], g[1]), settings.goal_radius / 3.0));
+    let input = DecisionInput {
+        state: model.current_state(),
+        goal,
+        seed,
+    };
+    let d = controller.decide(&input, &evaluator);
+    let r: &DecisionRecord = &d.record;
+    let s = Sample {
+        record_timings: r.timings,
+        sample_memory_s: perception.memory_ns.load(Ordering::Relaxed) as f64 * 1e-9,
+        beam_likelihood_s: perception.likelihood_ns.load(Ordering::Relaxed) as f64 * 1e-9,
+        sample_memory_calls: perception.memory_calls.load(Ordering::Relaxed),
+        impasses: r.impasses.len(),
+        algorithms: r.algorithms.iter().map(|a| a.name().to_string()).collect(),
+    };
+    (d, s)
+}
+
+/// A setting to time: a map, a start, an optional goal and the settings.
+struct Setting {
+    name: String,
+    grid: OccupancyGrid,
+    start: [f64; 2],
+    goal: Option<[f64; 2]>,
+    settings: NavSettings,
+}
+
+/// Run `n` decisions along an episode (restarting when it ends); returns the samples and the
+/// wall time.
+fn run_decisions(s: &Setting, n: usize, seed: u64) -> Result<(Vec<Sample>, f64)> {
+    let t0 = Instant::now();
+    let mut out = Vec::with_capacity(n);
+    let mut world = World::new(
+        s.grid.clone(),
+        s.settings.world_config(),
+        s.start,
+        s.goal,
+        seed,
+    )?;
+    let mut controller = s
+        .settings
+        .controller
+        .build::<2, 2>()
+        .map_err(|e| anyhow!("{}: controller: {e}", s.name))?;
+    let mut history: Vec<[f64; 2]> = Vec::new();
+    let mut step = 0u64;
+    while out.len() < n {
+        let pos = world.position();
+        let (d, sample) = timed_decide(
+            &world,
+            &s.settings,
+            controller.as_mut(),
+            &history,
+            derive_seed(seed, step),
+        );
+        out.push(sample);
+        history.push(pos);
+        step += 1;
+        let o = world.step([d.action.x, d.action.y]);
+        let done = o.done || o.reached_goal;
+        if done || world.steps() >= s.settings.t_max {
+            world.reset();
+            history.clear();
+            controller = s
+                .settings
+                .controller
+                .build::<2, 2>()
+                .map_err(|e| anyhow!("{}: controller: {e}", s.name))?;
+        }
+    }
+    Ok((out, t0.elapsed().as_secs_f64()))
+}
+
+fn quantile(v: &[f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let pos = q * (s.len() - 1) as f64;
+    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+    s[lo] + (s[hi] - s[lo]) * (pos - lo as f64)
+}
+
+#[derive(Debug, Serialize)]
+struct Phase {
+    name: String,
+    median_ms: f64,
+    p10_ms: f64,
+    p90_ms: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct SettingReport {
+    name: String,
+    decisions: usize,
+    phases: Vec<Phase>,
+    /// Median total decision time by number of impasses in the decision.
+    total_ms_median_by_impasses: Vec<(usize, usize, f64)>,
+    decisions_per_second_single_thread: f64,
+    decisions_per_second_all_threads: f64,
+    decisions_per_second_parallel_episodes: f64,
+    threads: usize,
+}
+
+#[derive(Debug, Serialize)]
+struct Report {
+    config: String,
+    notes: Vec<String>,
+    paper: String,
+    settings: Vec<SettingReport>,
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("timing: error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run() -> Result<ExitCode> {
+    let cli = Cli::parse();
+    let (mut cfg, source): (TimingConfig, String) = match &cli.config {
+        Some(p) => (read_json(p)?, p.display().to_string()),
+        None => {
+            let n = "<embedded configs/timing/paper.json>".to_string();
+            (parse_json(EMBEDDED, &n)?, n)
+        }
+    };
+    if let Some(n) = cli.decisions {
+        cfg.decisions = n;
+    }
+    if cfg.decisions == 0 {
+        bail!("{source}: field `decisions` (or --decisions): must be at least 1");
+    }
+    let threads = match cli.threads {
+        Some(0) => bail!("--threads: must be at least 1"),
+        Some(t) => t,
+        None => std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1),
+    };
+    let out = cli
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("results/timing").join(&cfg.name));
+
+    let mut settings = Vec::new();
+    let (gs, origin) = load_goal_search(None)?;
+    let sc = gs.scenarios.iter().find(|s| s.name == cfg.goal_seeking_scenario).ok_or_else(|| {
+        anyhow!("{source}: field `goal_seeking_scenario`: no scenario `{}` in the goal-search config", cfg.goal_seeking_scenario)
+    })?;
+    settings.push(Setting {
+        name: format!("goal seeking ({})", sc.name),
+        grid: origin.load_map(&sc.map, gs.meter2pixel)?,
+        start: sc.start,
+        goal: Some(sc.goal),
+        settings: gs.scenario_settings(sc),
+    });
+    let (ex, base, _) = load_explore(None)?;
+    let m = ex
+        .methods
+        .iter()
+        .find(|m| m.name == cfg.exploration_method)
+        .ok_or_else(|| {
+            anyhow!(
+                "{source}: field `exploration_method`: no method `{}` in the explore config",
+                cfg.exploration_method
+            )
+        })?;
+    let plans = plan_list(&ex, &base)?;
+    let plan = load_plan(&ex, &plans[0])?;
+    settings.push(Setting {
+        name: format!("exploration ({}, {})", m.name, plan.id),
+        start: shared_start(&ex, &plan)?,
+        grid: plan.grid,
+        goal: None,
+        settings: m.settings.clone(),
+    });
+
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    let all = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    let mut reports = Vec::new();
+    for s in &settings {
+        eprintln!("timing: {} ({} decisions, 1 thread)", s.name, cfg.decisions);
+        let (samples, wall1) = one.install(|| run_decisions(s, cfg.decisions, cfg.seed))?;
+        eprintln!(
+            "timing: {} ({} decisions, {threads} threads)",
+            s.name, cfg.decisions
+        );
+        let (_, wall_all) = all.install(|| run_decisions(s, cfg.decisions, cfg.seed))?;
+        let per = cfg.decisions.div_ceil(threads);
+        let t0 = Instant::now();
+        all.install(|| {
+            (0..threads)
+                .into_par_iter()
+                .map(|k| run_decisions(s, per, derive_seed(cfg.seed, 1000 + k as u64)).map(|_| ()))
+                .collect::<Result<Vec<()>>>()
+        })?;
+        let wall_par = t0.elapsed().as_secs_f64();
+        let col =
+            |f: &dyn Fn(&Sample) -> f64| samples.iter().map(|x| 1e3 * f(x)).collect::<Vec<f64>>();
+        let phase = |name: &str, v: Vec<f64>| Phase {
+            name: name.into(),
+            median_ms: quantile(&v, 0.5),
+            p10_ms: quantile(&v, 0.1),
+            p90_ms: quantile(&v, 0.9),
+        };
+        let phases = vec![
+            phase(
+                "deliberate attention proposal",
+                col(&|x| x.record_timings.proposal_seconds),
+            ),
+            phase(
+                "evaluation: inference (SVI), summed",
+                col(&|x| x.record_timings.inference_seconds),
+            ),
+            phase(
+                "evaluation: appraisal estimation, summed",
+                col(&|x| x.record_timings.appraisal_seconds),
+            ),
+            phase(
+                "evaluation: wall time",
+                col(&|x| x.record_timings.evaluation_wall_seconds),
+            ),
+            phase(
+                "affective response",
+                col(&|x| x.record_timings.response_seconds),
+            ),
+            phase(
+                "application: sample_memory (map along beams)",
+                col(&|x| x.sample_memory_s),
+            ),
+            phase(
+                "application: beam likelihood",
+                col(&|x| x.beam_likelihood_s),
+            ),
+            phase("whole decision", col(&|x| x.record_timings.total_seconds)),
+        ];
+        let mut by_imp = Vec::new();
+        for k in 0..=samples.iter().map(|x| x.impasses).max().unwrap_or(0) {
+            let v: Vec<f64> = samples
+                .iter()
+                .filter(|x| x.impasses == k)
+                .map(|x| 1e3 * x.record_timings.total_seconds)
+                .collect();
+            if !v.is_empty() {
+                by_imp.push((k, v.len(), quantile(&v, 0.5)));
+            }
+        }
+        reports.push(SettingReport {
+            name: s.name.clone(),
+            decisions: cfg.decisions,
+            phases,
+            total_ms_median_by_impasses: by_imp,
+            decisions_per_second_single_thread: cfg.decisions as f64 / wall1,
+            decisions_per_second_all_threads: cfg.decisions as f64 / wall_all,
+            decisions_per_second_parallel_episodes: (per * threads) as f64 / wall_par,
+            threads,
+        });
+    }
+    let report = Report {
+        config: cfg.name.clone(),
+        notes: vec![
+            "Phase times of the 1-thread run; median and p10/p90 over the decisions, milliseconds.".into(),
+            "Inference and appraisal are summed over the evaluated mechanisms (CPU time); the evaluation wall time is what the decision waited.".into(),
+            "Application methods (sample_memory, beam likelihood) are summed CPU time inside the inference and appraisal phases, measured by wrapping the perception model (timer overhead included).".into(),
+            "total_ms_median_by_impasses: (impasses in the decision, decisions, median total ms).".into(),
+            "decisions_per_second_all_threads: one episode, mechanisms evaluated in parallel; parallel_episodes: one episode per thread.".into(),
+        ],
+        paper: "Python reference: about 1.7 s (no impasse) to 5.3 s (two impasses) per decision; about 22 s median at C_shape on 2 cores serially.".into(),
+        settings: reports,
+    };
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    write_json_atomic(&out.join("timing.json"), &report)?;
+    let md = table(&report);
+    write_atomic(&out.join("table.md"), md.as_bytes())?;
+    write_chart(&report, &out)?;
+    println!("{md}");
+    println!("results in {}", out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn table(r: &Report) -> String {
+    let mut t = format!(
+        "# timing: {}\n\nMedian [p10 - p90] ms per decision (1 thread). Paper: {}\n\n| phase |",
+        r.config, r.paper
+    );
+    for s in &r.settings {
+        t.push_str(&format!(" {} |", s.name));
+    }
+    t.push_str("\n|---|");
+    for _ in &r.settings {
+        t.push_str("---|");
+    }
+    t.push('\n');
+    let n = r.settings.first().map(|s| s.phases.len()).unwrap_or(0);
+    for i in 0..n {
+        t.push_str(&format!("| {} |", r.settings[0].phases[i].name));
+        for s in &r.settings {
+            let p = &s.phases[i];
+            t.push_str(&format!(
+                " {:.2} [{:.2} - {:.2}] |",
+                p.median_ms, p.p10_ms, p.p90_ms
+            ));
+        }
+        t.push('\n');
+    }
+    for (label, f) in [
+        (
+            "decisions/s, 1 thread",
+            (|s: &SettingReport| s.decisions_per_second_single_thread) as fn(&SettingReport) -> f64,
+        ),
+        ("decisions/s, all threads (one episode)", |s| {
+            s.decisions_per_second_all_threads
+        }),
+        ("decisions/s, all threads (episode per thread)", |s| {
+            s.decisions_per_second_parallel_episodes
+        }),
+    ] {
+        t.push_str(&format!("| {label} |"));
+        for s in &r.settings {
+            t.push_str(&format!(" {:.1} |", f(s)));
+        }
+        t.push('\n');
+    }
+    t.push_str(&format!(
+        "\nThreads: {}.\n",
+        r.settings.first().map(|s| s.threads).unwrap_or(1)
+    ));
+    for s in &r.settings {
+        t.push_str(&format!(
+            "\n{}: median total by impasses: {}.",
+            s.name,
+            s.total_ms_median_by_impasses
+                .iter()
+                .map(|(k, n, m)| format!("{k} impasse(s): {m:.1} ms (n={n})"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    t.push('\n');
+    t
+}
+
+fn write_chart(r: &Report, out: &Path) -> Result<()> {
+    let mut bars = Vec::new();
+    for (si, s) in r.settings.iter().enumerate() {
+        for p in &s.phases {
+            bars.push(Bar {
+                label: format!("{}: {}", if si == 0 { "goal" } else { "explore" }, p.name),
+                value: p.median_ms,
+                lo: p.p10_ms,
+                hi: p.p90_ms,
+                colour: PALETTE[si % PALETTE.len()],
+            });
+        }
+    }
+    let chart = BarChart {
+        title: "Time per decision by phase (median, p10-p90 whiskers)".into(),
+        x_label: "milliseconds".into(),
+        bars,
+    };
+    write_atomic(&out.join("figure7.svg"), chart.to_svg().as_bytes())?;
+    write_atomic(&out.join("figure7.png"), &chart.to_png()?)?;
+    Ok(())
+}
