@@ -164,6 +164,11 @@ fn run() -> Result<ExitCode> {
         return render_run(&cfg, &origin, &scenarios[0], *run, frames.clone(), &out);
     }
 
+    // Load the maps once (before anything is written).
+    let mut grids: Vec<(Scenario, OccupancyGrid)> = Vec::new();
+    for s in &scenarios {
+        grids.push((s.clone(), origin.load_map(&s.map, cfg.meter2pixel)?));
+    }
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     write_json_atomic(&out.join("config.json"), &cfg)?;
     let runs_path = out.join("runs.jsonl");
@@ -183,11 +188,6 @@ fn run() -> Result<ExitCode> {
         }
     }
 
-    // Load the maps once.
-    let mut grids: Vec<(Scenario, OccupancyGrid)> = Vec::new();
-    for s in &scenarios {
-        grids.push((s.clone(), origin.load_map(&s.map, cfg.meter2pixel)?));
-    }
     let jobs: Vec<(usize, usize)> = (0..grids.len())
         .flat_map(|i| (0..cfg.runs).map(move |k| (i, k)))
         .filter(|(i, k)| !done_keys.contains(&(grids[*i].0.name.clone(), *k)))

@@ -1,0 +1,245 @@
+//! End-to-end tests of the `goal-search` binary on tiny configurations.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_goal-search"))
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("appraise-gs-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The paper config cut down to the V_shape scenario, `runs` runs and `t_max` steps, written
+/// next to a copy of the maps.
+fn tiny_config(dir: &Path, runs: usize, t_max: usize) -> PathBuf {
+    let text = std::fs::read_to_string(repo().join("configs/goal_seeking/paper.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["name"] = "tiny".into();
+    v["runs"] = runs.into();
+    v["settings"]["t_max"] = t_max.into();
+    let sc = v["scenarios"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == "V_shape")
+        .unwrap()
+        .clone();
+    v["scenarios"] = serde_json::Value::Array(vec![sc]);
+    let maps = dir.join("maps");
+    std::fs::create_dir_all(&maps).unwrap();
+    std::fs::copy(
+        repo().join("configs/goal_seeking/maps/V_shape.json"),
+        maps.join("V_shape.json"),
+    )
+    .unwrap();
+    let path = dir.join("tiny.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    path
+}
+
+fn lines(path: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+fn strip_times(mut v: serde_json::Value) -> serde_json::Value {
+    v.as_object_mut().unwrap().remove("wall_time_s");
+    v.as_object_mut().unwrap().remove("decision_ms_median");
+    v
+}
+
+#[test]
+fn runs_resume_and_do_not_depend_on_the_thread_count() {
+    let dir = tmp("resume");
+    let cfg = tiny_config(&dir, 3, 6);
+    let out1 = dir.join("out1");
+    let st = bin()
+        .args(["--quiet", "--threads", "1", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out1)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let first = lines(&out1.join("runs.jsonl"));
+    assert_eq!(first.len(), 3);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out1.join("summary.json")).unwrap()).unwrap();
+    let s = &summary["scenarios"][0];
+    for key in [
+        "name",
+        "runs",
+        "reached",
+        "success_rate",
+        "distance_mean",
+        "distance_min",
+        "distance_max",
+        "steps_mean",
+        "collisions",
+        "decision_ms_median",
+    ] {
+        assert!(s.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(s["runs"], 3);
+    assert!(out1.join("table.md").exists() && out1.join("V_shape.png").exists());
+
+    // Interrupt: cut the file in the middle of the last line; a rerun redoes only that run.
+    let text = std::fs::read_to_string(out1.join("runs.jsonl")).unwrap();
+    let cut = text.len() - text.lines().last().unwrap().len() / 2 - 1;
+    std::fs::write(out1.join("runs.jsonl"), &text[..cut]).unwrap();
+    let st = bin()
+        .args(["--quiet", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out1)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let resumed = lines(&out1.join("runs.jsonl"));
+    assert_eq!(resumed.len(), 3);
+    let key = |v: &serde_json::Value| (v["run"].as_u64().unwrap(), strip_times(v.clone()));
+    let mut a: Vec<_> = first.iter().map(key).collect();
+    let mut b: Vec<_> = resumed.iter().map(key).collect();
+    a.sort_by_key(|x| x.0);
+    b.sort_by_key(|x| x.0);
+    assert_eq!(a, b, "the redone run is identical");
+
+    // A complete output: a rerun adds nothing.
+    let st = bin()
+        .args(["--quiet", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out1)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    assert_eq!(lines(&out1.join("runs.jsonl")).len(), 3);
+
+    // Two threads: the same runs.
+    let out2 = dir.join("out2");
+    let st = bin()
+        .args(["--quiet", "--threads", "2", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out2)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let mut c: Vec<_> = lines(&out2.join("runs.jsonl")).iter().map(key).collect();
+    c.sort_by_key(|x| x.0);
+    assert_eq!(a, c);
+}
+
+fn expect_error(args: &[&str], cfg: Option<&Path>, needles: &[&str]) {
+    let mut cmd = bin();
+    cmd.arg("--quiet")
+        .args(args)
+        .arg("--out")
+        .arg(std::env::temp_dir().join(format!("appraise-gs-{}-err", std::process::id())));
+    if let Some(c) = cfg {
+        cmd.arg("--config").arg(c);
+    }
+    let out = cmd.output().unwrap();
+    assert!(!out.status.success(), "{args:?} should fail");
+    let err = String::from_utf8_lossy(&out.stderr);
+    for n in needles {
+        assert!(err.contains(n), "stderr lacks {n:?}: {err}");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn bad_configs_and_flags_are_errors_naming_file_field_and_reason() {
+    let dir = tmp("bad");
+    let cfg = tiny_config(&dir, 1, 2);
+    let text = std::fs::read_to_string(&cfg).unwrap();
+    let write = |name: &str, f: &dyn Fn(&mut serde_json::Value)| {
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        f(&mut v);
+        let p = dir.join(name);
+        std::fs::write(&p, serde_json::to_string(&v).unwrap()).unwrap();
+        p
+    };
+    let unknown = write("unknown.json", &|v| {
+        v["settings"]["robot"]["radius_m"] = 0.3.into()
+    });
+    expect_error(
+        &[],
+        Some(&unknown),
+        &["unknown.json", "unknown field `radius_m`"],
+    );
+    let missing = write("missing.json", &|v| {
+        v["settings"]["lidar"]
+            .as_object_mut()
+            .unwrap()
+            .remove("sigma_hit");
+    });
+    expect_error(
+        &[],
+        Some(&missing),
+        &["missing.json", "missing field `sigma_hit`"],
+    );
+    let bad = write("bad.json", &|v| {
+        v["settings"]["robot"]["radius"] = (-1.0).into()
+    });
+    expect_error(
+        &[],
+        Some(&bad),
+        &["bad.json", "settings.robot.radius", "must be"],
+    );
+    let nomap = write("nomap.json", &|v| {
+        v["scenarios"][0]["map"] = "maps/nothing.json".into()
+    });
+    expect_error(&[], Some(&nomap), &["nomap.json", "nothing.json"]);
+    std::fs::write(dir.join("broken.json"), "{ \"name\": ").unwrap();
+    expect_error(
+        &[],
+        Some(&dir.join("broken.json")),
+        &["broken.json", "line 1"],
+    );
+    expect_error(
+        &[],
+        Some(&dir.join("absent.json")),
+        &["absent.json", "cannot read"],
+    );
+    expect_error(
+        &["--scenario", "Z_shape"],
+        Some(&cfg),
+        &["--scenario Z_shape", "V_shape"],
+    );
+    expect_error(&["--runs", "0"], Some(&cfg), &["--runs"]);
+    expect_error(&["--threads", "0"], Some(&cfg), &["--threads"]);
+    expect_error(&["--runs", "many"], Some(&cfg), &["--runs"]);
+}
+
+#[test]
+fn the_embedded_default_parses_and_matches_the_file_in_the_repo() {
+    let (text, _) = appraise_experiments::config::embedded_goal_search();
+    let file = std::fs::read_to_string(repo().join("configs/goal_seeking/paper.json")).unwrap();
+    assert_eq!(text, file);
+    let (cfg, _) = appraise_experiments::config::load_goal_search(None).unwrap();
+    assert_eq!(cfg.runs, 100);
+    assert_eq!(
+        cfg.scenarios
+            .iter()
+            .map(|s| s.name.as_str())
+            .collect::<Vec<_>>(),
+        ["C_shape", "double_U_shape", "V_shape"]
+    );
+    assert_eq!(
+        cfg.settings,
+        appraise_nav::NavSettings::paper_goal_seeking()
+    );
+}
