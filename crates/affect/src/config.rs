@@ -29,6 +29,17 @@ pub struct ResponseConfig {
     /// Which states leave the backtracking path when A3 heads for one of them.
     #[serde(default)]
     pub path_consumption: PathConsumption,
+    /// Whether a random backtracking path (every path after the first) may lead back to the
+    /// start while the tree does not fork there, i.e. whether "leaf" is read in the undirected
+    /// sense, where the start with one child is a leaf too (default `true`). With `false` only
+    /// nodes without children are leaves, and once the first path back to the start has been
+    /// interrupted by a new branch the start is never aimed for again. See docs/DEVIATIONS.md.
+    #[serde(default = "default_true")]
+    pub start_is_leaf: bool,
+}
+
+fn default_true() -> bool {
+    true
 }
 
 /// Which states leave the backtracking path `ℙ_BT` when A3 takes path state `k` (path states are
@@ -90,6 +101,7 @@ impl ResponseConfig {
             p_min_backtracking: 0.1,
             max_backtracking_evaluations: 2,
             path_consumption: PathConsumption::Passed,
+            start_is_leaf: true,
         }
     }
 

@@ -257,8 +257,8 @@ impl<const DS: usize> AffectiveController<DS> {
     pub fn new(config: ResponseConfig) -> Result<Self, ConfigError> {
         config.validate()?;
         Ok(Self {
+            tree: StateTree::new().with_start_as_leaf(config.start_is_leaf),
             config,
-            tree: StateTree::new(),
             next: None,
             step: 0,
         })

@@ -801,7 +801,12 @@ mod controller {
 
     #[test]
     fn new_branch_when_information_again() {
-        let mut c = controller();
+        // Leaves in the directed sense only, so the later random path can only end at leaf 5.
+        let mut c = AffectiveController::new(ResponseConfig {
+            start_is_leaf: false,
+            ..ResponseConfig::paper()
+        })
+        .unwrap();
         let mut e = explored_line(&mut c, 5);
         e.set("SR[bt 4]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(14.0)]);
         e.set("SR[bt 3]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(13.0)]);
@@ -1148,6 +1153,33 @@ mod tree {
         let mut leaves = t.other_leaves(6);
         leaves.sort();
         assert_eq!(leaves, vec![3, 5]);
+    }
+
+    #[test]
+    fn the_start_is_a_leaf_in_the_undirected_sense_when_enabled() {
+        // 0 - 1 - 2 with a side branch 1 - 3: leaves {2, 3}; the start 0 has one child.
+        let build = |on: bool| {
+            let mut t = line(3).with_start_as_leaf(on);
+            t.set_path_to_backtrack(&mut stream_rng(0, 0));
+            t.consume(0); // at node 1
+            t.open_branch();
+            t.visit(3, s(1.5));
+            t
+        };
+        let t = build(false);
+        assert!(!t.is_terminal(0));
+        assert_eq!(t.other_leaves(3), vec![2]);
+        let t = build(true);
+        assert!(t.is_terminal(0));
+        assert_eq!(t.other_leaves(3), vec![0, 2]);
+        // Random paths from node 3 now sometimes end at the start.
+        let mut ends = std::collections::BTreeSet::new();
+        for k in 0..40 {
+            let mut t = build(true);
+            t.set_path_to_backtrack(&mut stream_rng(k, 9));
+            ends.insert(*t.path().last().unwrap());
+        }
+        assert_eq!(ends.into_iter().collect::<Vec<_>>(), vec![0, 2]);
     }
 
     #[derive(Clone, Debug)]

@@ -53,6 +53,8 @@ pub struct StateTree<const DS: usize> {
     cursor: Option<NodeId>,
     path: Vec<NodeId>,
     paths_built: usize,
+    #[serde(default)]
+    start_is_leaf: bool,
 }
 
 impl<const DS: usize> Default for StateTree<DS> {
@@ -71,7 +73,16 @@ impl<const DS: usize> StateTree<DS> {
             cursor: None,
             path: Vec::new(),
             paths_built: 0,
+            start_is_leaf: false,
         }
+    }
+
+    /// Whether random backtracking paths may lead back to the start while the tree does not
+    /// fork there (the start is then a leaf of the tree seen as an undirected graph). Off by
+    /// default; see [`ResponseConfig::start_is_leaf`](crate::ResponseConfig::start_is_leaf).
+    pub fn with_start_as_leaf(mut self, on: bool) -> Self {
+        self.start_is_leaf = on;
+        self
     }
 
     /// All nodes, by [`NodeId`].
@@ -214,12 +225,20 @@ impl<const DS: usize> StateTree<DS> {
         self.ancestors(from).collect()
     }
 
-    /// The leaves a random path from `from` may lead to: every leaf not in `from`'s branch, in
-    /// node order.
+    /// Whether `id` can end a random backtracking path: a leaf, or (with
+    /// [`with_start_as_leaf`](Self::with_start_as_leaf)) the start while it has one child, i.e.
+    /// a leaf of the tree seen as an undirected graph.
+    pub fn is_terminal(&self, id: NodeId) -> bool {
+        let children = self.children(id).count();
+        children == 0 || (self.start_is_leaf && self.nodes[id].parent.is_none() && children == 1)
+    }
+
+    /// The leaves a random path from `from` may lead to: every terminal node
+    /// ([`is_terminal`](Self::is_terminal)) not in `from`'s branch, in node order.
     pub fn other_leaves(&self, from: NodeId) -> Vec<NodeId> {
         let b = self.nodes[from].branch;
         (0..self.nodes.len())
-            .filter(|&n| self.nodes[n].branch != b && self.is_leaf(n))
+            .filter(|&n| self.nodes[n].branch != b && self.is_terminal(n))
             .collect()
     }
 

@@ -88,6 +88,29 @@ where
         v
     }
 
+    /// `log P(Φ)`, evaluated in log space through conjunctions and gates (`log ∏ p = Σ log p`),
+    /// so the floor [`safe_ln`] applies per factor: one factor underflowing to 0 (e.g. no
+    /// information in reach) does not erase the gradient of the others.
+    fn eval_log(&mut self, phi: &Phi, rng: &mut DecisionRng, ctx: &mut Vec<P::Context>) -> S {
+        match phi {
+            Phi::And(v) => {
+                let mut acc = S::zero();
+                for p in v {
+                    acc += self.eval_log(p, rng, ctx);
+                }
+                acc
+            }
+            Phi::Gated(p) => {
+                if gate_open(self.model.params, self.p_ac.value()) {
+                    self.eval_log(p, rng, ctx)
+                } else {
+                    safe_ln(self.p_ac)
+                }
+            }
+            other => safe_ln(self.eval(other, rng, ctx)),
+        }
+    }
+
     fn eval(&mut self, phi: &Phi, rng: &mut DecisionRng, ctx: &mut Vec<P::Context>) -> S {
         match phi {
             Phi::AccumulatedConstraints => self.p_ac,
@@ -157,8 +180,11 @@ where
             } else {
                 mechanism.intermediate()
             };
-            let p = step.eval(phi, rng, ctx);
-            total += safe_ln(p);
+            total += if self.params.log_space_conjunctions {
+                step.eval_log(phi, rng, ctx)
+            } else {
+                safe_ln(step.eval(phi, rng, ctx))
+            };
         });
         total
     }

@@ -45,6 +45,18 @@ pub struct AppraisalParams {
     /// 1; the default `2^-24 ≈ 5.96e-8` reproduces that saturation margin in f64.
     #[serde(default = "default_gate_tolerance")]
     pub gate_tolerance: f64,
+    /// Evaluate `log P(x_A = 1)` in log space through conjunctions and gates (`log ∏ p = Σ log
+    /// p`), flooring each factor at [`MIN_LOG_PROB`](crate::MIN_LOG_PROB) separately (default
+    /// `true`). With `false` the product is formed first and its logarithm floored, as the
+    /// reference does (Pyro clamps the Bernoulli probability): then one factor that underflows to
+    /// 0 — no information within reach, say — removes the gradient of all the others, e.g. the
+    /// progress term of ExploreWithProgress. See docs/DEVIATIONS.md.
+    #[serde(default = "default_true")]
+    pub log_space_conjunctions: bool,
+}
+
+fn default_true() -> bool {
+    true
 }
 
 /// The default [`AppraisalParams::gate_tolerance`], `2^-24`.
@@ -100,6 +112,7 @@ impl AppraisalParams {
             l: 5,
             constraint_mode: ConstraintMode::Min,
             gate_tolerance: default_gate_tolerance(),
+            log_space_conjunctions: true,
         }
     }
 

@@ -29,6 +29,9 @@ fn main() {
             r.path_consumption = serde_json::from_str(&format!("\"{v}\"")).unwrap();
         }
     }
+    if std::env::var("PRODUCT_LOG").is_ok() {
+        settings.appraisal.log_space_conjunctions = false;
+    }
     if let Ok(v) = std::env::var("GATE") {
         settings.appraisal.gate_tolerance = v.parse().unwrap();
     }
