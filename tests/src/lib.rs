@@ -1,1 +1,9 @@
-//! Shared fixtures for the workspace integration tests.
+//! Workspace-level integration tests of appraise (the architecture invariants of
+//! docs/ARCHITECTURE.md). The tests live in `tests/tests/`.
+
+use std::path::{Path, PathBuf};
+
+/// The workspace root.
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
