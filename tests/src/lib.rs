@@ -1,5 +1,6 @@
 //! Workspace-level integration tests of appraise (the architecture invariants of
 //! docs/ARCHITECTURE.md). The tests live in `tests/tests/`.
+#![deny(missing_docs)]
 
 use std::path::{Path, PathBuf};
 

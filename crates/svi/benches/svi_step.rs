@@ -73,6 +73,22 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // The closed-form alternative guide on the same problem.
+    let ln_cfg = SviConfig {
+        guide: appraise_svi::GuideFamily::LogitNormal {
+            init_concentration: 500.0,
+        },
+        ..cfg.clone()
+    };
+    let sre = &mechanisms[0].1;
+    let mut seed = 0u64;
+    group.bench_function("SRE_logit_normal", |b| {
+        b.iter(|| {
+            seed += 1;
+            let mut rng = stream_rng(seed, 0);
+            black_box(evaluate(&decision, sre, &ln_cfg, &mut rng).unwrap())
+        })
+    });
     group.finish();
 }
 
