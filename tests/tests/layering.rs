@@ -29,17 +29,35 @@ fn framework_crates_depend_only_on_lower_layers() {
         ("crates/logic", &[]),
         ("crates/idiom", &["appraise-logic"]),
         ("crates/svi", &["appraise-logic", "appraise-idiom"]),
-        ("crates/affect", &["appraise-logic", "appraise-idiom", "appraise-svi"]),
+        (
+            "crates/affect",
+            &["appraise-logic", "appraise-idiom", "appraise-svi"],
+        ),
         ("crates/gridworld", &[]),
-        ("crates/nav", &["appraise-idiom", "appraise-svi", "appraise-affect", "appraise-gridworld"]),
+        (
+            "crates/nav",
+            &[
+                "appraise-idiom",
+                "appraise-svi",
+                "appraise-affect",
+                "appraise-gridworld",
+            ],
+        ),
     ];
     for (dir, ok) in allowed {
         for d in appraise_deps(dir) {
-            assert!(ok.contains(&d.as_str()), "{dir} must not depend on {d} (docs/ARCHITECTURE.md)");
+            assert!(
+                ok.contains(&d.as_str()),
+                "{dir} must not depend on {d} (docs/ARCHITECTURE.md)"
+            );
         }
     }
     // The downstream example uses the framework, never the grid world.
-    assert!(!appraise_deps("crates/example-corridor").iter().any(|d| d == "appraise-gridworld" || d == "appraise-nav"));
+    assert!(
+        !appraise_deps("crates/example-corridor")
+            .iter()
+            .any(|d| d == "appraise-gridworld" || d == "appraise-nav")
+    );
 }
 
 fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
@@ -55,8 +73,23 @@ fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
 
 #[test]
 fn framework_and_application_libraries_do_no_file_flag_or_terminal_io() {
-    let forbidden = ["std::fs", "File::", "println!", "eprintln!", "print!(", "std::env", "std::io::stdout", "std::process"];
-    for dir in ["crates/logic/src", "crates/idiom/src", "crates/svi/src", "crates/affect/src", "crates/nav/src"] {
+    let forbidden = [
+        "std::fs",
+        "File::",
+        "println!",
+        "eprintln!",
+        "print!(",
+        "std::env",
+        "std::io::stdout",
+        "std::process",
+    ];
+    for dir in [
+        "crates/logic/src",
+        "crates/idiom/src",
+        "crates/svi/src",
+        "crates/affect/src",
+        "crates/nav/src",
+    ] {
         let mut files = Vec::new();
         rust_files(&workspace_root().join(dir), &mut files);
         assert!(!files.is_empty(), "{dir} has no sources");
@@ -65,7 +98,12 @@ fn framework_and_application_libraries_do_no_file_flag_or_terminal_io() {
             for (i, line) in text.lines().enumerate() {
                 let code = line.split("//").next().unwrap();
                 for tok in forbidden {
-                    assert!(!code.contains(tok), "{}:{}: `{tok}` in a library that must not do I/O", f.display(), i + 1);
+                    assert!(
+                        !code.contains(tok),
+                        "{}:{}: `{tok}` in a library that must not do I/O",
+                        f.display(),
+                        i + 1
+                    );
                 }
             }
         }
@@ -80,8 +118,19 @@ fn the_simulator_knows_nothing_of_appraisals() {
         let text = fs::read_to_string(&f).unwrap();
         for (i, line) in text.lines().enumerate() {
             let code = line.split("//").next().unwrap();
-            for word in ["appraise_idiom", "appraise_svi", "appraise_affect", "appraise_nav", "appraise_logic"] {
-                assert!(!code.contains(word), "{}:{}: the simulator uses `{word}`", f.display(), i + 1);
+            for word in [
+                "appraise_idiom",
+                "appraise_svi",
+                "appraise_affect",
+                "appraise_nav",
+                "appraise_logic",
+            ] {
+                assert!(
+                    !code.contains(word),
+                    "{}:{}: the simulator uses `{word}`",
+                    f.display(),
+                    i + 1
+                );
             }
         }
     }

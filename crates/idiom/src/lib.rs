@@ -86,7 +86,7 @@ pub use mechanism::{AttentionMechanism, CustomMechanism, MechanismKind, Phi, Sta
 pub use model::{PerceptionModel, PlanningModel};
 pub use models::GaussianPointModel;
 pub use params::{AppraisalParams, ConstraintMode, ParamError, default_gate_tolerance};
-pub use rng::{DecisionRng, derive_seed, mix64, name_stream, stream_rng};
+pub use rng::{DecisionRng, derive_seed, mix64, name_stream, sample_distinct_indices, stream_rng};
 pub use state::IsoGaussian;
 
 #[cfg(test)]

@@ -38,3 +38,17 @@ pub fn name_stream(name: &str) -> u64 {
     }
     mix64(h)
 }
+
+/// Fill `out` (cleared first) with `count.min(n)` distinct indices in `0..n`, drawn uniformly
+/// without replacement in draw order: how perception models sub-sample their contexts (beams).
+pub fn sample_distinct_indices(count: usize, n: usize, rng: &mut DecisionRng, out: &mut Vec<u16>) {
+    use rand::RngExt;
+    out.clear();
+    let count = count.min(n);
+    while out.len() < count {
+        let b = rng.random_range(0..n) as u16;
+        if !out.contains(&b) {
+            out.push(b);
+        }
+    }
+}

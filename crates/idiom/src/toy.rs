@@ -73,13 +73,7 @@ impl PerceptionModel<2> for SegmentWorld {
     type MemorySample = Option<u32>;
 
     fn sample_contexts(&self, count: usize, rng: &mut DecisionRng, out: &mut Vec<u16>) {
-        out.clear();
-        while out.len() < count.min(self.beams) {
-            let b = rng.random_range(0..self.beams) as u16;
-            if !out.contains(&b) {
-                out.push(b);
-            }
-        }
+        crate::sample_distinct_indices(count, self.beams, rng, out)
     }
 
     fn sample_memory(

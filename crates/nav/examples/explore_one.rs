@@ -5,7 +5,8 @@ use appraise_nav::{NavSettings, run_episode};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let settings: NavSettings = serde_json::from_str(&std::fs::read_to_string(&args[1]).unwrap()).unwrap();
+    let settings: NavSettings =
+        serde_json::from_str(&std::fs::read_to_string(&args[1]).unwrap()).unwrap();
     let k: usize = args[2].parse().unwrap();
     let verbose = args.len() > 3;
     let plan = generate_plan_set(k + 1, 2023).pop().unwrap();
@@ -15,9 +16,36 @@ fn main() {
     let out = run_episode(&mut world, &settings, controller.as_mut(), 5, |r| {
         if verbose {
             let rec = &r.decision.record;
-            let ms: Vec<String> = rec.mechanisms.iter().map(|m| format!("{}(ac {:.2} p {:.2} i {:.1e})", m.name, m.expected.accumulated_constraints, m.expected.progress, m.expected.information_gain)).collect();
-            eprintln!("{} [{:.2},{:.2}] {:?} {} act [{:.2},{:.2}] | {}", r.step, r.position[0], r.position[1], rec.algorithms, rec.chosen, rec.action[0], rec.action[1], ms.join(" "));
+            let ms: Vec<String> = rec
+                .mechanisms
+                .iter()
+                .map(|m| {
+                    format!(
+                        "{}(ac {:.2} p {:.2} i {:.1e})",
+                        m.name,
+                        m.expected.accumulated_constraints,
+                        m.expected.progress,
+                        m.expected.information_gain
+                    )
+                })
+                .collect();
+            eprintln!(
+                "{} [{:.2},{:.2}] {:?} {} act [{:.2},{:.2}] | {}",
+                r.step,
+                r.position[0],
+                r.position[1],
+                rec.algorithms,
+                rec.chosen,
+                rec.action[0],
+                rec.action[1],
+                ms.join(" ")
+            );
         }
     });
-    println!("explored {:.1} % in {} steps, {} collisions", 100.0 * out.explored, out.steps, out.collisions);
+    println!(
+        "explored {:.1} % in {} steps, {} collisions",
+        100.0 * out.explored,
+        out.steps,
+        out.collisions
+    );
 }

@@ -4,7 +4,9 @@ use crate::perception::LidarPerception;
 use crate::settings::NavSettings;
 use appraise_affect::{Controller, Decision, DecisionInput, DecisionRecord, SviEvaluator};
 use appraise_gridworld::World;
-use appraise_idiom::{DecisionModel, GaussianPointModel, IsoGaussian, PlanningModel, derive_seed};
+use appraise_idiom::{
+    DecisionModel, GaussianPointModel, IsoGaussian, PerceptionModel, PlanningModel, derive_seed,
+};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
@@ -86,20 +88,33 @@ pub fn decide(
     history: &[[f64; 2]],
     seed: u64,
 ) -> Decision<2, 2> {
+    decide_with_perception(world, settings, controller, history, seed, |lidar| lidar)
+}
+
+/// [`decide`] with the lidar perception model passed through `wrap` first (e.g. to instrument
+/// it); `wrap` returns the perception model the decision uses.
+pub fn decide_with_perception<'w, P, W>(
+    world: &'w World,
+    settings: &NavSettings,
+    controller: &mut dyn Controller<2, 2>,
+    history: &[[f64; 2]],
+    seed: u64,
+    wrap: W,
+) -> Decision<2, 2>
+where
+    P: PerceptionModel<2>,
+    W: FnOnce(LidarPerception<'w>) -> P,
+{
     let position = world.position();
     let model = planning_model(settings, position);
-    let perception = LidarPerception::new(
+    let lidar = LidarPerception::new(
         world.belief(),
         settings.beams(),
         settings.range_likelihood(),
         settings.indicator(),
     );
-    let past: Vec<IsoGaussian<2>> = history
-        .iter()
-        .rev()
-        .take(settings.appraisal.l)
-        .map(|p| model.remembered_state(&Vector2::new(p[0], p[1])))
-        .collect();
+    let perception = wrap(lidar);
+    let past = past_states(settings, &model, history);
     let decision_model = DecisionModel {
         planning: &model,
         perception: &perception,
@@ -117,6 +132,21 @@ pub fn decide(
         seed,
     };
     controller.decide(&input, &evaluator)
+}
+
+/// The remembered past states of progress: the last `L` positions of `history` (oldest first),
+/// most recent first, as the planning model's remembered-state distributions.
+pub fn past_states(
+    settings: &NavSettings,
+    model: &GaussianPointModel<2>,
+    history: &[[f64; 2]],
+) -> Vec<IsoGaussian<2>> {
+    history
+        .iter()
+        .rev()
+        .take(settings.appraisal.l)
+        .map(|p| model.remembered_state(&Vector2::new(p[0], p[1])))
+        .collect()
 }
 
 /// Run an episode in `world` (already reset) until it is done (goal reached, exploration

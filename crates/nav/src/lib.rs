@@ -36,6 +36,9 @@ mod episode;
 mod perception;
 mod settings;
 
-pub use episode::{EpisodeOutcome, StepReport, StepSummary, decide, planning_model, run_episode};
+pub use episode::{
+    EpisodeOutcome, StepReport, StepSummary, decide, decide_with_perception, past_states,
+    planning_model, run_episode,
+};
 pub use perception::LidarPerception;
 pub use settings::{LidarSettings, NavSettings, PlanningSettings, RobotSettings, SettingsError};

@@ -2,7 +2,7 @@
 
 use appraise_gridworld::{OccupancyGrid, traverse_ray};
 use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
-use appraise_idiom::{DecisionRng, PerceptionModel, Scalar};
+use appraise_idiom::{DecisionRng, PerceptionModel, Scalar, sample_distinct_indices};
 use nalgebra::SVector;
 use rand::RngExt;
 
@@ -62,15 +62,7 @@ impl PerceptionModel<2> for LidarPerception<'_> {
     type MemorySample = Option<[f64; 2]>;
 
     fn sample_contexts(&self, count: usize, rng: &mut DecisionRng, out: &mut Vec<u16>) {
-        out.clear();
-        let n = self.directions.len();
-        let count = count.min(n);
-        while out.len() < count {
-            let b = rng.random_range(0..n) as u16;
-            if !out.contains(&b) {
-                out.push(b);
-            }
-        }
+        sample_distinct_indices(count, self.directions.len(), rng, out)
     }
 
     fn sample_memory(

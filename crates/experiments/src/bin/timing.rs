@@ -2,18 +2,16 @@
 //! and exploration settings, plus decisions per second on one and on all threads.
 
 use anyhow::{Context, Result, anyhow, bail};
-use appraise_affect::{Controller, DecisionInput, DecisionRecord, SviEvaluator};
+use appraise_affect::{Controller, DecisionRecord};
 use appraise_experiments::config::{load_goal_search, parse_json, read_json};
 use appraise_experiments::explore::{load_explore, load_plan, plan_list, shared_start};
 use appraise_experiments::output::{write_atomic, write_json_atomic};
 use appraise_experiments::plot::{Bar, BarChart, PALETTE};
 use appraise_gridworld::{OccupancyGrid, World};
-use appraise_idiom::{
-    DecisionModel, DecisionRng, IsoGaussian, PerceptionModel, PlanningModel, Scalar, derive_seed,
-};
-use appraise_nav::{LidarPerception, NavSettings, planning_model};
+use appraise_idiom::{DecisionRng, PerceptionModel, Scalar, derive_seed};
+use appraise_nav::{NavSettings, decide_with_perception};
 use clap::Parser;
-use nalgebra::{SVector, Vector2};
+use nalgebra::SVector;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -62,7 +60,13 @@ struct TimingConfig {
 /// A perception model that measures the application's own methods (summed CPU time over the
 /// threads that call them).
 struct Timed<'a, P> {
-    inner: &'a P,
+    inner: P,
+    counters: &'a Counters,
+}
+
+/// What [`Timed`] measures.
+#[derive(Default)]
+struct Counters {
     memory_ns: AtomicU64,
     likelihood_ns: AtomicU64,
     memory_calls: AtomicU64,
@@ -82,9 +86,10 @@ impl<P: PerceptionModel<2>> PerceptionModel<2> for Timed<'_, P> {
     ) -> Self::MemorySample {
         let t = Instant::now();
         let m = self.inner.sample_memory(context, state, rng);
-        self.memory_ns
+        self.counters
+            .memory_ns
             .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
-        self.memory_calls.fetch_add(1, Ordering::Relaxed);
+        self.counters.memory_calls.fetch_add(1, Ordering::Relaxed);
         m
     }
     fn sample_reading<S: Scalar>(
@@ -105,7 +110,8 @@ impl<P: PerceptionModel<2>> PerceptionModel<2> for Timed<'_, P> {
     ) -> S {
         let t = Instant::now();
         let v = self.inner.reading_log_likelihood(r, c, m, s);
-        self.likelihood_ns
+        self.counters
+            .likelihood_ns
             .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
         v
     }
@@ -128,7 +134,7 @@ struct Sample {
     algorithms: Vec<String>,
 }
 
-/// One decision like `appraise_nav::decide`, with the perception wrapped.
+/// One decision of `appraise_nav::decide`, with the perception wrapped in [`Timed`].
 fn timed_decide(
     world: &World,
     settings: &NavSettings,
@@ -136,48 +142,17 @@ fn timed_decide(
     history: &[[f64; 2]],
     seed: u64,
 ) -> (appraise_affect::Decision<2, 2>, Sample) {
-    let position = world.position();
-    let model = planning_model(settings, position);
-    let lidar = LidarPerception::new(
-        world.belief(),
-        settings.beams(),
-        settings.range_likelihood(),
-        settings.indicator(),
-    );
-    let perception = Timed {
-        inner: &lidar,
-        memory_ns: AtomicU64::new(0),
-        likelihood_ns: AtomicU64::new(0),
-        memory_calls: AtomicU64::new(0),
-    };
-    let past: Vec<IsoGaussian<2>> = history
-        .iter()
-        .rev()
-        .take(settings.appraisal.l)
-        .map(|p| model.remembered_state(&Vector2::new(p[0], p[1])))
-        .collect();
-    let dm = DecisionModel {
-        planning: &model,
-        perception: &perception,
-        params: &settings.appraisal,
-        past_states: &past,
-    };
-    let evaluator = SviEvaluator::new(&dm, settings.svi.clone()).expect("settings validated");
-    let goal = world
-        .goal()
-        .map(|g| IsoGaussian::new(Vector2::new(g[0], g[1]), settings.goal_radius / 3.0));
-    let input = DecisionInput {
-        state: model.current_state(),
-        goal,
-        seed,
-    };
-    let d = controller.decide(&input, &evaluator);
+    let counters = Counters::default();
+    let d = decide_with_perception(world, settings, controller, history, seed, |lidar| Timed {
+        inner: lidar,
+        counters: &counters,
+    });
     let r: &DecisionRecord = &d.record;
     let s = Sample {
         record_timings: r.timings,
-        sample_memory_s: perception.memory_ns.load(Ordering::Relaxed) as f64 * 1e-9,
-        beam_likelihood_s: perception.likelihood_ns.load(Ordering::Relaxed) as f64 * 1e-9,
-        sample_memory_calls: perception.memory_calls.load(Ordering::Relaxed),
+        sample_memory_s: counters.memory_ns.load(Ordering::Relaxed) as f64 * 1e-9,
+        beam_likelihood_s: counters.likelihood_ns.load(Ordering::Relaxed) as f64 * 1e-9,
+        sample_memory_calls: counters.memory_calls.load(Ordering::Relaxed),
         impasses: r.impasses.len(),
         algorithms: r.algorithms.iter().map(|a| a.name().to_string()).collect(),
     };
