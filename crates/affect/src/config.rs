@@ -36,6 +36,22 @@ pub struct ResponseConfig {
     /// interrupted by a new branch the start is never aimed for again. See docs/DEVIATIONS.md.
     #[serde(default = "default_true")]
     pub start_is_leaf: bool,
+    /// Where a new backtracking path leads (default: the paper's rule).
+    #[serde(default)]
+    pub backtracking_target: BacktrackingTarget,
+}
+
+/// Where `set_path_to_backtrack()` leads.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BacktrackingTarget {
+    /// The paper's rule: the first path back to the start, later ones to a random other leaf.
+    #[default]
+    RandomLeaf,
+    /// Beyond the paper: to the most recently visited state where some mechanism expected
+    /// information gain above `P_z_i_lim`, forgetting a state's promise once the robot is back
+    /// there and finds none; the paper's rule when no such state is left.
+    Informative,
 }
 
 fn default_true() -> bool {
@@ -102,6 +118,7 @@ impl ResponseConfig {
             max_backtracking_evaluations: 2,
             path_consumption: PathConsumption::Passed,
             start_is_leaf: true,
+            backtracking_target: BacktrackingTarget::RandomLeaf,
         }
     }
 

@@ -1,12 +1,12 @@
 //! The controllers: the affective-response controller (Algorithms A1-A3, Figure 4) and the AKS
 //! controller (one fixed mechanism, Eq. 2), behind one [`Controller`] trait.
 
-use crate::config::{ConfigError, PathConsumption, ResponseConfig};
+use crate::config::{BacktrackingTarget, ConfigError, PathConsumption, ResponseConfig};
 use crate::evaluator::{Evaluation, MechanismEvaluator};
 use crate::proposal::{Algorithm, ProposalContext, ProposedMechanism, backtracking_name, propose};
 use crate::record::{DecisionRecord, ImpasseRecord, MechanismRecord, Timings};
 use crate::response::{Expected, Verdict, respond_a1, respond_a2, respond_a3};
-use crate::tree::StateTree;
+use crate::tree::{NodeId, StateTree};
 use appraise_idiom::{AttentionMechanism, IsoGaussian, name_stream, stream_rng};
 use nalgebra::SVector;
 use rayon::prelude::*;
@@ -298,9 +298,13 @@ impl<const DS: usize> AffectiveController<DS> {
 
         let t = Instant::now();
         let backtracking = algorithm == Algorithm::A3 && !self.tree.path().is_empty();
-        if !backtracking {
-            self.tree.visit(step, input.state);
-        }
+        // The tree node standing for the current state: the visited one, or (while backtracking)
+        // the last path state aimed for, where the robot now is or nearly is.
+        let here = if backtracking {
+            self.tree.cursor()
+        } else {
+            Some(self.tree.visit(step, input.state))
+        };
         rec.timings.response_seconds += t.elapsed().as_secs_f64();
 
         let mut path_rng = stream_rng(input.seed, name_stream("backtracking path"));
@@ -311,7 +315,7 @@ impl<const DS: usize> AffectiveController<DS> {
             // Deliberate attention proposal.
             let t = Instant::now();
             if algorithm == Algorithm::A3 && self.tree.path().is_empty() {
-                self.tree.set_path_to_backtrack(&mut path_rng);
+                self.new_backtracking_path(here, &cache, &mut path_rng);
             }
             let bt_states: Vec<_> = self
                 .tree
@@ -388,7 +392,7 @@ impl<const DS: usize> AffectiveController<DS> {
                             .consume_considered(index, self.config.max_backtracking_evaluations),
                     };
                     if used_up {
-                        self.tree.set_path_to_backtrack(&mut path_rng);
+                        self.new_backtracking_path(here, &cache, &mut path_rng);
                     }
                     (mechanism, false)
                 }
@@ -400,10 +404,47 @@ impl<const DS: usize> AffectiveController<DS> {
             let next = role.next_algorithm(algorithm);
             self.next = Some(next);
             rec.timings.response_seconds += t.elapsed().as_secs_f64();
+            if let Some(n) = here {
+                self.tree.set_information(n, max_information(&cache));
+            }
             let path = self.tree.path().to_vec();
             return rec.finish(step, cache, chosen, fallback, next, new_branch, path);
         }
     }
+}
+
+impl<const DS: usize> AffectiveController<DS> {
+    /// `set_path_to_backtrack()` under [`ResponseConfig::backtracking_target`].
+    fn new_backtracking_path<const DA: usize>(
+        &mut self,
+        here: Option<NodeId>,
+        cache: &EvaluationCache<DS, DA>,
+        rng: &mut appraise_idiom::DecisionRng,
+    ) {
+        if self.config.backtracking_target == BacktrackingTarget::Informative {
+            // What the robot sees here now replaces the promise recorded for this state.
+            if let Some(n) = here {
+                self.tree.set_information(n, max_information(cache));
+            }
+            if self
+                .tree
+                .set_path_to_informative(self.config.p_z_i_lim)
+                .is_some()
+            {
+                return;
+            }
+        }
+        self.tree.set_path_to_backtrack(rng);
+    }
+}
+
+/// The largest expected information gain among the evaluations made so far.
+fn max_information<const DS: usize, const DA: usize>(cache: &EvaluationCache<DS, DA>) -> f64 {
+    cache
+        .expected()
+        .values()
+        .map(|a| a.information_gain)
+        .fold(0.0, f64::max)
 }
 
 impl<const DS: usize, const DA: usize> Controller<DS, DA> for AffectiveController<DS> {

@@ -120,7 +120,7 @@ mod record;
 mod response;
 mod tree;
 
-pub use config::{ConfigError, PathConsumption, ResponseConfig};
+pub use config::{BacktrackingTarget, ConfigError, PathConsumption, ResponseConfig};
 pub use controller::{
     AffectiveController, AksController, Controller, ControllerSpec, Decision, DecisionInput,
     EvaluationCache,

@@ -675,6 +675,39 @@ mod controller {
         e
     }
 
+    /// Informative backtracking: the impasse's path leads to the last state that offered
+    /// information, not to the start.
+    #[test]
+    fn informative_backtracking_targets_the_last_informative_state() {
+        let mut c = AffectiveController::new(ResponseConfig {
+            backtracking_target: crate::BacktrackingTarget::Informative,
+            ..ResponseConfig::paper()
+        })
+        .unwrap();
+        let mut e = base();
+        explorable(&mut e); // E/EP offer information at x = 0..4: recorded at nodes 0..4
+        for x in 0..5 {
+            c.decide_with(&input(x as f64, false, x as u64), &e);
+        }
+        exhausted(&mut e);
+        e.set("SR[bt 4]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(14.0)]);
+        e.set("SR[bt 3]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(13.0)]);
+        let d = c.decide_with(&input(5.0, false, 100), &e);
+        assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
+        // The paper's first path would lead back to the start [4, 3, 2, 1, 0]; the informative
+        // one ends at node 4, the most recent state that offered information.
+        assert_eq!(d.record.chosen, "SR[bt 4]");
+        // That one-state path is used up at once and the next one leads to the next promising
+        // state, node 3.
+        assert_eq!(d.record.backtracking_path, vec![3]);
+        // Next decision, at node 4 (the last target) with nothing to gain there: its promise is
+        // forgotten; the robot heads for node 3 and the path after it leads to node 2.
+        let d = c.decide_with(&input(4.0, false, 101), &e);
+        assert_eq!(d.record.chosen, "SR[bt 3]");
+        assert_eq!(c.tree().node(4).information, 0.0);
+        assert_eq!(d.record.backtracking_path, vec![2]);
+    }
+
     /// The default consumption (`Passed`): the chosen state stays as the next target, the nearer
     /// ones leave; the last state leaves when taken.
     #[test]
@@ -1153,6 +1186,23 @@ mod tree {
         let mut leaves = t.other_leaves(6);
         leaves.sort();
         assert_eq!(leaves, vec![3, 5]);
+    }
+
+    #[test]
+    fn informative_paths_lead_to_the_most_recent_promising_state() {
+        let mut t = line(5); // 0 - 1 - 2 - 3 - 4, cursor at 4
+        assert!(
+            t.set_path_to_informative(0.0).is_none(),
+            "nothing promising yet"
+        );
+        t.set_information(1, 1e-4);
+        t.set_information(2, 2e-4);
+        t.set_information(4, 5e-4); // the cursor itself is never a target
+        assert_eq!(t.set_path_to_informative(0.0).unwrap(), &[3, 2]);
+        assert!(
+            t.set_path_to_informative(3e-4).is_none(),
+            "threshold respected"
+        );
     }
 
     #[test]

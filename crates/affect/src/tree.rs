@@ -22,6 +22,10 @@ pub struct TreeNode<const DS: usize> {
     pub parent: Option<NodeId>,
     /// The branch the node belongs to.
     pub branch: BranchId,
+    /// The largest expected information gain `P(z_i = 1)` any mechanism offered when the robot
+    /// was last at this state (0 until known); used by informative backtracking.
+    #[serde(default)]
+    pub information: f64,
 }
 
 /// A branch: a chain of nodes, each the child of the one before; its first node is a child of
@@ -148,6 +152,7 @@ impl<const DS: usize> StateTree<DS> {
             state,
             parent: self.cursor,
             branch: self.current,
+            information: 0.0,
         });
         self.branches[self.current].nodes.push(id);
         self.cursor = Some(id);
@@ -284,6 +289,25 @@ impl<const DS: usize> StateTree<DS> {
         };
         self.paths_built += 1;
         &self.path
+    }
+
+    /// Record the information gain offered at node `id` (see [`TreeNode::information`]).
+    pub fn set_information(&mut self, id: NodeId, information: f64) {
+        self.nodes[id].information = information;
+    }
+
+    /// Informative backtracking: a path from the cursor to the most recently visited state (other
+    /// than the cursor) whose recorded information gain exceeds `threshold`; `None` when there is
+    /// none. This follows the paper's intuition for backtracking ("bring itself back to a previous
+    /// state in which new information can be obtained") rather than its random choice of leaf.
+    pub fn set_path_to_informative(&mut self, threshold: f64) -> Option<&[NodeId]> {
+        let c = self.cursor?;
+        let target = (0..self.nodes.len())
+            .rev()
+            .find(|&n| n != c && self.nodes[n].information > threshold)?;
+        self.path = self.path_between(c, target);
+        self.paths_built += 1;
+        Some(&self.path)
     }
 
     /// The next `count` states of the backtracking path, nearest first.

@@ -19,6 +19,9 @@ fn main() {
     let grid = plan.rasterize(&RasterOptions::default()).expect("raster");
     let mut settings = NavSettings::paper_goal_seeking();
     if let appraise_affect::ControllerSpec::AffectiveResponses(r) = &mut settings.controller {
+        if std::env::var("INFORMATIVE").is_ok() {
+            r.backtracking_target = appraise_affect::BacktrackingTarget::Informative;
+        }
         if let Ok(v) = std::env::var("PZILIM") {
             r.p_z_i_lim = v.parse().unwrap();
         }
