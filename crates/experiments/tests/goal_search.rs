@@ -127,6 +127,29 @@ fn runs_resume_and_do_not_depend_on_the_thread_count() {
     assert!(st.success());
     assert_eq!(lines(&out1.join("runs.jsonl")).len(), 3);
 
+    // More runs into the same directory extend it.
+    let st = bin()
+        .args(["--quiet", "--runs", "4", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out1)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    assert_eq!(lines(&out1.join("runs.jsonl")).len(), 4);
+
+    // Another configuration into the same directory is refused, not mixed in.
+    let other = tiny_config(&dir.join("other"), 3, 7);
+    let out = bin()
+        .args(["--quiet", "--config"])
+        .arg(&other)
+        .arg("--out")
+        .arg(&out1)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("different configuration"));
+
     // Two threads: the same runs.
     let out2 = dir.join("out2");
     let st = bin()

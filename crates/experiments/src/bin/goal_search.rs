@@ -170,7 +170,25 @@ fn run() -> Result<ExitCode> {
         grids.push((s.clone(), origin.load_map(&s.map, cfg.meter2pixel)?));
     }
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    write_json_atomic(&out.join("config.json"), &cfg)?;
+    // Resuming is only sound with the same configuration: refuse to mix runs of another one
+    // (the number of runs may grow or shrink: run k's seed does not depend on it).
+    let stored = out.join("config.json");
+    if stored.exists() {
+        let without_runs = |mut v: serde_json::Value| {
+            if let Some(o) = v.as_object_mut() {
+                o.remove("runs");
+            }
+            v
+        };
+        let before: serde_json::Value = appraise_experiments::config::read_json(&stored)?;
+        if without_runs(before) != without_runs(serde_json::to_value(&cfg)?) {
+            bail!(
+                "{}: this output directory holds runs of a different configuration; use another --out or remove it",
+                stored.display()
+            );
+        }
+    }
+    write_json_atomic(&stored, &cfg)?;
     let runs_path = out.join("runs.jsonl");
     let done: Vec<RunRecord> = read_jsonl(&runs_path)?;
     let done_keys: BTreeSet<(String, usize)> =
