@@ -165,6 +165,10 @@ where
     /// standard-normal transition noise of step `t+k+1`. `Φ(τ)` of `mechanism` is
     /// [`intermediate`](AttentionMechanism::intermediate) for `τ < T` and
     /// [`last`](AttentionMechanism::last) at `τ = T`.
+    ///
+    /// # Panics
+    ///
+    /// If `z_a` and `eps` differ in length (one transition noise per motor action).
     pub fn log_attention<S: Scalar>(
         &self,
         mechanism: &dyn AttentionMechanism<DS>,
@@ -191,6 +195,10 @@ where
 
     /// The appraisals of one rollout at `τ = T`, gated as in Eq. 5-7 (desirability, progress and
     /// information gain are 0 when `P(z_Ac = 1) < 1`), and its predicted states.
+    ///
+    /// # Panics
+    ///
+    /// If `z_a` and `eps` differ in length.
     pub fn appraise(
         &self,
         mechanism: &dyn AttentionMechanism<DS>,

@@ -334,7 +334,8 @@ where
 }
 
 /// The loss `−Σ_τ log P(x_A^τ = 1) − Σ log p(z_a)` of one rollout and its gradient with respect to
-/// the motor actions (flattened step-major), for gradient checks and custom optimisers.
+/// the motor actions (flattened step-major), for gradient checks and custom optimisers. More than
+/// [`MAX_GRADIENT_WIDTH`] action components, or not one noise vector per step, is an error.
 pub fn attention_loss_gradient<M, P, const DS: usize, const DA: usize>(
     decision: &DecisionModel<'_, M, P, DS, DA>,
     mechanism: &dyn AttentionMechanism<DS>,
@@ -342,15 +343,26 @@ pub fn attention_loss_gradient<M, P, const DS: usize, const DA: usize>(
     z_a: &[SVector<f64, DA>],
     eps: &[SVector<f64, DS>],
     rng: &mut DecisionRng,
-) -> (f64, Vec<f64>)
+) -> Result<(f64, Vec<f64>), SviError>
 where
     M: PlanningModel<DS, DA>,
     P: PerceptionModel<DS>,
 {
-    assert!(
-        z_a.len() * DA <= MAX_GRADIENT_WIDTH,
-        "too many action dimensions to differentiate"
-    );
+    if z_a.len() * DA > MAX_GRADIENT_WIDTH {
+        return Err(SviError::InvalidParameter {
+            field: "z_a",
+            reason: format!(
+                "{} action components exceed the gradient width {MAX_GRADIENT_WIDTH}",
+                z_a.len() * DA
+            ),
+        });
+    }
+    if eps.len() != z_a.len() {
+        return Err(SviError::InvalidParameter {
+            field: "eps",
+            reason: format!("{} noise vectors for {} steps", eps.len(), z_a.len()),
+        });
+    }
     let duals: Vec<SVector<Grad<MAX_GRADIENT_WIDTH>, DA>> = z_a
         .iter()
         .enumerate()
@@ -363,8 +375,8 @@ where
         la += decision.planning.motor_prior_log_prob(a);
     }
     let g = la.gradient();
-    (
+    Ok((
         -la.value(),
         g[..z_a.len() * DA].iter().map(|x| -x).collect(),
-    )
+    ))
 }

@@ -209,7 +209,8 @@ fn attention_gradients_match_central_finite_differences() {
                 plan,
                 &eps,
                 &mut rng0.clone(),
-            );
+            )
+            .unwrap();
             assert!(loss.is_finite());
             let h = 1e-6;
             for j in 0..4 {
@@ -222,7 +223,8 @@ fn attention_gradients_match_central_finite_differences() {
                     &p,
                     &eps,
                     &mut rng0.clone(),
-                );
+                )
+                .unwrap();
                 let mut m = *plan;
                 m[j / 2][j % 2] -= h;
                 let (lm, _) = attention_loss_gradient(
@@ -232,7 +234,8 @@ fn attention_gradients_match_central_finite_differences() {
                     &m,
                     &eps,
                     &mut rng0.clone(),
-                );
+                )
+                .unwrap();
                 let fd = (lp - lm) / (2.0 * h);
                 assert!(
                     (grad[j] - fd).abs() <= 1e-4 * fd.abs().max(1.0),
