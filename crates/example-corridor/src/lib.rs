@@ -15,7 +15,7 @@
 //!    likelihood, prior readings and the constraint indicator `I_c`. Ready-made pieces
 //!    ([`RangeLikelihood`], [`LogisticIndicator`]) do the arithmetic.
 //! 3. **A mechanism of your own** ([`keep_clear_and_progress`]): a [`CustomMechanism`] built from
-//!    a formula [`Phi`], next to the paper's [`StandardMechanism`]s.
+//!    a formula [`Phi`], next to the paper's [`StandardMechanism`](appraise_idiom::StandardMechanism)s.
 //! 4. **Inference and control**: [`appraise_svi::Svi`] fits the posterior over motor actions for
 //!    a mechanism; [`appraise_affect::AffectiveController`] runs Algorithms A1-A3 over them.
 //!

@@ -37,14 +37,14 @@ struct Cli {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
-    /// Output directory (default: results/explore/<config name>[/shard-K-of-N]).
+    /// Output directory (default: results/explore/NAME[/shard-K-of-N], NAME being the config name).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Run only the K-th of N disjoint slices of the plan list (1-based: 1/4 .. 4/4; plan i,
     /// counted from 0, is in shard i mod N + 1).
     #[arg(long)]
     shard: Option<String>,
-    /// Also draw every plan's trajectories (PNG and SVG under <out>/trajectories/).
+    /// Also draw every plan's trajectories (PNG and SVG under OUT/trajectories/).
     #[arg(long)]
     render: bool,
     /// No progress bar.

@@ -38,7 +38,7 @@ struct Cli {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
-    /// Output directory (default: results/goal-search/<config name>).
+    /// Output directory (default: results/goal-search/NAME, NAME being the config name).
     #[arg(long, global = true)]
     out: Option<PathBuf>,
     /// Only this scenario (repeatable).
@@ -56,7 +56,7 @@ enum Command {
         /// The run index.
         #[arg(long)]
         run: usize,
-        /// Frames directory (default: <out>/frames/<scenario>-<run>).
+        /// Frames directory (default: OUT/frames/SCENARIO-RUN).
         #[arg(long)]
         frames: Option<PathBuf>,
     },

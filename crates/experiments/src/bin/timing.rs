@@ -33,7 +33,7 @@ struct Cli {
     /// Decisions per setting (overrides the config).
     #[arg(long)]
     decisions: Option<usize>,
-    /// Output directory (default: results/timing/<config name>).
+    /// Output directory (default: results/timing/NAME, NAME being the config name).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Threads of the "all threads" measurement (default: all cores).
