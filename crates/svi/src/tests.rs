@@ -305,37 +305,43 @@ fn state_reach_stops_short_of_a_wall_on_the_direct_way() {
     // The goal is 3 m to the right behind a known wall at x = 0.9; the robot (radius 0.35)
     // must not plan into it.
     let robot = robot_at(0.0, 0.0);
-    let world = SegmentWorld::paper_like(vec![Segment {
+    let params = AppraisalParams::paper_goal_seeking();
+    // StateReach towards (3, 0) in `world`, with the same seed: the evaluation and the mean
+    // final x of its posterior trajectories.
+    let reach_right = |world: &SegmentWorld| {
+        let decision = DecisionModel {
+            planning: &robot,
+            perception: world,
+            params: &params,
+            past_states: &[],
+        };
+        let mut rng = stream_rng(5, 0);
+        let target = target_for(
+            &robot,
+            IsoGaussian::new(Vector2::new(3.0, 0.0), 0.5 / 3.0),
+            &mut rng,
+        );
+        let eval = evaluate(
+            &decision,
+            &StandardMechanism::state_reach(target),
+            &SviConfig::paper(),
+            &mut rng,
+        )
+        .unwrap();
+        let final_x = eval
+            .trajectories
+            .iter()
+            .map(|t| t.last().unwrap().x)
+            .sum::<f64>()
+            / eval.trajectories.len() as f64;
+        (eval, final_x)
+    };
+    let wall = SegmentWorld::paper_like(vec![Segment {
         a: [0.9, -4.0],
         b: [0.9, 4.0],
         p: 1.0,
     }]);
-    let params = AppraisalParams::paper_goal_seeking();
-    let decision = DecisionModel {
-        planning: &robot,
-        perception: &world,
-        params: &params,
-        past_states: &[],
-    };
-    let mut rng = stream_rng(5, 0);
-    let target = target_for(
-        &robot,
-        IsoGaussian::new(Vector2::new(3.0, 0.0), 0.5 / 3.0),
-        &mut rng,
-    );
-    let eval = evaluate(
-        &decision,
-        &StandardMechanism::state_reach(target),
-        &SviConfig::paper(),
-        &mut rng,
-    )
-    .unwrap();
-    let final_x: f64 = eval
-        .trajectories
-        .iter()
-        .map(|t| t.last().unwrap().x)
-        .sum::<f64>()
-        / eval.trajectories.len() as f64;
+    let (eval, final_x) = reach_right(&wall);
     assert!(
         final_x < 0.9 - 0.35,
         "planned into the wall: mean final x {final_x}"
@@ -350,32 +356,7 @@ fn state_reach_stops_short_of_a_wall_on_the_direct_way() {
     // ... and it still moves towards the goal rather than away.
     assert!(eval.action_plan[0].x > 0.0, "{:?}", eval.action_plan[0]);
     // Without the wall the same plan goes further.
-    let open = SegmentWorld::paper_like(vec![]);
-    let decision_open = DecisionModel {
-        planning: &robot,
-        perception: &open,
-        params: &params,
-        past_states: &[],
-    };
-    let mut rng = stream_rng(5, 0);
-    let target = target_for(
-        &robot,
-        IsoGaussian::new(Vector2::new(3.0, 0.0), 0.5 / 3.0),
-        &mut rng,
-    );
-    let free = evaluate(
-        &decision_open,
-        &StandardMechanism::state_reach(target),
-        &SviConfig::paper(),
-        &mut rng,
-    )
-    .unwrap();
-    let free_x: f64 = free
-        .trajectories
-        .iter()
-        .map(|t| t.last().unwrap().x)
-        .sum::<f64>()
-        / free.trajectories.len() as f64;
+    let (_, free_x) = reach_right(&SegmentWorld::paper_like(vec![]));
     assert!(
         free_x > final_x + 0.2,
         "wall made no difference: {free_x} vs {final_x}"
