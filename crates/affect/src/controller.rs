@@ -142,6 +142,15 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
             .collect()
     }
 
+    /// The largest expected information gain `P(z_i = 1)` among the evaluations so far (0 when
+    /// there are none).
+    pub fn max_information(&self) -> f64 {
+        self.entries
+            .iter()
+            .map(|(_, e)| e.expected.information_gain)
+            .fold(0.0, f64::max)
+    }
+
     /// The proposal and evaluation of `name`.
     pub fn get(&self, name: &str) -> Option<&(ProposedMechanism<DS>, Evaluation<DS, DA>)> {
         self.index.get(name).map(|&i| &self.entries[i])
@@ -405,7 +414,7 @@ impl<const DS: usize> AffectiveController<DS> {
             self.next = Some(next);
             rec.timings.response_seconds += t.elapsed().as_secs_f64();
             if let Some(n) = here {
-                self.tree.set_information(n, max_information(&cache));
+                self.tree.set_information(n, cache.max_information());
             }
             let path = self.tree.path().to_vec();
             return rec.finish(step, cache, chosen, fallback, next, new_branch, path);
@@ -424,7 +433,7 @@ impl<const DS: usize> AffectiveController<DS> {
         if self.config.backtracking_target == BacktrackingTarget::Informative {
             // What the robot sees here now replaces the promise recorded for this state.
             if let Some(n) = here {
-                self.tree.set_information(n, max_information(cache));
+                self.tree.set_information(n, cache.max_information());
             }
             if self
                 .tree
@@ -436,15 +445,6 @@ impl<const DS: usize> AffectiveController<DS> {
         }
         self.tree.set_path_to_backtrack(rng);
     }
-}
-
-/// The largest expected information gain among the evaluations made so far.
-fn max_information<const DS: usize, const DA: usize>(cache: &EvaluationCache<DS, DA>) -> f64 {
-    cache
-        .expected()
-        .values()
-        .map(|a| a.information_gain)
-        .fold(0.0, f64::max)
 }
 
 impl<const DS: usize, const DA: usize> Controller<DS, DA> for AffectiveController<DS> {
