@@ -46,6 +46,19 @@ fn tiny_config(dir: &Path, runs: usize, t_max: usize) -> PathBuf {
     path
 }
 
+/// Run goal-search quietly with `cfg` into `out`, plus `extra` flags.
+fn run(cfg: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    bin()
+        .arg("--quiet")
+        .args(extra)
+        .arg("--config")
+        .arg(cfg)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
 fn lines(path: &Path) -> Vec<serde_json::Value> {
     std::fs::read_to_string(path)
         .unwrap()
@@ -65,13 +78,7 @@ fn runs_resume_and_do_not_depend_on_the_thread_count() {
     let dir = tmp("resume");
     let cfg = tiny_config(&dir, 3, 6);
     let out1 = dir.join("out1");
-    let st = bin()
-        .args(["--quiet", "--threads", "1", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(&out1)
-        .status()
-        .unwrap();
+    let st = run(&cfg, &out1, &["--threads", "1"]).status;
     assert!(st.success());
     let first = lines(&out1.join("runs.jsonl"));
     assert_eq!(first.len(), 3);
@@ -99,13 +106,7 @@ fn runs_resume_and_do_not_depend_on_the_thread_count() {
     let text = std::fs::read_to_string(out1.join("runs.jsonl")).unwrap();
     let cut = text.len() - text.lines().last().unwrap().len() / 2 - 1;
     std::fs::write(out1.join("runs.jsonl"), &text[..cut]).unwrap();
-    let st = bin()
-        .args(["--quiet", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(&out1)
-        .status()
-        .unwrap();
+    let st = run(&cfg, &out1, &[]).status;
     assert!(st.success());
     let resumed = lines(&out1.join("runs.jsonl"));
     assert_eq!(resumed.len(), 3);
@@ -117,48 +118,24 @@ fn runs_resume_and_do_not_depend_on_the_thread_count() {
     assert_eq!(a, b, "the redone run is identical");
 
     // A complete output: a rerun adds nothing.
-    let st = bin()
-        .args(["--quiet", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(&out1)
-        .status()
-        .unwrap();
+    let st = run(&cfg, &out1, &[]).status;
     assert!(st.success());
     assert_eq!(lines(&out1.join("runs.jsonl")).len(), 3);
 
     // More runs into the same directory extend it.
-    let st = bin()
-        .args(["--quiet", "--runs", "4", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(&out1)
-        .status()
-        .unwrap();
+    let st = run(&cfg, &out1, &["--runs", "4"]).status;
     assert!(st.success());
     assert_eq!(lines(&out1.join("runs.jsonl")).len(), 4);
 
     // Another configuration into the same directory is refused, not mixed in.
     let other = tiny_config(&dir.join("other"), 3, 7);
-    let out = bin()
-        .args(["--quiet", "--config"])
-        .arg(&other)
-        .arg("--out")
-        .arg(&out1)
-        .output()
-        .unwrap();
+    let out = run(&other, &out1, &[]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("different configuration"));
 
     // Two threads: the same runs.
     let out2 = dir.join("out2");
-    let st = bin()
-        .args(["--quiet", "--threads", "2", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(&out2)
-        .status()
-        .unwrap();
+    let st = run(&cfg, &out2, &["--threads", "2"]).status;
     assert!(st.success());
     let mut c: Vec<_> = lines(&out2.join("runs.jsonl")).iter().map(key).collect();
     c.sort_by_key(|x| x.0);
