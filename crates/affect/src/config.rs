@@ -39,6 +39,12 @@ pub struct ResponseConfig {
     /// Where a new backtracking path leads (default: the paper's rule).
     #[serde(default)]
     pub backtracking_target: BacktrackingTarget,
+    /// Beyond the paper: when a new backtracking path is set, cut out its loops with
+    /// [`StateTree::shortcut_path`](crate::StateTree::shortcut_path) at this radius (in state
+    /// units, metres for the navigation robot). Default 0: the path retraces every visited
+    /// state, as in the paper.
+    #[serde(default)]
+    pub path_shortcut_radius: f64,
 }
 
 /// Where `set_path_to_backtrack()` leads.
@@ -119,6 +125,7 @@ impl ResponseConfig {
             path_consumption: PathConsumption::Passed,
             start_is_leaf: true,
             backtracking_target: BacktrackingTarget::RandomLeaf,
+            path_shortcut_radius: 0.0,
         }
     }
 
@@ -144,6 +151,15 @@ impl ResponseConfig {
             return Err(ConfigError::new(
                 "p_z_i_lim",
                 format!("must be in [0, 1), got {}", self.p_z_i_lim),
+            ));
+        }
+        if !(self.path_shortcut_radius.is_finite() && self.path_shortcut_radius >= 0.0) {
+            return Err(ConfigError::new(
+                "path_shortcut_radius",
+                format!(
+                    "must be a finite non-negative distance, got {}",
+                    self.path_shortcut_radius
+                ),
             ));
         }
         if self.max_backtracking_evaluations == 0 {

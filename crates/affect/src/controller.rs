@@ -438,12 +438,14 @@ impl<const DS: usize> AffectiveController<DS> {
             if self
                 .tree
                 .set_path_to_informative(self.config.p_z_i_lim)
-                .is_some()
+                .is_none()
             {
-                return;
+                self.tree.set_path_to_backtrack(rng);
             }
+        } else {
+            self.tree.set_path_to_backtrack(rng);
         }
-        self.tree.set_path_to_backtrack(rng);
+        self.tree.shortcut_path(self.config.path_shortcut_radius);
     }
 }
 

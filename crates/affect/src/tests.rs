@@ -1189,6 +1189,33 @@ mod tree {
     }
 
     #[test]
+    fn shortcut_paths_skip_detours_and_keep_the_target() {
+        // 0 at x=0, a detour out to x=3 and back (1..=6), then on to x=2 (7, 8); cursor at 8.
+        let mut t = StateTree::new();
+        for (i, x) in [0.0, 1.0, 2.0, 3.0, 2.1, 1.1, 0.1, 1.0, 2.0]
+            .into_iter()
+            .enumerate()
+        {
+            t.visit(i, s(x));
+        }
+        t.set_path_to_backtrack(&mut stream_rng(0, 0));
+        assert_eq!(t.path(), &[7, 6, 5, 4, 3, 2, 1, 0]);
+        assert_eq!(t.shortcut_path(0.0), 0, "radius 0 keeps the path");
+        // From 8 (x=2) the farthest path state within 0.2 is 2 (x=2.0): the detour 7..=3
+        // leaves; from 2 on the states are 1 apart and stay.
+        assert_eq!(t.shortcut_path(0.2), 5);
+        assert_eq!(t.path(), &[2, 1, 0]);
+        // Within 0.5 of the cursor the first hop lands on 2 again, not on 4 (x=2.1), which
+        // comes earlier on the path.
+        t.set_path_to_backtrack(&mut stream_rng(0, 0));
+        assert_eq!(t.shortcut_path(0.5), 5);
+        assert_eq!(t.path(), &[2, 1, 0]);
+        // A radius covering everything jumps straight to the target, which always stays.
+        assert_eq!(t.shortcut_path(10.0), 2);
+        assert_eq!(t.path(), &[0]);
+    }
+
+    #[test]
     fn informative_paths_lead_to_the_most_recent_promising_state() {
         let mut t = line(5); // 0 - 1 - 2 - 3 - 4, cursor at 4
         assert!(

@@ -310,6 +310,34 @@ impl<const DS: usize> StateTree<DS> {
         Some(&self.path)
     }
 
+    /// Beyond the paper: shorten the backtracking path by cutting out its loops. Starting from
+    /// the cursor, the path jumps to the farthest later path state whose mean lies within
+    /// `radius` of the state it jumps from (Euclidean distance of the state means), so detours
+    /// the robot made and came back from are skipped and the path keeps its final state. A
+    /// `radius` of 0 leaves the path as it is. Returns the number of states removed.
+    pub fn shortcut_path(&mut self, radius: f64) -> usize {
+        let Some(c) = self.cursor else { return 0 };
+        if radius <= 0.0 || self.path.is_empty() {
+            return 0;
+        }
+        let before = self.path.len();
+        let mean = |n: NodeId| self.nodes[n].state.mean;
+        let mut out = Vec::with_capacity(before);
+        let mut from = mean(c);
+        let mut i = 0;
+        while i < before {
+            let next = (i..before)
+                .rev()
+                .find(|&j| (mean(self.path[j]) - from).norm() <= radius)
+                .unwrap_or(i);
+            out.push(self.path[next]);
+            from = mean(self.path[next]);
+            i = next + 1;
+        }
+        self.path = out;
+        before - self.path.len()
+    }
+
     /// The next `count` states of the backtracking path, nearest first.
     pub fn next_path_states(&self, count: usize) -> &[NodeId] {
         &self.path[..count.min(self.path.len())]
