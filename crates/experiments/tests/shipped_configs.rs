@@ -1,0 +1,68 @@
+//! Every configuration shipped in `configs/` loads, validates, builds its controllers and finds
+//! its maps, so that no documented command fails on a stale config.
+use appraise_experiments::config::load_goal_search;
+use appraise_experiments::explore::{load_explore, plan_list};
+use std::path::{Path, PathBuf};
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn json_files(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn every_goal_seeking_config_loads_with_its_maps() {
+    let dir = repo().join("configs/goal_seeking");
+    let files: Vec<PathBuf> = json_files(&dir)
+        .into_iter()
+        .chain(json_files(&dir.join("variants")))
+        .collect();
+    assert!(files.len() >= 10, "found only {files:?}");
+    for f in &files {
+        let (cfg, origin) =
+            load_goal_search(Some(f)).unwrap_or_else(|e| panic!("{}: {e:#}", f.display()));
+        for s in &cfg.scenarios {
+            origin
+                .load_map(&s.map, cfg.meter2pixel)
+                .unwrap_or_else(|e| panic!("{}: {e:#}", f.display()));
+            cfg.scenario_settings(s)
+                .controller
+                .build::<2, 2>()
+                .unwrap_or_else(|e| panic!("{}: {}: {e}", f.display(), s.name));
+        }
+    }
+    // The beyond-the-paper configs differ from the paper's in what they say they change.
+    let (paper, _) = load_goal_search(Some(&dir.join("paper.json"))).unwrap();
+    let (beyond, _) = load_goal_search(Some(&dir.join("beyond.json"))).unwrap();
+    assert_eq!(paper.settings.svi.epochs, 30);
+    assert_eq!(beyond.settings.svi.epochs, 200);
+    assert_eq!(paper.settings.appraisal, beyond.settings.appraisal);
+    assert_eq!(paper.scenarios, beyond.scenarios);
+}
+
+#[test]
+fn every_exploration_config_loads_and_lists_its_plans() {
+    let dir = repo().join("configs/exploration");
+    let files = json_files(&dir);
+    assert!(files.len() >= 4, "found only {files:?}");
+    for f in &files {
+        let (cfg, base, _) =
+            load_explore(Some(f)).unwrap_or_else(|e| panic!("{}: {e:#}", f.display()));
+        let plans = plan_list(&cfg, &base).unwrap_or_else(|e| panic!("{}: {e:#}", f.display()));
+        assert!(!plans.is_empty(), "{}", f.display());
+        for m in &cfg.methods {
+            m.settings
+                .controller
+                .build::<2, 2>()
+                .unwrap_or_else(|e| panic!("{}: {}: {e}", f.display(), m.name));
+        }
+    }
+}
