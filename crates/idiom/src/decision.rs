@@ -259,7 +259,16 @@ where
         for (k, (a, e)) in z_a.iter().zip(eps).enumerate() {
             let z = self.planning.transition(&prev, a, e);
             let log_p_tau = self.planning.transition_log_prob(&z, &prev, a);
-            let p_c = constraint(self.params, self.perception, &z, rng, &mut ctx);
+            let mut p_c = constraint(self.params, self.perception, &z, rng, &mut ctx);
+            let parts = self.params.constraint_midpoints + 1;
+            for j in 1..parts {
+                let f = S::from(j as f64 / parts as f64);
+                let mid = prev + (z - prev) * f;
+                p_c = and(
+                    p_c,
+                    constraint(self.params, self.perception, &mid, rng, &mut ctx),
+                );
+            }
             p_ac = and(p_ac, p_c);
             let mut step = StepAppraiser {
                 model: self,

@@ -53,6 +53,13 @@ pub struct AppraisalParams {
     /// progress term of ExploreWithProgress. See docs/DEVIATIONS.md.
     #[serde(default = "default_true")]
     pub log_space_conjunctions: bool,
+    /// Beyond the paper: also appraise the constraint at this many evenly spaced points on the
+    /// straight line from `z_s^{τ-1}` to `z_s^τ`, and count them into `P(z_c^τ = 1)` by the AND
+    /// of Section 3, so that a transition whose end states are safe but whose way between them
+    /// is not (across a thin wall, around a corner) is appraised as a constraint violation. The
+    /// paper appraises the states only (default 0).
+    #[serde(default)]
+    pub constraint_midpoints: usize,
 }
 
 fn default_true() -> bool {
@@ -113,6 +120,7 @@ impl AppraisalParams {
             constraint_mode: ConstraintMode::Min,
             gate_tolerance: default_gate_tolerance(),
             log_space_conjunctions: true,
+            constraint_midpoints: 0,
         }
     }
 

@@ -189,3 +189,55 @@ fn derived_streams_are_distinct_and_stable() {
     assert_eq!(name_stream("SR"), name_stream("SR"));
     assert_ne!(name_stream("SR"), name_stream("SRP"));
 }
+
+#[test]
+fn constraint_midpoints_catch_a_step_across_a_thin_wall() {
+    // A thin known wall at x = 1; one 2 m step from x = -0.05 to x = 1.95 (a_support 4 m)
+    // ends 0.95 m beyond it: both end states are safe, the way between them is not.
+    let robot = GaussianPointModel::from_three_sigma(
+        Vector2::new(-0.05, 0.0),
+        0.2,
+        0.2,
+        Vector2::new(4.0, 4.0),
+    );
+    let world = SegmentWorld::paper_like(vec![Segment {
+        a: [1.0, -3.0],
+        b: [1.0, 3.0],
+        p: 1.0,
+    }]);
+    let ca = StandardMechanism::constraint_avoidance();
+    let step = [Vector2::new(1.0, 0.5)];
+    let eps = [Vector2::zeros()];
+    let start = Vector2::new(-0.05, 0.0);
+    let p_ac = |midpoints: usize, seed: u64| {
+        let params = AppraisalParams {
+            constraint_midpoints: midpoints,
+            ..AppraisalParams::paper_goal_seeking()
+        };
+        let decision = DecisionModel {
+            planning: &robot,
+            perception: &world,
+            params: &params,
+            past_states: &[],
+        };
+        let mut rng = stream_rng(seed, 0);
+        let traj = decision.appraise(&ca, &start, &step, &eps, &mut rng);
+        assert_eq!(
+            traj.states.len(),
+            1,
+            "midpoints are appraised, not returned"
+        );
+        traj.appraisals.accumulated_constraints
+    };
+    let mut caught = [0; 2];
+    for seed in 0..20 {
+        assert!(p_ac(0, seed) > 0.99, "seed {seed}: {}", p_ac(0, seed));
+        // The midpoint lies 0.05 m from the wall: about half of the beams see it closer than
+        // d_min = 0.35, so one of the 8 sub-sampled beams does in all but ~1 % of the draws;
+        // three midpoints (0.55, 0.05 and 0.45 m from the wall) give more chances.
+        caught[0] += usize::from(p_ac(1, seed) < 0.01);
+        caught[1] += usize::from(p_ac(3, seed) < 0.01);
+    }
+    assert!(caught[0] >= 18, "{caught:?}");
+    assert_eq!(caught[1], 20, "{caught:?}");
+}
