@@ -243,3 +243,51 @@ fn the_embedded_default_parses_and_matches_the_file_in_the_repo() {
         appraise_nav::NavSettings::paper_goal_seeking()
     );
 }
+
+#[test]
+fn render_replays_a_run_with_frames_steps_and_decision_records() {
+    let dir = tmp("render");
+    let cfg = tiny_config(&dir, 2, 4);
+    let out = dir.join("out");
+    assert!(run(&cfg, &out, &[]).status.success());
+    let frames = dir.join("frames");
+    let o = bin()
+        .args(["render", "--scenario", "V_shape", "--run", "1", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .arg("--frames")
+        .arg(&frames)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run1 = lines(&out.join("runs.jsonl"))
+        .into_iter()
+        .find(|r| r["run"] == 1)
+        .unwrap();
+    let steps = run1["steps"].as_u64().unwrap() as usize;
+    let pngs = std::fs::read_dir(&frames)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "png")
+        })
+        .count();
+    assert_eq!(pngs, steps);
+    // The replay is the same run: its decisions choose the logged mechanisms.
+    let decisions = lines(&frames.join("decisions.jsonl"));
+    assert_eq!(decisions.len(), steps);
+    let chosen: Vec<&serde_json::Value> = decisions.iter().map(|d| &d["chosen"]).collect();
+    let logged: Vec<&serde_json::Value> = run1["mechanisms"].as_array().unwrap().iter().collect();
+    assert_eq!(chosen, logged);
+    assert!(
+        decisions
+            .iter()
+            .all(|d| !d["mechanisms"].as_array().unwrap().is_empty())
+    );
+    let csv = std::fs::read_to_string(frames.join("steps.csv")).unwrap();
+    assert_eq!(csv.lines().count(), steps + 1);
+}

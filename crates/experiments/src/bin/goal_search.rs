@@ -439,6 +439,7 @@ fn render_run(
     let mut controller = settings.controller.build::<2, 2>()?;
     let mut failure: Option<anyhow::Error> = None;
     let mut log = String::from("step,x,y,algorithms,mechanism,collided,decision_ms\n");
+    let mut decisions = String::new();
     let outcome = run_episode(&mut world, &settings, controller.as_mut(), seed, |r| {
         if failure.is_some() {
             return;
@@ -479,6 +480,13 @@ fn render_run(
         if let Err(e) = render_png(&scene, &path) {
             failure = Some(anyhow::Error::new(e).context(format!("writing {}", path.display())));
         }
+        match serde_json::to_string(&r.decision.record) {
+            Ok(line) => {
+                decisions.push_str(&line);
+                decisions.push('\n');
+            }
+            Err(e) => failure = Some(anyhow::Error::new(e).context("serialising a decision")),
+        }
         log.push_str(&format!(
             "{},{:.3},{:.3},{},{},{},{:.2}\n",
             r.step,
@@ -494,6 +502,7 @@ fn render_run(
         return Err(e);
     }
     write_atomic(&dir.join("steps.csv"), log.as_bytes())?;
+    write_atomic(&dir.join("decisions.jsonl"), decisions.as_bytes())?;
     println!(
         "{} run {run}: reached {} after {} steps, {:.2} m; {} frames in {}",
         s.name,
