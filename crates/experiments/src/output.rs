@@ -123,3 +123,41 @@ pub fn median(values: &[f64]) -> f64 {
         0.5 * (v[n / 2 - 1] + v[n / 2])
     }
 }
+
+/// The message of `e` with its causes, `outer: cause: cause`, leaving out a cause whose text the
+/// message before it already contains (error types that print their source, as this workspace's
+/// do, would otherwise show it twice).
+pub fn error_chain(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
+}
+
+#[cfg(test)]
+mod error_chain_tests {
+    use super::error_chain;
+    use anyhow::Context;
+
+    #[test]
+    fn causes_already_in_the_message_are_not_repeated() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");
+        let e = anyhow::Error::new(appraise_gridworld::GridError::Io {
+            path: "a.json".into(),
+            source: io,
+        })
+        .context("loading map `a.json`");
+        assert_eq!(
+            error_chain(&e),
+            "loading map `a.json`: a.json: cannot access file: no such file"
+        );
+    }
+}

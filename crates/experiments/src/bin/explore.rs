@@ -69,7 +69,10 @@ fn main() -> ExitCode {
     match run() {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("explore: error: {e:#}");
+            eprintln!(
+                "explore: error: {}",
+                appraise_experiments::output::error_chain(&e)
+            );
             ExitCode::from(2)
         }
     }

@@ -103,7 +103,10 @@ fn main() -> ExitCode {
     match run() {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("goal-search: error: {e:#}");
+            eprintln!(
+                "goal-search: error: {}",
+                appraise_experiments::output::error_chain(&e)
+            );
             ExitCode::from(2)
         }
     }

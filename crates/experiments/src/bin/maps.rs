@@ -75,7 +75,10 @@ fn main() -> ExitCode {
     match run() {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("maps: error: {e:#}");
+            eprintln!(
+                "maps: error: {}",
+                appraise_experiments::output::error_chain(&e)
+            );
             ExitCode::from(2)
         }
     }

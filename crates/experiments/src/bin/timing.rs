@@ -258,7 +258,10 @@ fn main() -> ExitCode {
     match run() {
         Ok(c) => c,
         Err(e) => {
-            eprintln!("timing: error: {e:#}");
+            eprintln!(
+                "timing: error: {}",
+                appraise_experiments::output::error_chain(&e)
+            );
             ExitCode::from(2)
         }
     }
