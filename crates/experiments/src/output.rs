@@ -145,7 +145,6 @@ pub fn error_chain(e: &anyhow::Error) -> String {
 #[cfg(test)]
 mod error_chain_tests {
     use super::error_chain;
-    use anyhow::Context;
 
     #[test]
     fn causes_already_in_the_message_are_not_repeated() {
