@@ -260,3 +260,185 @@ pub fn load_goal_search(path: Option<&Path>) -> Result<(GoalSearchConfig, Origin
     cfg.validate(&origin.display())?;
     Ok((cfg, origin))
 }
+
+/// Apply `--set PATH=VALUE` overrides to a parsed configuration and parse it again.
+///
+/// `PATH` is dotted through the configuration's JSON form (`settings.svi.epochs`); a number
+/// indexes an array (`methods.1.settings.svi.epochs`) and `*` stands for every element or field
+/// (`methods.*.settings.svi.epochs`). `VALUE` is JSON (`200`, `true`, `"informative"`), or a
+/// bare string when it does not parse as JSON (`informative`). A path that names no field is an
+/// error naming the override, the missing field and the fields there are; so is a value of the
+/// wrong type. The caller validates the result as it validates a file.
+pub fn apply_overrides<T: Serialize + DeserializeOwned>(
+    cfg: &T,
+    sets: &[String],
+    source: &str,
+) -> Result<T> {
+    let mut v = serde_json::to_value(cfg)?;
+    for set in sets {
+        let (path, value) = set
+            .split_once('=')
+            .ok_or_else(|| anyhow!("--set `{set}`: expected PATH=VALUE"))?;
+        let value: serde_json::Value = serde_json::from_str(value)
+            .unwrap_or_else(|_| serde_json::Value::String(value.to_string()));
+        let keys: Vec<&str> = path.split('.').collect();
+        if keys.iter().any(|k| k.is_empty()) {
+            bail!("--set `{set}`: empty field name in `{path}`");
+        }
+        set_path(&mut v, &keys, &value, "").map_err(|e| anyhow!("--set `{set}`: {e}"))?;
+    }
+    serde_json::from_value(v).map_err(|e| anyhow!("{source} with --set {}: {e}", sets.join(" ")))
+}
+
+fn set_path(
+    v: &mut serde_json::Value,
+    keys: &[&str],
+    value: &serde_json::Value,
+    at: &str,
+) -> std::result::Result<(), String> {
+    let Some((&key, rest)) = keys.split_first() else {
+        *v = value.clone();
+        return Ok(());
+    };
+    let join = |k: &str| {
+        if at.is_empty() {
+            k.to_string()
+        } else {
+            format!("{at}.{k}")
+        }
+    };
+    let here = join(key);
+    let place = if at.is_empty() { "the top level" } else { at };
+    match v {
+        serde_json::Value::Object(map) if key == "*" => {
+            for (k, child) in map.iter_mut() {
+                set_path(child, rest, value, &join(k))?;
+            }
+            Ok(())
+        }
+        serde_json::Value::Object(map) => match map.get_mut(key) {
+            Some(child) => set_path(child, rest, value, &here),
+            None => Err(format!(
+                "no field `{key}` in {place} (fields: {})",
+                map.keys().cloned().collect::<Vec<_>>().join(", ")
+            )),
+        },
+        serde_json::Value::Array(items) if key == "*" => {
+            for (i, child) in items.iter_mut().enumerate() {
+                set_path(child, rest, value, &join(&i.to_string()))?;
+            }
+            Ok(())
+        }
+        serde_json::Value::Array(items) => {
+            let n = items.len();
+            let i: usize = key
+                .parse()
+                .map_err(|_| format!("{place} is a list: index it with 0..{n} or *"))?;
+            let child = items
+                .get_mut(i)
+                .ok_or_else(|| format!("{place} has {n} elements, no index {i}"))?;
+            set_path(child, rest, value, &here)
+        }
+        _ => Err(format!(
+            "{place} is a value, not an object: no field `{key}`"
+        )),
+    }
+}
+
+/// The configuration name with its `--set` overrides appended (`paper+settings.svi.epochs=200`),
+/// the default output directory name of an overridden run; characters other than letters,
+/// digits and `.=+,_-` become `_`. An override of `name` itself is taken as it is.
+pub fn overridden_name(name: &str, sets: &[String]) -> String {
+    if sets.is_empty() || sets.iter().any(|s| s.starts_with("name=")) {
+        return name.to_string();
+    }
+    let tail: String = sets
+        .join(",")
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || ".=+,_-".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    format!("{name}+{tail}")
+}
+
+#[cfg(test)]
+mod override_tests {
+    use super::*;
+    use crate::explore::{ExploreConfig, load_explore};
+    use appraise_affect::{BacktrackingTarget, ControllerSpec};
+
+    fn sets(v: &[&str]) -> Vec<String> {
+        v.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn overrides_reach_nested_fields_lists_and_bare_strings() {
+        let (paper, _) = load_goal_search(None).unwrap();
+        let cfg = apply_overrides(
+            &paper,
+            &sets(&[
+                "settings.svi.epochs=200",
+                "settings.controller.affective_responses.backtracking_target=informative",
+                "scenarios.1.start=[10.5, 3.0]",
+            ]),
+            "paper",
+        )
+        .unwrap();
+        assert_eq!(cfg.settings.svi.epochs, 200);
+        let ControllerSpec::AffectiveResponses(r) = &cfg.settings.controller else {
+            panic!("not AR")
+        };
+        assert_eq!(r.backtracking_target, BacktrackingTarget::Informative);
+        assert_eq!(cfg.scenarios[1].start, [10.5, 3.0]);
+        assert_eq!(cfg.scenarios[0], paper.scenarios[0]);
+        assert_eq!(cfg.settings.appraisal, paper.settings.appraisal);
+
+        let (explore, _, _) = load_explore(None).unwrap();
+        let all: ExploreConfig =
+            apply_overrides(&explore, &sets(&["methods.*.settings.svi.epochs=60"]), "x").unwrap();
+        assert!(all.methods.iter().all(|m| m.settings.svi.epochs == 60));
+        assert_eq!(all.methods.len(), explore.methods.len());
+    }
+
+    #[test]
+    fn bad_overrides_name_the_override_and_the_reason() {
+        let (paper, _) = load_goal_search(None).unwrap();
+        let err = |s: &str| {
+            apply_overrides(&paper, &sets(&[s]), "paper.json")
+                .map(|_| ())
+                .unwrap_err()
+                .to_string()
+        };
+        let e = err("settings.svi.epoch=200");
+        assert!(
+            e.contains("settings.svi.epoch=200") && e.contains("no field `epoch`"),
+            "{e}"
+        );
+        assert!(e.contains("epochs"), "lists the fields: {e}");
+        assert!(err("scenarios.7.start=[0,0]").contains("3 elements, no index 7"));
+        assert!(err("scenarios.first.start=[0,0]").contains("is a list"));
+        assert!(err("runs.x=1").contains("is a value, not an object"));
+        assert!(err("settings.svi.epochs").contains("expected PATH=VALUE"));
+        assert!(err("settings..epochs=1").contains("empty field name"));
+        let e = err("settings.svi.epochs=many");
+        assert!(
+            e.contains("paper.json") && e.contains("invalid type"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn overridden_names_say_what_was_changed() {
+        assert_eq!(overridden_name("paper", &[]), "paper");
+        assert_eq!(
+            overridden_name("paper", &sets(&["settings.svi.epochs=200", "a.b=\"x y\""])),
+            "paper+settings.svi.epochs=200,a.b=_x_y_"
+        );
+        assert_eq!(overridden_name("paper", &sets(&["name=mine"])), "paper");
+    }
+}

@@ -17,7 +17,8 @@ pub enum PlanMode {
 pub struct SviConfig {
     /// `T_delta`: number of future steps planned (2 in the paper).
     pub horizon: usize,
-    /// Optimisation steps per decision (`svi_epochs`, 30).
+    /// Optimisation steps per decision (`svi_epochs`, 30). 0 is allowed and means the guide keeps
+    /// its initialisation (the no-motion prior of the Beta guide): a baseline without inference.
     pub epochs: usize,
     /// Initial learning rate of clipped Adam (0.05).
     pub initial_lr: f64,

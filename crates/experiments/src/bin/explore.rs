@@ -47,6 +47,11 @@ struct Cli {
     /// Also draw every plan's trajectories (PNG and SVG under OUT/trajectories/).
     #[arg(long)]
     render: bool,
+    /// Override one configuration field, e.g. `--set methods.*.settings.svi.epochs=200`
+    /// (repeatable; a number indexes a list, `*` means every element; the value is JSON or a bare
+    /// string). The default output directory becomes `results/explore/NAME+OVERRIDES`.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    set: Vec<String>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -115,6 +120,10 @@ fn run() -> Result<ExitCode> {
     }
 
     let (mut cfg, mut base, source) = load_explore(cli.config.as_deref())?;
+    if !cli.set.is_empty() {
+        cfg = appraise_experiments::config::apply_overrides(&cfg, &cli.set, &source)?;
+        cfg.name = appraise_experiments::config::overridden_name(&cfg.name, &cli.set);
+    }
     if let Some(maps) = &cli.maps {
         let list: Vec<String> = maps
             .split(',')

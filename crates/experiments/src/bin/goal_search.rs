@@ -1,7 +1,9 @@
 //! `goal-search`: the paper's goal-seeking study (Table 4) from a JSON configuration.
 
 use anyhow::{Context, Result, bail};
-use appraise_experiments::config::{GoalSearchConfig, Origin, Scenario, load_goal_search};
+use appraise_experiments::config::{
+    GoalSearchConfig, Origin, Scenario, apply_overrides, load_goal_search, overridden_name,
+};
 use appraise_experiments::output::{
     JsonlWriter, median, read_jsonl, write_atomic, write_json_atomic,
 };
@@ -44,6 +46,11 @@ struct Cli {
     /// Only this scenario (repeatable).
     #[arg(long, global = true)]
     scenario: Vec<String>,
+    /// Override one configuration field, e.g. `--set settings.svi.epochs=200` (repeatable; the
+    /// value is JSON or a bare string). The default output directory becomes
+    /// `results/goal-search/NAME+OVERRIDES`.
+    #[arg(long = "set", value_name = "PATH=VALUE", global = true)]
+    set: Vec<String>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -119,6 +126,11 @@ fn run_seed(cfg: &GoalSearchConfig, scenario: &str, run: usize) -> u64 {
 fn run() -> Result<ExitCode> {
     let cli = Cli::parse();
     let (mut cfg, origin) = load_goal_search(cli.config.as_deref())?;
+    if !cli.set.is_empty() {
+        cfg = apply_overrides(&cfg, &cli.set, &origin.display())?;
+        cfg.validate(&origin.display())?;
+        cfg.name = overridden_name(&cfg.name, &cli.set);
+    }
     if let Some(r) = cli.runs {
         if r == 0 {
             bail!("--runs: must be at least 1");
