@@ -1,7 +1,8 @@
 //! `decision_c_shape`: one full decision (proposal + every evaluation + response) at the start of
 //! the paper's C_shape scenario, single-threaded, with the paper's parameters. The first decision
 //! runs Algorithm A1 (CA, SR, SRP, SRE); a second group measures a decision with two impasses
-//! (A1 -> A2 -> A3: 9 mechanisms), as in Figure 7's upper bound.
+//! (A1 -> A2 -> A3: 9 mechanisms), as in Figure 7's upper bound. A third measures the first
+//! decision with 200 SVI epochs (the beyond-the-paper budget).
 
 use appraise_affect::{
     AffectiveController, Controller, DecisionInput, ResponseConfig, SviEvaluator,
@@ -58,6 +59,20 @@ fn bench(c: &mut Criterion) {
             let mut controller = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
             let input = DecisionInput { seed, ..input };
             pool.install(|| black_box(controller.decide(&input, &evaluator)))
+        })
+    });
+
+    // The same first decision with the beyond-the-paper inference budget (svi.epochs 200,
+    // configs/goal_seeking/beyond.json).
+    let mut svi200 = settings.svi.clone();
+    svi200.epochs = 200;
+    let evaluator200 = SviEvaluator::new(&decision, svi200).unwrap();
+    c.bench_function("decision_c_shape/first_decision_A1_200_epochs", |b| {
+        b.iter(|| {
+            seed += 1;
+            let mut controller = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
+            let input = DecisionInput { seed, ..input };
+            pool.install(|| black_box(controller.decide(&input, &evaluator200)))
         })
     });
 
