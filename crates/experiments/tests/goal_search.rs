@@ -291,3 +291,30 @@ fn render_replays_a_run_with_frames_steps_and_decision_records() {
     let csv = std::fs::read_to_string(frames.join("steps.csv")).unwrap();
     assert_eq!(csv.lines().count(), steps + 1);
 }
+
+#[test]
+fn set_overrides_a_field_and_a_different_override_refuses_to_resume() {
+    let dir = tmp("set");
+    let cfg = tiny_config(&dir, 1, 6);
+    let out = dir.join("out");
+    let o = run(&cfg, &out, &["--set", "settings.t_max=3"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stored: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("config.json")).unwrap()).unwrap();
+    assert_eq!(stored["settings"]["t_max"], 3);
+    assert_eq!(stored["name"], "tiny+settings.t_max=3");
+    let runs = lines(&out.join("runs.jsonl"));
+    assert!(runs.iter().all(|r| r["steps"].as_u64().unwrap() <= 3));
+    // Another override into the same directory would mix configurations: refused.
+    let o = run(&cfg, &out, &["--set", "settings.t_max=4"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("different configuration"));
+    // A bad path names the field and exits with 2.
+    let o = run(&cfg, &dir.join("bad"), &["--set", "settings.tmax=4"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("no field `tmax`") && err.contains("t_max"),
+        "{err}"
+    );
+}
