@@ -124,6 +124,18 @@ pub fn median(values: &[f64]) -> f64 {
     }
 }
 
+/// The exit of a binary's `main`: the code `run` returned, or, on error, `PROGRAM: error: ` and
+/// the [`error_chain`] on stderr and exit code 2.
+pub fn exit_code(
+    program: &str,
+    run: anyhow::Result<std::process::ExitCode>,
+) -> std::process::ExitCode {
+    run.unwrap_or_else(|e| {
+        eprintln!("{program}: error: {}", error_chain(&e));
+        std::process::ExitCode::from(2)
+    })
+}
+
 /// The message of `e` with its causes, `outer: cause: cause`, leaving out a cause whose text the
 /// message before it already contains (error types that print their source, as this workspace's
 /// do, would otherwise show it twice).

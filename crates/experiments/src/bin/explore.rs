@@ -71,16 +71,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!(
-                "explore: error: {}",
-                appraise_experiments::output::error_chain(&e)
-            );
-            ExitCode::from(2)
-        }
-    }
+    appraise_experiments::output::exit_code("explore", run())
 }
 
 fn run() -> Result<ExitCode> {

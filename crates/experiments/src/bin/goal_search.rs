@@ -107,16 +107,7 @@ struct Summary {
 }
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!(
-                "goal-search: error: {}",
-                appraise_experiments::output::error_chain(&e)
-            );
-            ExitCode::from(2)
-        }
-    }
+    appraise_experiments::output::exit_code("goal-search", run())
 }
 
 fn run_seed(cfg: &GoalSearchConfig, scenario: &str, run: usize) -> u64 {

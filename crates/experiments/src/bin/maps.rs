@@ -72,16 +72,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!(
-                "maps: error: {}",
-                appraise_experiments::output::error_chain(&e)
-            );
-            ExitCode::from(2)
-        }
-    }
+    appraise_experiments::output::exit_code("maps", run())
 }
 
 fn is_yaml(p: &Path) -> bool {

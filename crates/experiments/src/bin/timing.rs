@@ -255,16 +255,7 @@ struct Report {
 }
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(c) => c,
-        Err(e) => {
-            eprintln!(
-                "timing: error: {}",
-                appraise_experiments::output::error_chain(&e)
-            );
-            ExitCode::from(2)
-        }
-    }
+    appraise_experiments::output::exit_code("timing", run())
 }
 
 fn run() -> Result<ExitCode> {
