@@ -52,29 +52,29 @@ fn bench(c: &mut Criterion) {
         )),
         seed: 0,
     };
-    let mut seed = 0;
-    c.bench_function("decision_c_shape/first_decision_A1", |b| {
-        b.iter(|| {
-            seed += 1;
-            let mut controller = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
-            let input = DecisionInput { seed, ..input };
-            pool.install(|| black_box(controller.decide(&input, &evaluator)))
-        })
-    });
-
-    // The same first decision with the beyond-the-paper inference budget (svi.epochs 200,
-    // configs/goal_seeking/beyond.json).
+    // The first decision with the paper's 30 epochs, and with the beyond-the-paper inference
+    // budget (svi.epochs 200, configs/goal_seeking/beyond.json).
     let mut svi200 = settings.svi.clone();
     svi200.epochs = 200;
     let evaluator200 = SviEvaluator::new(&decision, svi200).unwrap();
-    c.bench_function("decision_c_shape/first_decision_A1_200_epochs", |b| {
-        b.iter(|| {
-            seed += 1;
-            let mut controller = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
-            let input = DecisionInput { seed, ..input };
-            pool.install(|| black_box(controller.decide(&input, &evaluator200)))
-        })
-    });
+    let mut seed = 0;
+    for (name, evaluator) in [
+        ("decision_c_shape/first_decision_A1", &evaluator),
+        (
+            "decision_c_shape/first_decision_A1_200_epochs",
+            &evaluator200,
+        ),
+    ] {
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                seed += 1;
+                let mut controller =
+                    AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
+                let input = DecisionInput { seed, ..input };
+                pool.install(|| black_box(controller.decide(&input, evaluator)))
+            })
+        });
+    }
 
     // Drive a run into the C until a decision with two impasses (A1 -> A2 -> A3) comes up, then
     // time that decision again and again from a clone of the controller and world.
