@@ -1,5 +1,8 @@
 //! End-to-end tests of the `goal-search` binary on tiny configurations.
 
+mod common;
+
+use common::repo;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -7,15 +10,8 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_goal-search"))
 }
 
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("appraise-gs-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::tmp("gs", name)
 }
 
 /// The paper config cut down to the V_shape scenario, `runs` runs and `t_max` steps, written

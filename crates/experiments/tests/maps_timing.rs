@@ -1,13 +1,12 @@
 //! End-to-end tests of the `maps` and `timing` binaries.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("appraise-mt-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::tmp("mt", name)
 }
 
 fn maps(args: &[&Path]) -> Output {
