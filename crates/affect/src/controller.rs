@@ -430,19 +430,17 @@ impl<const DS: usize> AffectiveController<DS> {
         cache: &EvaluationCache<DS, DA>,
         rng: &mut appraise_idiom::DecisionRng,
     ) {
-        if self.config.backtracking_target == BacktrackingTarget::Informative {
+        let informative = self.config.backtracking_target == BacktrackingTarget::Informative;
+        if informative && let Some(n) = here {
             // What the robot sees here now replaces the promise recorded for this state.
-            if let Some(n) = here {
-                self.tree.set_information(n, cache.max_information());
-            }
-            if self
+            self.tree.set_information(n, cache.max_information());
+        }
+        if !(informative
+            && self
                 .tree
                 .set_path_to_informative(self.config.p_z_i_lim)
-                .is_none()
-            {
-                self.tree.set_path_to_backtrack(rng);
-            }
-        } else {
+                .is_some())
+        {
             self.tree.set_path_to_backtrack(rng);
         }
         self.tree.shortcut_path(self.config.path_shortcut_radius);
