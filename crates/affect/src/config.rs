@@ -58,6 +58,12 @@ pub enum BacktrackingTarget {
     /// information gain above `P_z_i_lim`, forgetting a state's promise once the robot is back
     /// there and finds none; the paper's rule when no such state is left.
     Informative,
+    /// Beyond the paper: as `Informative`, but a state counts only for information the robot
+    /// could obtain from it: offered by E, EP or a goal-directed SR* whose expected progress
+    /// exceeds `P_z_p_lim` and which passes the constraint rule, the same condition under which
+    /// A3 opens a new branch. When no such state is left, the most recent state with any
+    /// information (as `Informative`), then the paper's rule.
+    Obtainable,
 }
 
 fn default_true() -> bool {

@@ -3,9 +3,11 @@
 
 use crate::config::{BacktrackingTarget, ConfigError, PathConsumption, ResponseConfig};
 use crate::evaluator::{Evaluation, MechanismEvaluator};
-use crate::proposal::{Algorithm, ProposalContext, ProposedMechanism, backtracking_name, propose};
+use crate::proposal::{
+    Algorithm, CA, ProposalContext, ProposedMechanism, Role, backtracking_name, propose,
+};
 use crate::record::{DecisionRecord, ImpasseRecord, MechanismRecord, Timings};
-use crate::response::{Expected, Verdict, respond_a1, respond_a2, respond_a3};
+use crate::response::{Expected, Verdict, passes_constraints, respond_a1, respond_a2, respond_a3};
 use crate::tree::{NodeId, StateTree};
 use appraise_idiom::{AttentionMechanism, IsoGaussian, name_stream, stream_rng};
 use nalgebra::SVector;
@@ -147,6 +149,27 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
     pub fn max_information(&self) -> f64 {
         self.entries
             .iter()
+            .map(|(_, e)| e.expected.information_gain)
+            .fold(0.0, f64::max)
+    }
+
+    /// The information the robot could actually obtain from here: the largest expected
+    /// information gain `P(z_i = 1)` of an evaluated E, EP or goal-directed SR* whose expected
+    /// progress exceeds `P_z_p_lim` and which passes the [constraint rule](passes_constraints)
+    /// against CA (0 when there is none, or CA was not evaluated). This is the condition under
+    /// which A2 would explore and A3 would open a new branch, so a state promising it is one
+    /// "in which new information can be obtained".
+    pub fn obtainable_information(&self, config: &ResponseConfig) -> f64 {
+        let Some((_, ca)) = self.get(CA) else {
+            return 0.0;
+        };
+        self.entries
+            .iter()
+            .filter(|(p, e)| {
+                matches!(p.role, Role::Explore | Role::Goal)
+                    && e.expected.progress > config.p_z_p_lim
+                    && passes_constraints(config, &e.expected, &ca.expected)
+            })
             .map(|(_, e)| e.expected.information_gain)
             .fold(0.0, f64::max)
     }
@@ -414,7 +437,11 @@ impl<const DS: usize> AffectiveController<DS> {
             self.next = Some(next);
             rec.timings.response_seconds += t.elapsed().as_secs_f64();
             if let Some(n) = here {
-                self.tree.set_information(n, cache.max_information());
+                self.tree.set_information(
+                    n,
+                    cache.max_information(),
+                    cache.obtainable_information(&self.config),
+                );
             }
             let path = self.tree.path().to_vec();
             return rec.finish(step, cache, chosen, fallback, next, new_branch, path);
@@ -430,17 +457,27 @@ impl<const DS: usize> AffectiveController<DS> {
         cache: &EvaluationCache<DS, DA>,
         rng: &mut appraise_idiom::DecisionRng,
     ) {
-        let informative = self.config.backtracking_target == BacktrackingTarget::Informative;
-        if informative && let Some(n) = here {
-            // What the robot sees here now replaces the promise recorded for this state.
-            self.tree.set_information(n, cache.max_information());
-        }
-        if !(informative
-            && self
-                .tree
-                .set_path_to_informative(self.config.p_z_i_lim)
-                .is_some())
+        let target = self.config.backtracking_target;
+        if target != BacktrackingTarget::RandomLeaf
+            && let Some(n) = here
         {
+            // What the robot sees here now replaces the promise recorded for this state.
+            self.tree.set_information(
+                n,
+                cache.max_information(),
+                cache.obtainable_information(&self.config),
+            );
+        }
+        let lim = self.config.p_z_i_lim;
+        let found = match target {
+            BacktrackingTarget::RandomLeaf => false,
+            BacktrackingTarget::Informative => self.tree.set_path_to_informative(lim).is_some(),
+            BacktrackingTarget::Obtainable => {
+                self.tree.set_path_to_obtainable(lim).is_some()
+                    || self.tree.set_path_to_informative(lim).is_some()
+            }
+        };
+        if !found {
             self.tree.set_path_to_backtrack(rng);
         }
         self.tree.shortcut_path(self.config.path_shortcut_radius);

@@ -708,6 +708,42 @@ mod controller {
         assert_eq!(d.record.backtracking_path, vec![2]);
     }
 
+    /// Obtainable backtracking only counts information the robot could obtain: a state where
+    /// the informative mechanism had no progress above `P_z_p_lim` is not a target (it would be
+    /// for `Informative`).
+    #[test]
+    fn obtainable_backtracking_skips_information_without_progress() {
+        let mut c = AffectiveController::new(ResponseConfig {
+            backtracking_target: crate::BacktrackingTarget::Obtainable,
+            ..ResponseConfig::paper()
+        })
+        .unwrap();
+        let mut e = base();
+        explorable(&mut e); // nodes 0..2: E offers information with progress
+        for x in 0..3 {
+            c.decide_with(&input(x as f64, false, x as u64), &e);
+        }
+        // Nodes 3 and 4: E still promises information (and A2 takes it) but without progress;
+        // EP has progress and no information.
+        e.set(E, ap(SAFE, 0.0, 0.2, 0.5), vec![act(4.0)]);
+        e.set(EP, ap(SAFE, 0.0, 0.9, 0.0), vec![act(5.0)]);
+        for x in 3..5 {
+            let d = c.decide_with(&input(x as f64, false, x as u64), &e);
+            assert_eq!(d.record.chosen, E);
+        }
+        assert_eq!(c.tree().node(2).obtainable_information, 0.5);
+        assert_eq!(c.tree().node(4).information, 0.5);
+        assert_eq!(c.tree().node(4).obtainable_information, 0.0);
+        exhausted(&mut e);
+        e.set("SR[bt 4]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(14.0)]);
+        e.set("SR[bt 3]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(13.0)]);
+        let d = c.decide_with(&input(5.0, false, 100), &e);
+        assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
+        // The path leads past nodes 4 and 3 to node 2; the farther of the two evaluated is taken.
+        assert_eq!(d.record.chosen, "SR[bt 3]");
+        assert_eq!(d.record.backtracking_path, vec![3, 2]);
+    }
+
     /// The default consumption (`Passed`): the chosen state stays as the next target, the nearer
     /// ones leave; the last state leaves when taken.
     #[test]
@@ -1222,14 +1258,18 @@ mod tree {
             t.set_path_to_informative(0.0).is_none(),
             "nothing promising yet"
         );
-        t.set_information(1, 1e-4);
-        t.set_information(2, 2e-4);
-        t.set_information(4, 5e-4); // the cursor itself is never a target
+        t.set_information(1, 1e-4, 0.0);
+        t.set_information(2, 2e-4, 0.0);
+        t.set_information(4, 5e-4, 0.0); // the cursor itself is never a target
         assert_eq!(t.set_path_to_informative(0.0).unwrap(), &[3, 2]);
         assert!(
             t.set_path_to_informative(3e-4).is_none(),
             "threshold respected"
         );
+        // The obtainable promise is a separate record.
+        assert!(t.set_path_to_obtainable(0.0).is_none());
+        t.set_information(1, 1e-4, 1e-4);
+        assert_eq!(t.set_path_to_obtainable(0.0).unwrap(), &[3, 2, 1]);
     }
 
     #[test]

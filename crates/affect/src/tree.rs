@@ -26,6 +26,13 @@ pub struct TreeNode<const DS: usize> {
     /// was last at this state (0 until known); used by informative backtracking.
     #[serde(default)]
     pub information: f64,
+    /// The part of it the robot could obtain (0 until known): the largest expected information
+    /// gain of an E, EP or goal-directed SR* with progress above `P_z_p_lim` that passed the
+    /// constraint rule (see
+    /// [`EvaluationCache::obtainable_information`](crate::EvaluationCache::obtainable_information));
+    /// used by obtainable backtracking.
+    #[serde(default)]
+    pub obtainable_information: f64,
 }
 
 /// A branch: a chain of nodes, each the child of the one before; its first node is a child of
@@ -153,6 +160,7 @@ impl<const DS: usize> StateTree<DS> {
             parent: self.cursor,
             branch: self.current,
             information: 0.0,
+            obtainable_information: 0.0,
         });
         self.branches[self.current].nodes.push(id);
         self.cursor = Some(id);
@@ -292,8 +300,9 @@ impl<const DS: usize> StateTree<DS> {
     }
 
     /// Record the information gain offered at node `id` (see [`TreeNode::information`]).
-    pub fn set_information(&mut self, id: NodeId, information: f64) {
+    pub fn set_information(&mut self, id: NodeId, information: f64, obtainable: f64) {
         self.nodes[id].information = information;
+        self.nodes[id].obtainable_information = obtainable;
     }
 
     /// Informative backtracking: a path from the cursor to the most recently visited state (other
@@ -301,10 +310,24 @@ impl<const DS: usize> StateTree<DS> {
     /// none. This follows the paper's intuition for backtracking ("bring itself back to a previous
     /// state in which new information can be obtained") rather than its random choice of leaf.
     pub fn set_path_to_informative(&mut self, threshold: f64) -> Option<&[NodeId]> {
+        self.set_path_to_promising(threshold, |n| n.information)
+    }
+
+    /// Obtainable backtracking: as [`set_path_to_informative`](Self::set_path_to_informative)
+    /// with the recorded [`TreeNode::obtainable_information`].
+    pub fn set_path_to_obtainable(&mut self, threshold: f64) -> Option<&[NodeId]> {
+        self.set_path_to_promising(threshold, |n| n.obtainable_information)
+    }
+
+    fn set_path_to_promising(
+        &mut self,
+        threshold: f64,
+        promise: impl Fn(&TreeNode<DS>) -> f64,
+    ) -> Option<&[NodeId]> {
         let c = self.cursor?;
         let target = (0..self.nodes.len())
             .rev()
-            .find(|&n| n != c && self.nodes[n].information > threshold)?;
+            .find(|&n| n != c && promise(&self.nodes[n]) > threshold)?;
         self.path = self.path_between(c, target);
         self.paths_built += 1;
         Some(&self.path)

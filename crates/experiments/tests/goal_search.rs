@@ -286,6 +286,29 @@ fn render_replays_a_run_with_frames_steps_and_decision_records() {
     );
     let csv = std::fs::read_to_string(frames.join("steps.csv")).unwrap();
     assert_eq!(csv.lines().count(), steps + 1);
+    // Another seed would replay another run: refused, naming the logged seed.
+    let o = bin()
+        .args([
+            "render",
+            "--scenario",
+            "V_shape",
+            "--run",
+            "1",
+            "--seed",
+            "99",
+        ])
+        .arg("--config")
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("runs.jsonl") && err.contains(&run1["seed"].to_string()),
+        "{err}"
+    );
 }
 
 #[test]

@@ -34,8 +34,8 @@ struct Cli {
     /// Runs per scenario (overrides the config).
     #[arg(long)]
     runs: Option<usize>,
-    /// Base seed (overrides the config).
-    #[arg(long)]
+    /// Base seed (overrides the config; `render` needs the seed the run was made with).
+    #[arg(long, global = true)]
     seed: Option<u64>,
     /// Worker threads (default: all cores).
     #[arg(long)]
@@ -441,6 +441,22 @@ fn render_run(
     let grid = origin.load_map(&s.map, cfg.meter2pixel)?;
     let settings = cfg.scenario_settings(s);
     let seed = run_seed(cfg, &s.name, run);
+    // A logged run made with another seed (another --seed or config) would not be the one
+    // replayed: say so instead of drawing a different run.
+    let runs_path = out.join("runs.jsonl");
+    if runs_path.exists() {
+        let done: Vec<RunRecord> = read_jsonl(&runs_path)?;
+        if let Some(r) = done.iter().find(|r| r.scenario == s.name && r.run == run)
+            && r.seed != seed
+        {
+            bail!(
+                "{}: run {run} of {} was made with seed {} but this config gives {seed}: pass the --seed (or --config, --set) it was run with",
+                runs_path.display(),
+                s.name,
+                r.seed
+            );
+        }
+    }
     let mut world = World::new(grid, settings.world_config(), s.start, Some(s.goal), seed)?;
     let mut controller = settings.controller.build::<2, 2>()?;
     let mut failure: Option<anyhow::Error> = None;
