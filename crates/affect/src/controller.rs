@@ -437,11 +437,7 @@ impl<const DS: usize> AffectiveController<DS> {
             self.next = Some(next);
             rec.timings.response_seconds += t.elapsed().as_secs_f64();
             if let Some(n) = here {
-                self.tree.set_information(
-                    n,
-                    cache.max_information(),
-                    cache.obtainable_information(&self.config),
-                );
+                self.record_promise(n, &cache);
             }
             let path = self.tree.path().to_vec();
             return rec.finish(step, cache, chosen, fallback, next, new_branch, path);
@@ -450,6 +446,13 @@ impl<const DS: usize> AffectiveController<DS> {
 }
 
 impl<const DS: usize> AffectiveController<DS> {
+    /// Record at node `n` the information offered there, all of it and the obtainable part.
+    fn record_promise<const DA: usize>(&mut self, n: NodeId, cache: &EvaluationCache<DS, DA>) {
+        let obtainable = cache.obtainable_information(&self.config);
+        self.tree
+            .set_information(n, cache.max_information(), obtainable);
+    }
+
     /// `set_path_to_backtrack()` under [`ResponseConfig::backtracking_target`].
     fn new_backtracking_path<const DA: usize>(
         &mut self,
@@ -462,11 +465,7 @@ impl<const DS: usize> AffectiveController<DS> {
             && let Some(n) = here
         {
             // What the robot sees here now replaces the promise recorded for this state.
-            self.tree.set_information(
-                n,
-                cache.max_information(),
-                cache.obtainable_information(&self.config),
-            );
+            self.record_promise(n, cache);
         }
         let lim = self.config.p_z_i_lim;
         let found = match target {
