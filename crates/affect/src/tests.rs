@@ -492,6 +492,16 @@ mod controller {
         AffectiveController::new(ResponseConfig::paper()).unwrap()
     }
 
+    fn controller_targeting(
+        backtracking_target: crate::BacktrackingTarget,
+    ) -> AffectiveController<2> {
+        AffectiveController::new(ResponseConfig {
+            backtracking_target,
+            ..ResponseConfig::paper()
+        })
+        .unwrap()
+    }
+
     fn controller_consuming(path_consumption: crate::PathConsumption) -> AffectiveController<2> {
         AffectiveController::new(ResponseConfig {
             path_consumption,
@@ -679,11 +689,7 @@ mod controller {
     /// information, not to the start.
     #[test]
     fn informative_backtracking_targets_the_last_informative_state() {
-        let mut c = AffectiveController::new(ResponseConfig {
-            backtracking_target: crate::BacktrackingTarget::Informative,
-            ..ResponseConfig::paper()
-        })
-        .unwrap();
+        let mut c = controller_targeting(crate::BacktrackingTarget::Informative);
         let mut e = base();
         explorable(&mut e); // E/EP offer information at x = 0..4: recorded at nodes 0..4
         for x in 0..5 {
@@ -713,11 +719,7 @@ mod controller {
     /// for `Informative`).
     #[test]
     fn obtainable_backtracking_skips_information_without_progress() {
-        let mut c = AffectiveController::new(ResponseConfig {
-            backtracking_target: crate::BacktrackingTarget::Obtainable,
-            ..ResponseConfig::paper()
-        })
-        .unwrap();
+        let mut c = controller_targeting(crate::BacktrackingTarget::Obtainable);
         let mut e = base();
         explorable(&mut e); // nodes 0..2: E offers information with progress
         for x in 0..3 {
