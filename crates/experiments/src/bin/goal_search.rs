@@ -114,6 +114,27 @@ fn run_seed(cfg: &GoalSearchConfig, scenario: &str, run: usize) -> u64 {
     derive_seed(derive_seed(cfg.seed, name_stream(scenario)), run as u64)
 }
 
+/// An error when the logged run `r` (in `runs_path`) was made with another seed than `cfg` gives
+/// it; `remedy` tells the user what to do.
+fn check_logged_seed(
+    cfg: &GoalSearchConfig,
+    r: &RunRecord,
+    runs_path: &Path,
+    remedy: &str,
+) -> Result<()> {
+    let expected = run_seed(cfg, &r.scenario, r.run);
+    if r.seed != expected {
+        bail!(
+            "{}: run {} of {} was made with seed {} but this config gives {expected}: {remedy}",
+            runs_path.display(),
+            r.run,
+            r.scenario,
+            r.seed
+        );
+    }
+    Ok(())
+}
+
 fn run() -> Result<ExitCode> {
     let cli = Cli::parse();
     let (mut cfg, origin) = load_goal_search(cli.config.as_deref())?;
@@ -200,16 +221,7 @@ fn run() -> Result<ExitCode> {
     let done_keys: BTreeSet<(String, usize)> =
         done.iter().map(|r| (r.scenario.clone(), r.run)).collect();
     for r in &done {
-        if r.seed != run_seed(&cfg, &r.scenario, r.run) {
-            bail!(
-                "{}: run {} of {} was made with seed {} but this config gives {}: use another --out",
-                runs_path.display(),
-                r.run,
-                r.scenario,
-                r.seed,
-                run_seed(&cfg, &r.scenario, r.run)
-            );
-        }
+        check_logged_seed(&cfg, r, &runs_path, "use another --out")?;
     }
 
     let jobs: Vec<(usize, usize)> = (0..grids.len())
@@ -446,15 +458,13 @@ fn render_run(
     let runs_path = out.join("runs.jsonl");
     if runs_path.exists() {
         let done: Vec<RunRecord> = read_jsonl(&runs_path)?;
-        if let Some(r) = done.iter().find(|r| r.scenario == s.name && r.run == run)
-            && r.seed != seed
-        {
-            bail!(
-                "{}: run {run} of {} was made with seed {} but this config gives {seed}: pass the --seed (or --config, --set) it was run with",
-                runs_path.display(),
-                s.name,
-                r.seed
-            );
+        if let Some(r) = done.iter().find(|r| r.scenario == s.name && r.run == run) {
+            check_logged_seed(
+                cfg,
+                r,
+                &runs_path,
+                "pass the --seed (or --config, --set) it was run with",
+            )?;
         }
     }
     let mut world = World::new(grid, settings.world_config(), s.start, Some(s.goal), seed)?;
