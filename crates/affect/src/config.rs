@@ -45,6 +45,27 @@ pub struct ResponseConfig {
     /// state, as in the paper.
     #[serde(default)]
     pub path_shortcut_radius: f64,
+    /// Beyond the paper: sighted backtracking (default off). While backtracking, the path is cut
+    /// to the farthest path state within [`SightedBacktracking::range`] whose straight way from
+    /// the current state is known to be clear
+    /// ([`MechanismEvaluator::way_is_clear`](crate::MechanismEvaluator::way_is_clear)), and SR
+    /// aims at most [`SightedBacktracking::step`] along such a way.
+    #[serde(default)]
+    pub sighted_backtracking: Option<SightedBacktracking>,
+}
+
+/// The parameters of sighted backtracking ([`ResponseConfig::sighted_backtracking`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SightedBacktracking {
+    /// How far (in state units, metres for the navigation robot) a path state may be for the
+    /// path to be cut to it.
+    pub range: f64,
+    /// How far along a clear way the SR target `p(Z_s^*)` of a backtracking state is put at most
+    /// (the state's own distribution when it is nearer), so that its desirability stays
+    /// reachable within one planning horizon; the state stays the next target until SR aims at
+    /// the state itself.
+    pub step: f64,
 }
 
 /// Where `set_path_to_backtrack()` leads.
@@ -64,6 +85,15 @@ pub enum BacktrackingTarget {
     /// A3 opens a new branch. When no such state is left, the most recent state with any
     /// information (as `Informative`), then the paper's rule.
     Obtainable,
+    /// Beyond the paper: to the most recently visited state that promised obtainable
+    /// information when the robot was last there (as `Obtainable`) *and* at which the memory as
+    /// it is now still offers information above `P_z_i_lim` (appraised again with
+    /// [`MechanismEvaluator::information_at`](crate::MechanismEvaluator::information_at)), so
+    /// promises the robot has since fulfilled elsewhere are dropped. When no such state is left,
+    /// as `Obtainable` (which falls back to `Informative`, then to the paper's rule). Meant to be
+    /// used with [`ResponseConfig::sighted_backtracking`]: a target beyond the stale promises is
+    /// often in sight, so the robot goes there straight instead of retracing its way.
+    Reappraised,
 }
 
 fn default_true() -> bool {
@@ -132,6 +162,7 @@ impl ResponseConfig {
             start_is_leaf: true,
             backtracking_target: BacktrackingTarget::RandomLeaf,
             path_shortcut_radius: 0.0,
+            sighted_backtracking: None,
         }
     }
 
@@ -167,6 +198,19 @@ impl ResponseConfig {
                     self.path_shortcut_radius
                 ),
             ));
+        }
+        if let Some(sight) = self.sighted_backtracking {
+            for (field, v) in [
+                ("sighted_backtracking.range", sight.range),
+                ("sighted_backtracking.step", sight.step),
+            ] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(ConfigError::new(
+                        field,
+                        format!("must be a finite positive distance, got {v}"),
+                    ));
+                }
+            }
         }
         if self.max_backtracking_evaluations == 0 {
             return Err(ConfigError::new(

@@ -333,7 +333,15 @@ impl<const DS: usize> AffectiveController<DS> {
         // The tree node standing for the current state: the visited one, or (while backtracking)
         // the last path state aimed for, where the robot now is or nearly is.
         let here = if backtracking {
-            self.tree.cursor()
+            // Under sighted backtracking the robot may still be far from the state it aims
+            // for: what it sees then says nothing about that state.
+            let near = |c: &NodeId| match self.config.sighted_backtracking {
+                Some(sight) => {
+                    (self.tree.node(*c).state.mean - input.state.mean).norm() <= sight.step
+                }
+                None => true,
+            };
+            self.tree.cursor().filter(near)
         } else {
             Some(self.tree.visit(step, input.state))
         };
@@ -347,13 +355,16 @@ impl<const DS: usize> AffectiveController<DS> {
             // Deliberate attention proposal.
             let t = Instant::now();
             if algorithm == Algorithm::A3 && self.tree.path().is_empty() {
-                self.new_backtracking_path(here, &cache, &mut path_rng);
+                self.new_backtracking_path(here, &cache, evaluator, &mut path_rng);
+            }
+            if algorithm == Algorithm::A3 {
+                self.sight_along_path(&input.state.mean, evaluator);
             }
             let bt_states: Vec<_> = self
                 .tree
                 .next_path_states(self.config.max_backtracking_evaluations)
                 .iter()
-                .map(|&n| (n, self.tree.node(n).state))
+                .map(|&n| (n, self.backtracking_target(n, &input.state.mean, evaluator)))
                 .collect();
             let proposals = propose(
                 algorithm,
@@ -416,15 +427,24 @@ impl<const DS: usize> AffectiveController<DS> {
                     (mechanism, fallback)
                 }
                 Verdict::Backtrack { index, mechanism } => {
-                    let used_up = match self.config.path_consumption {
-                        PathConsumption::Passed => self.tree.consume_passed(index),
-                        PathConsumption::ChosenAndNearer => self.tree.consume(index),
-                        PathConsumption::Considered => self
-                            .tree
-                            .consume_considered(index, self.config.max_backtracking_evaluations),
+                    let (node, target) = bt_states[index];
+                    let used_up = if target.mean != self.tree.node(node).state.mean {
+                        // Sighted backtracking aims part of the way only: the state stays the
+                        // next target and the robot is not there yet.
+                        self.tree.skip_path_to(index);
+                        false
+                    } else {
+                        match self.config.path_consumption {
+                            PathConsumption::Passed => self.tree.consume_passed(index),
+                            PathConsumption::ChosenAndNearer => self.tree.consume(index),
+                            PathConsumption::Considered => self.tree.consume_considered(
+                                index,
+                                self.config.max_backtracking_evaluations,
+                            ),
+                        }
                     };
                     if used_up {
-                        self.new_backtracking_path(here, &cache, &mut path_rng);
+                        self.new_backtracking_path(here, &cache, evaluator, &mut path_rng);
                     }
                     (mechanism, false)
                 }
@@ -458,6 +478,7 @@ impl<const DS: usize> AffectiveController<DS> {
         &mut self,
         here: Option<NodeId>,
         cache: &EvaluationCache<DS, DA>,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
         rng: &mut appraise_idiom::DecisionRng,
     ) {
         let target = self.config.backtracking_target;
@@ -475,11 +496,64 @@ impl<const DS: usize> AffectiveController<DS> {
                 self.tree.set_path_to_obtainable(lim).is_some()
                     || self.tree.set_path_to_informative(lim).is_some()
             }
+            BacktrackingTarget::Reappraised => {
+                let mut info_rng =
+                    stream_rng(rand::RngExt::random(rng), name_stream("reappraisal"));
+                self.tree
+                    .set_path_to_first(|n| {
+                        n.obtainable_information > lim
+                            && evaluator.information_at(&n.state.mean, &mut info_rng) > lim
+                    })
+                    .is_some()
+                    || self.tree.set_path_to_obtainable(lim).is_some()
+                    || self.tree.set_path_to_informative(lim).is_some()
+            }
         };
         if !found {
             self.tree.set_path_to_backtrack(rng);
         }
         self.tree.shortcut_path(self.config.path_shortcut_radius);
+    }
+}
+
+impl<const DS: usize> AffectiveController<DS> {
+    /// Sighted backtracking: cut the path to its farthest state within range whose way from
+    /// `here` is clear.
+    fn sight_along_path<const DA: usize>(
+        &mut self,
+        here: &SVector<f64, DS>,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+    ) {
+        let Some(sight) = self.config.sighted_backtracking else {
+            return;
+        };
+        let path = self.tree.path();
+        let farthest = (1..path.len()).rev().find(|&j| {
+            let m = self.tree.node(path[j]).state.mean;
+            (m - here).norm() <= sight.range && evaluator.way_is_clear(here, &m)
+        });
+        if let Some(j) = farthest {
+            self.tree.skip_path_to(j);
+        }
+    }
+
+    /// `p(Z_s^*)` of SR towards tree node `n`: the node's state, or under sighted backtracking a
+    /// point at most `step` along the clear way towards it.
+    fn backtracking_target<const DA: usize>(
+        &self,
+        n: NodeId,
+        here: &SVector<f64, DS>,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+    ) -> IsoGaussian<DS> {
+        let mut state = self.tree.node(n).state;
+        if let Some(sight) = self.config.sighted_backtracking {
+            let d = state.mean - here;
+            let len = d.norm();
+            if len > sight.step && evaluator.way_is_clear(here, &state.mean) {
+                state.mean = here + d * (sight.step / len);
+            }
+        }
+        state
     }
 }
 

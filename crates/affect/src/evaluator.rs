@@ -4,6 +4,7 @@
 
 use appraise_idiom::{
     Appraisals, AttentionMechanism, DecisionModel, DecisionRng, PerceptionModel, PlanningModel,
+    information_gain,
 };
 pub use appraise_svi::Evaluation;
 use appraise_svi::{SviConfig, SviError};
@@ -25,7 +26,31 @@ pub trait MechanismEvaluator<const DS: usize, const DA: usize>: Sync {
         mechanism: &dyn AttentionMechanism<DS>,
         rng: &mut DecisionRng,
     ) -> Evaluation<DS, DA>;
+
+    /// Whether the straight way between two states is known to be clear
+    /// ([`PerceptionModel::way_is_clear`]); used only by sighted backtracking
+    /// ([`ResponseConfig::sighted_backtracking`](crate::ResponseConfig::sighted_backtracking)).
+    /// The default answers `false`.
+    fn way_is_clear(&self, from: &SVector<f64, DS>, to: &SVector<f64, DS>) -> bool {
+        let _ = (from, to);
+        false
+    }
+
+    /// The information gain `P(z_i = 1)` the current memory offers at state `state` itself (no
+    /// inference: the appraisal of Eq. 3 at one point, over [`REAPPRAISAL_CONTEXTS`] times the
+    /// usual number of contexts); used only by reappraised backtracking
+    /// ([`BacktrackingTarget::Reappraised`](crate::BacktrackingTarget::Reappraised)). The
+    /// default answers 0.
+    fn information_at(&self, state: &SVector<f64, DS>, rng: &mut DecisionRng) -> f64 {
+        let _ = (state, rng);
+        0.0
+    }
 }
+
+/// How many times the usual `information_gain_subsampling` contexts
+/// [`MechanismEvaluator::information_at`] appraises: one point appraisal stands for the whole
+/// trajectory sample set of a mechanism.
+pub const REAPPRAISAL_CONTEXTS: usize = 10;
 
 /// The real deliberate attention evaluation: SVI on one decision model
 /// ([`appraise_svi::evaluate`]).
@@ -72,6 +97,17 @@ where
         appraise_svi::evaluate(self.decision, mechanism, &self.config, rng)
             .expect("the SVI configuration was validated in SviEvaluator::new")
     }
+
+    fn way_is_clear(&self, from: &SVector<f64, DS>, to: &SVector<f64, DS>) -> bool {
+        self.decision.perception.way_is_clear(from, to)
+    }
+
+    fn information_at(&self, state: &SVector<f64, DS>, rng: &mut DecisionRng) -> f64 {
+        let mut params = self.decision.params.clone();
+        params.information_gain_subsampling *= REAPPRAISAL_CONTEXTS;
+        let mut contexts = Vec::new();
+        information_gain::<f64, DS, P>(&params, self.decision.perception, state, rng, &mut contexts)
+    }
 }
 
 /// What a [`ScriptedEvaluator`] returns for one mechanism name.
@@ -92,6 +128,12 @@ pub struct ScriptedEvaluator<const DS: usize, const DA: usize> {
     scripts: BTreeMap<String, Script<DA>>,
     /// The appraisals of mechanisms without a script (all zero by default).
     pub fallback: Appraisals,
+    /// [`MechanismEvaluator::way_is_clear`] answers `true` when the destination's first
+    /// coordinate lies in one of these closed intervals.
+    pub clear_to: Vec<(f64, f64)>,
+    /// [`MechanismEvaluator::information_at`] answers 0.5 for states whose first coordinate lies
+    /// in one of these closed intervals, 0 elsewhere.
+    pub informative_at: Vec<(f64, f64)>,
     calls: Mutex<Vec<String>>,
 }
 
@@ -162,6 +204,22 @@ impl<const DS: usize, const DA: usize> MechanismEvaluator<DS, DA> for ScriptedEv
             final_loss: 0.0,
             inference_time: Duration::ZERO,
             appraisal_time: Duration::ZERO,
+        }
+    }
+
+    fn way_is_clear(&self, _from: &SVector<f64, DS>, to: &SVector<f64, DS>) -> bool {
+        self.clear_to.iter().any(|&(a, b)| (a..=b).contains(&to[0]))
+    }
+
+    fn information_at(&self, state: &SVector<f64, DS>, _rng: &mut DecisionRng) -> f64 {
+        if self
+            .informative_at
+            .iter()
+            .any(|&(a, b)| (a..=b).contains(&state[0]))
+        {
+            0.5
+        } else {
+            0.0
         }
     }
 }

@@ -120,12 +120,16 @@ mod record;
 mod response;
 mod tree;
 
-pub use config::{BacktrackingTarget, ConfigError, PathConsumption, ResponseConfig};
+pub use config::{
+    BacktrackingTarget, ConfigError, PathConsumption, ResponseConfig, SightedBacktracking,
+};
 pub use controller::{
     AffectiveController, AksController, Controller, ControllerSpec, Decision, DecisionInput,
     EvaluationCache,
 };
-pub use evaluator::{Evaluation, MechanismEvaluator, Script, ScriptedEvaluator, SviEvaluator};
+pub use evaluator::{
+    Evaluation, MechanismEvaluator, REAPPRAISAL_CONTEXTS, Script, ScriptedEvaluator, SviEvaluator,
+};
 pub use proposal::{
     AKS, Algorithm, CA, E, EP, ProposalContext, ProposedMechanism, Role, SR, SRE, SRP,
     backtracking_name, decision_target, propose,

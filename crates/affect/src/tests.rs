@@ -746,6 +746,86 @@ mod controller {
         assert_eq!(d.record.backtracking_path, vec![3, 2]);
     }
 
+    /// Reappraised backtracking skips the promises the map as it is now no longer backs: of
+    /// nodes 0..4, which all promised obtainable information, only node 2 still offers some, so
+    /// the path leads past 4 and 3 to it. With no state backed it falls back to `Obtainable`
+    /// (node 4, the most recent promise).
+    #[test]
+    fn reappraised_backtracking_skips_promises_the_map_no_longer_backs() {
+        for (informative_at, chosen, path) in [
+            (vec![(1.5, 2.5)], "SR[bt 3]", vec![3, 2]),
+            (vec![], "SR[bt 4]", vec![]),
+        ] {
+            let mut c = controller_targeting(crate::BacktrackingTarget::Reappraised);
+            let mut e = explored_line(&mut c, 5);
+            e.informative_at = informative_at;
+            e.set("SR[bt 4]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(14.0)]);
+            e.set("SR[bt 3]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(13.0)]);
+            let d = c.decide_with(&input(5.0, false, 100), &e);
+            assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
+            assert_eq!(d.record.chosen, chosen);
+            if path.is_empty() {
+                // Node 4 was the whole path; taking it used the path up and a new one leads on
+                // to node 3, the next most recent promise.
+                assert_eq!(d.record.backtracking_path, vec![3]);
+            } else {
+                assert_eq!(d.record.backtracking_path, path);
+            }
+        }
+    }
+
+    /// Sighted backtracking: the path (here the paper's first one, back to the start at x = 0)
+    /// is cut to its farthest state within range whose way is clear, and SR aims at most `step`
+    /// along that way; the state stays the target until the robot is within `step` of it.
+    #[test]
+    fn sighted_backtracking_heads_straight_for_the_farthest_clear_path_state() {
+        let sighted = |range: f64| {
+            AffectiveController::new(ResponseConfig {
+                sighted_backtracking: Some(crate::SightedBacktracking { range, step: 1.0 }),
+                ..ResponseConfig::paper()
+            })
+            .unwrap()
+        };
+        // (range, clear destinations, the node whose SR aim is checked, the x it aims at, the
+        // SR taken, the path after the decision)
+        for (range, clear_to, node, aim, chosen, path) in [
+            (10.0, vec![(-1.0, 10.0)], 0, 4.0, 0, vec![0]),
+            // Node 3 is out of range and not cut to, but SR towards it (the second state
+            // evaluated) still aims 1 m along its clear way; taking it drops node 4.
+            (1.5, vec![(-1.0, 10.0)], 3, 4.0, 3, vec![3, 2, 1, 0]),
+            // Cut to node 2; SR towards node 1, whose way is not known to be clear, aims at the
+            // state itself and is taken as the farther of the two.
+            (10.0, vec![(2.0, 10.0)], 2, 4.0, 1, vec![1, 0]),
+            // Nothing in sight: the paper's path, SR aims at the states themselves.
+            (10.0, vec![], 3, 3.0, 3, vec![3, 2, 1, 0]),
+        ] {
+            let mut c = sighted(range);
+            let mut e = explored_line(&mut c, 5);
+            e.clear_to = clear_to;
+            for n in 0..5 {
+                e.set(
+                    format!("SR[bt {n}]"),
+                    ap(SAFE, 0.9, 0.0, 0.0),
+                    vec![act(10.0 + n as f64)],
+                );
+            }
+            let d = c.decide_with(&input(5.0, false, 100), &e);
+            let x = d
+                .record
+                .mechanisms
+                .iter()
+                .find(|m| m.name == format!("SR[bt {node}]"))
+                .and_then(|m| m.target.as_ref())
+                .unwrap_or_else(|| panic!("range {range}: no SR towards {node}"))[0];
+            assert!(
+                (x - aim).abs() < 1e-12,
+                "range {range}: SR towards {node} aims at {x}"
+            );
+            assert_eq!(d.record.chosen, format!("SR[bt {chosen}]"), "range {range}");
+            assert_eq!(d.record.backtracking_path, path, "range {range}");
+        }
+    }
+
     /// The default consumption (`Passed`): the chosen state stays as the next target, the nearer
     /// ones leave; the last state leaves when taken.
     #[test]

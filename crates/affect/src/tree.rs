@@ -324,13 +324,7 @@ impl<const DS: usize> StateTree<DS> {
         threshold: f64,
         promise: impl Fn(&TreeNode<DS>) -> f64,
     ) -> Option<&[NodeId]> {
-        let c = self.cursor?;
-        let target = (0..self.nodes.len())
-            .rev()
-            .find(|&n| n != c && promise(&self.nodes[n]) > threshold)?;
-        self.path = self.path_between(c, target);
-        self.paths_built += 1;
-        Some(&self.path)
+        self.set_path_to_first(|n| promise(n) > threshold)
     }
 
     /// Beyond the paper: shorten the backtracking path by cutting out its loops. Starting from
@@ -359,6 +353,28 @@ impl<const DS: usize> StateTree<DS> {
         }
         self.path = out;
         before - self.path.len()
+    }
+
+    /// A path from the cursor to the most recently visited state (other than the cursor) for
+    /// which `promising` holds; `None` when there is none. Informative, obtainable and
+    /// reappraised backtracking are this search with their own test.
+    pub fn set_path_to_first(
+        &mut self,
+        mut promising: impl FnMut(&TreeNode<DS>) -> bool,
+    ) -> Option<&[NodeId]> {
+        let c = self.cursor?;
+        let target = (0..self.nodes.len())
+            .rev()
+            .find(|&n| n != c && promising(&self.nodes[n]))?;
+        self.path = self.path_between(c, target);
+        self.paths_built += 1;
+        Some(&self.path)
+    }
+
+    /// Sighted backtracking: drop the first `index` states of the path (the robot heads
+    /// straight for path state `index`). The cursor does not move.
+    pub fn skip_path_to(&mut self, index: usize) {
+        self.path.drain(..index.min(self.path.len()));
     }
 
     /// The next `count` states of the backtracking path, nearest first.

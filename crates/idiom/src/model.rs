@@ -100,4 +100,14 @@ pub trait PerceptionModel<const DS: usize>: Sync {
     /// The smooth constraint indicator `I_c(reading)` in `[0, 1]`: the probability that the
     /// reading satisfies the constraint (in the paper `σ(P_z_C_scale · (reading − d_min))`).
     fn constraint_indicator<S: Scalar>(&self, reading: S) -> S;
+
+    /// Whether the long-term memory holds the straight way from state `from` to state `to` as
+    /// known and satisfying the constraint all along (in the robot application: every map cell
+    /// within `d_min` of the segment known to be free). Not part of the paper's idiom; it lets a
+    /// controller cut a backtracking path short ("sighted backtracking", beyond the paper). The
+    /// default knows nothing and answers `false`.
+    fn way_is_clear(&self, from: &SVector<f64, DS>, to: &SVector<f64, DS>) -> bool {
+        let _ = (from, to);
+        false
+    }
 }

@@ -1,6 +1,6 @@
 //! The lidar perception model on the robot's belief map.
 
-use appraise_gridworld::{OccupancyGrid, traverse_ray};
+use appraise_gridworld::{OccupancyGrid, disc_collides, traverse_ray};
 use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
 use appraise_idiom::{DecisionRng, PerceptionModel, Scalar, sample_distinct_indices};
 use nalgebra::SVector;
@@ -120,6 +120,19 @@ impl PerceptionModel<2> for LidarPerception<'_> {
 
     fn constraint_indicator<S: Scalar>(&self, reading: S) -> S {
         self.indicator.eval(reading)
+    }
+
+    /// The disc of radius `d_min` swept from `from` to `to` covers only cells the belief map
+    /// knows to be free ([`disc_collides`] at points at most one cell apart, each disc grown by
+    /// half that spacing so the discs cover the swept area).
+    fn way_is_clear(&self, from: &SVector<f64, 2>, to: &SVector<f64, 2>) -> bool {
+        let spacing = self.belief.spec.cell_size();
+        let n = ((to - from).norm() / spacing).ceil().max(1.0) as usize;
+        let r = self.indicator.d_min + 0.5 * spacing;
+        (0..=n).all(|k| {
+            let p = from + (to - from) * (k as f64 / n as f64);
+            !disc_collides(self.belief, [p.x, p.y], r)
+        })
     }
 }
 

@@ -162,3 +162,30 @@ fn c_shape_run_reaches_the_goal() {
         out.steps, out.travelled
     );
 }
+
+/// Sighted backtracking's test of a straight way: known free all along with the robot's
+/// clearance `d_min`, not through or too near a wall, not through unknown cells.
+#[test]
+fn a_way_is_clear_only_through_known_free_cells_with_clearance() {
+    let mut g = room(6, 4);
+    let settings = NavSettings::paper_goal_seeking();
+    let p = LidarPerception::new(&g, 360, settings.range_likelihood(), settings.indicator());
+    let (a, b) = (Vector2::new(1.0, 2.0), Vector2::new(5.0, 2.5));
+    assert!(p.way_is_clear(&a, &b) && p.way_is_clear(&b, &a));
+    assert!(p.way_is_clear(&a, &a));
+    // Ending 0.2 m from the wall at x = 6: closer than d_min.
+    assert!(!p.way_is_clear(&a, &Vector2::new(5.8, 2.0)));
+    // A one-cell wall at x = 3 from y = 1.5 to 3: the way at y = 2 crosses it, the way at
+    // y = 0.8 passes 0.66 m below its end.
+    for iy in 37..75 {
+        g.set(75, iy, OCCUPIED);
+    }
+    let p = LidarPerception::new(&g, 360, settings.range_likelihood(), settings.indicator());
+    assert!(!p.way_is_clear(&a, &b));
+    assert!(p.way_is_clear(&Vector2::new(1.0, 0.8), &Vector2::new(5.0, 0.8)));
+    // One unknown cell on the way is enough to refuse it.
+    let mut g = room(6, 4);
+    g.set(50, 50, UNKNOWN);
+    let p = LidarPerception::new(&g, 360, settings.range_likelihood(), settings.indicator());
+    assert!(!p.way_is_clear(&a, &Vector2::new(5.0, 2.0)));
+}

@@ -121,6 +121,9 @@ impl<P: PerceptionModel<2>> PerceptionModel<2> for Timed<'_, P> {
     fn constraint_indicator<S: Scalar>(&self, reading: S) -> S {
         self.inner.constraint_indicator(reading)
     }
+    fn way_is_clear(&self, from: &SVector<f64, 2>, to: &SVector<f64, 2>) -> bool {
+        self.inner.way_is_clear(from, to)
+    }
 }
 
 /// One measured decision.
