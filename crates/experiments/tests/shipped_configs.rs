@@ -1,5 +1,6 @@
 //! Every configuration shipped in `configs/` loads, validates, builds its controllers and finds
 //! its maps, so that no documented command fails on a stale config.
+use appraise_affect::{BacktrackingTarget, ControllerSpec, SightedBacktracking};
 use appraise_experiments::config::load_goal_search;
 use appraise_experiments::explore::{load_explore, plan_list};
 use std::path::{Path, PathBuf};
@@ -45,6 +46,23 @@ fn every_goal_seeking_config_loads_with_its_maps() {
     assert_eq!(beyond.settings.svi.epochs, 200);
     assert_eq!(paper.settings.appraisal, beyond.settings.appraisal);
     assert_eq!(paper.scenarios, beyond.scenarios);
+    // ... and the README's description of the beyond config: reappraised, sighted backtracking.
+    let ControllerSpec::AffectiveResponses(r) = &beyond.settings.controller else {
+        panic!("beyond.json: not the affective-response controller");
+    };
+    assert_eq!(r.backtracking_target, BacktrackingTarget::Reappraised);
+    assert_eq!(
+        r.sighted_backtracking,
+        Some(SightedBacktracking {
+            range: 8.0,
+            step: 1.0
+        })
+    );
+    let ControllerSpec::AffectiveResponses(p) = &paper.settings.controller else {
+        panic!("paper.json: not the affective-response controller");
+    };
+    assert_eq!(p.backtracking_target, BacktrackingTarget::RandomLeaf);
+    assert_eq!(p.sighted_backtracking, None);
 }
 
 #[test]
