@@ -685,21 +685,24 @@ mod controller {
         e
     }
 
+    /// The impasse at x = 5 after [`explored_line`]: SR towards path states 4 and 3 both
+    /// desirable, A2 reflects to A3.
+    fn backtrack_at_5(c: &mut AffectiveController<2>, e: &mut Eval) -> Decision<2, 2> {
+        e.set("SR[bt 4]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(14.0)]);
+        e.set("SR[bt 3]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(13.0)]);
+        let d = c.decide_with(&input(5.0, false, 100), e);
+        assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
+        d
+    }
+
     /// Informative backtracking: the impasse's path leads to the last state that offered
     /// information, not to the start.
     #[test]
     fn informative_backtracking_targets_the_last_informative_state() {
         let mut c = controller_targeting(crate::BacktrackingTarget::Informative);
-        let mut e = base();
-        explorable(&mut e); // E/EP offer information at x = 0..4: recorded at nodes 0..4
-        for x in 0..5 {
-            c.decide_with(&input(x as f64, false, x as u64), &e);
-        }
-        exhausted(&mut e);
-        e.set("SR[bt 4]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(14.0)]);
-        e.set("SR[bt 3]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(13.0)]);
-        let d = c.decide_with(&input(5.0, false, 100), &e);
-        assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
+        // E/EP offer information at x = 0..4: recorded at nodes 0..4
+        let mut e = explored_line(&mut c, 5);
+        let d = backtrack_at_5(&mut c, &mut e);
         // The paper's first path would lead back to the start [4, 3, 2, 1, 0]; the informative
         // one ends at node 4, the most recent state that offered information.
         assert_eq!(d.record.chosen, "SR[bt 4]");
@@ -737,10 +740,7 @@ mod controller {
         assert_eq!(c.tree().node(4).information, 0.5);
         assert_eq!(c.tree().node(4).obtainable_information, 0.0);
         exhausted(&mut e);
-        e.set("SR[bt 4]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(14.0)]);
-        e.set("SR[bt 3]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(13.0)]);
-        let d = c.decide_with(&input(5.0, false, 100), &e);
-        assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
+        let d = backtrack_at_5(&mut c, &mut e);
         // The path leads past nodes 4 and 3 to node 2; the farther of the two evaluated is taken.
         assert_eq!(d.record.chosen, "SR[bt 3]");
         assert_eq!(d.record.backtracking_path, vec![3, 2]);
@@ -754,23 +754,16 @@ mod controller {
     fn reappraised_backtracking_skips_promises_the_map_no_longer_backs() {
         for (informative_at, chosen, path) in [
             (vec![(1.5, 2.5)], "SR[bt 3]", vec![3, 2]),
-            (vec![], "SR[bt 4]", vec![]),
+            // Node 4 was the whole path; taking it used the path up and a new one leads on to
+            // node 3, the next most recent promise.
+            (vec![], "SR[bt 4]", vec![3]),
         ] {
             let mut c = controller_targeting(crate::BacktrackingTarget::Reappraised);
             let mut e = explored_line(&mut c, 5);
             e.informative_at = informative_at;
-            e.set("SR[bt 4]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(14.0)]);
-            e.set("SR[bt 3]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(13.0)]);
-            let d = c.decide_with(&input(5.0, false, 100), &e);
-            assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
+            let d = backtrack_at_5(&mut c, &mut e);
             assert_eq!(d.record.chosen, chosen);
-            if path.is_empty() {
-                // Node 4 was the whole path; taking it used the path up and a new one leads on
-                // to node 3, the next most recent promise.
-                assert_eq!(d.record.backtracking_path, vec![3]);
-            } else {
-                assert_eq!(d.record.backtracking_path, path);
-            }
+            assert_eq!(d.record.backtracking_path, path);
         }
     }
 
