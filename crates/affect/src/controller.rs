@@ -335,13 +335,11 @@ impl<const DS: usize> AffectiveController<DS> {
         let here = if backtracking {
             // Under sighted backtracking the robot may still be far from the state it aims
             // for: what it sees then says nothing about that state.
-            let near = |c: &NodeId| match self.config.sighted_backtracking {
-                Some(sight) => {
-                    (self.tree.node(*c).state.mean - input.state.mean).norm() <= sight.step
-                }
-                None => true,
-            };
-            self.tree.cursor().filter(near)
+            self.tree.cursor().filter(|&c| {
+                self.config.sighted_backtracking.is_none_or(|sight| {
+                    (self.tree.node(c).state.mean - input.state.mean).norm() <= sight.step
+                })
+            })
         } else {
             Some(self.tree.visit(step, input.state))
         };

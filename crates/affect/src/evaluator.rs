@@ -208,18 +208,22 @@ impl<const DS: usize, const DA: usize> MechanismEvaluator<DS, DA> for ScriptedEv
     }
 
     fn way_is_clear(&self, _from: &SVector<f64, DS>, to: &SVector<f64, DS>) -> bool {
-        self.clear_to.iter().any(|&(a, b)| (a..=b).contains(&to[0]))
+        first_coordinate_in(&self.clear_to, to)
     }
 
     fn information_at(&self, state: &SVector<f64, DS>, _rng: &mut DecisionRng) -> f64 {
-        if self
-            .informative_at
-            .iter()
-            .any(|&(a, b)| (a..=b).contains(&state[0]))
-        {
+        if first_coordinate_in(&self.informative_at, state) {
             0.5
         } else {
             0.0
         }
     }
+}
+
+/// Whether `state`'s first coordinate lies in one of the closed `intervals`.
+fn first_coordinate_in<const DS: usize>(
+    intervals: &[(f64, f64)],
+    state: &SVector<f64, DS>,
+) -> bool {
+    intervals.iter().any(|&(a, b)| (a..=b).contains(&state[0]))
 }

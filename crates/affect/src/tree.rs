@@ -310,21 +310,13 @@ impl<const DS: usize> StateTree<DS> {
     /// none. This follows the paper's intuition for backtracking ("bring itself back to a previous
     /// state in which new information can be obtained") rather than its random choice of leaf.
     pub fn set_path_to_informative(&mut self, threshold: f64) -> Option<&[NodeId]> {
-        self.set_path_to_promising(threshold, |n| n.information)
+        self.set_path_to_first(|n| n.information > threshold)
     }
 
     /// Obtainable backtracking: as [`set_path_to_informative`](Self::set_path_to_informative)
     /// with the recorded [`TreeNode::obtainable_information`].
     pub fn set_path_to_obtainable(&mut self, threshold: f64) -> Option<&[NodeId]> {
-        self.set_path_to_promising(threshold, |n| n.obtainable_information)
-    }
-
-    fn set_path_to_promising(
-        &mut self,
-        threshold: f64,
-        promise: impl Fn(&TreeNode<DS>) -> f64,
-    ) -> Option<&[NodeId]> {
-        self.set_path_to_first(|n| promise(n) > threshold)
+        self.set_path_to_first(|n| n.obtainable_information > threshold)
     }
 
     /// Beyond the paper: shorten the backtracking path by cutting out its loops. Starting from
