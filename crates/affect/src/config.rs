@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// The thresholds of Algorithms A1-A3 (REFERENCE-NOTES "Experiment settings", "Responses").
+/// The thresholds of Algorithms A1-A3 (docs/reference-notes.md "Experiment settings", "Responses").
 ///
 /// Build one with [`ResponseConfig::paper`] or deserialise it (unknown fields are rejected), then
 /// [`validate`](ResponseConfig::validate) it; the controllers validate on construction.
@@ -101,7 +101,7 @@ fn default_true() -> bool {
 }
 
 /// Which states leave the backtracking path `ℙ_BT` when A3 takes path state `k` (path states are
-/// numbered nearest first). The paper's pseudo-code and REFERENCE-NOTES ("dropping the reached
+/// numbered nearest first). The paper's pseudo-code and docs/reference-notes.md ("dropping the reached
 /// states") read differently here; the choice decides whether backtracking keeps pace with the
 /// robot, so it is configurable (docs/DEVIATIONS.md has the measurements).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

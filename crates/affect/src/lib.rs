@@ -78,7 +78,7 @@
 //! parallel with rayon, but the records and actions depend on neither the thread count nor the
 //! order.
 //!
-//! ## Choices where the paper and REFERENCE-NOTES are silent
+//! ## Choices where the paper and docs/reference-notes.md are silent
 //!
 //! * **Ties** in "most desirable" / "most informative" keep the proposal order (SR, SRP, SRE;
 //!   E, EP).

@@ -1,5 +1,5 @@
 //! The affective responses, Algorithms A1-A3 of Appendix A, as pure functions of the expected
-//! appraisals (REFERENCE-NOTES "Affective responses").
+//! appraisals (docs/reference-notes.md "Affective responses").
 
 use crate::config::ResponseConfig;
 use crate::proposal::{Algorithm, CA, E, EP, SR, SRE, SRP};

@@ -8,7 +8,7 @@ use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 
 fn bench(c: &mut Criterion) {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/maps/goal_seeking/C_shape.json");
+        .join("../../configs/goal_seeking/maps/C_shape.json");
     let plan = load_floor_plan(&path).unwrap_or_else(|e| panic!("{e}"));
     let truth = plan.rasterize(&RasterOptions::default()).unwrap();
     let world = World::new(

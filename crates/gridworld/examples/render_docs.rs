@@ -12,7 +12,7 @@ use appraise_gridworld::{
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let maps = root.join("../shared/maps/goal_seeking");
+    let maps = root.join("configs/goal_seeking/maps");
     let out = root.join("docs/gridworld");
     std::fs::create_dir_all(&out)?;
     let sc: serde_json::Value =

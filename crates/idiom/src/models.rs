@@ -7,7 +7,7 @@ use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
 /// A point that moves by its (transformed) motor action with Gaussian motion noise: the planning
-/// model of the paper's robot (REFERENCE-NOTES "Planning model"), in any dimension `D`.
+/// model of the paper's robot (docs/reference-notes.md "Planning model"), in any dimension `D`.
 ///
 /// * `p(z_s^t) = N(position, s_0² I)` with `s_0 = initial_3_sigma / 3`,
 /// * `p(z_a) = Uniform([0,1]^D)`,

@@ -12,7 +12,7 @@ pub enum ConstraintMode {
     Product,
 }
 
-/// Parameters of the generic appraisal algorithms (REFERENCE-NOTES "Experiment settings",
+/// Parameters of the generic appraisal algorithms (docs/reference-notes.md "Experiment settings",
 /// `AppraisalParams`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -13,7 +13,7 @@ fn main() {
     };
     let root = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/maps/goal_seeking/"
+        "/../../configs/goal_seeking/maps/"
     );
     let plan = load_floor_plan(format!("{root}{name}.json")).expect("map");
     let grid = plan.rasterize(&RasterOptions::default()).expect("raster");

@@ -6,7 +6,7 @@ use appraise_idiom::{DecisionRng, PerceptionModel, Scalar, sample_distinct_indic
 use nalgebra::SVector;
 use rand::RngExt;
 
-/// A 360-beam lidar reasoning over the belief map (REFERENCE-NOTES "Appraisals"):
+/// A 360-beam lidar reasoning over the belief map (docs/reference-notes.md "Appraisals"):
 ///
 /// * a context is one beam direction `k · resolution`;
 /// * a map sample along a beam walks the cells the beam crosses (exact Amanatides-Woo traversal)

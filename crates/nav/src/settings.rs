@@ -7,7 +7,7 @@ use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
 use appraise_svi::SviConfig;
 use serde::{Deserialize, Serialize};
 
-/// The planning model's parameters (REFERENCE-NOTES "Planning model").
+/// The planning model's parameters (docs/reference-notes.md "Planning model").
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanningSettings {
@@ -100,7 +100,7 @@ fn positive(field: &str, v: f64) -> Result<(), SettingsError> {
 }
 
 impl NavSettings {
-    /// The paper's goal-seeking settings (REFERENCE-NOTES "Experiment settings").
+    /// The paper's goal-seeking settings (docs/reference-notes.md "Experiment settings").
     pub fn paper_goal_seeking() -> Self {
         Self {
             appraisal: AppraisalParams::paper_goal_seeking(),

@@ -11,7 +11,7 @@ pub enum PlanMode {
     Mean,
 }
 
-/// Parameters of one SVI decision (REFERENCE-NOTES "Planning model").
+/// Parameters of one SVI decision (docs/reference-notes.md "Planning model").
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SviConfig {

@@ -2,13 +2,12 @@ use std::path::PathBuf;
 
 use appraise_gridworld::{FloorPlan, OccupancyGrid, RasterOptions, load_floor_plan};
 
-/// The shared goal-seeking maps (the repo is cloned next to `shared/`).
+/// The goal-seeking maps shipped in the repository (`configs/goal_seeking/maps`).
 pub fn maps_dir() -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/maps/goal_seeking");
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../configs/goal_seeking/maps");
     assert!(
         dir.join("scenarios.json").is_file(),
-        "goal-seeking maps not found at {}: the repository must be cloned next to the `shared/` \
-         folder that holds maps/goal_seeking/",
+        "goal-seeking maps not found at {} (configs/goal_seeking/maps of the repository)",
         dir.display()
     );
     dir
