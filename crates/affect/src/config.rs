@@ -94,6 +94,14 @@ pub enum BacktrackingTarget {
     /// used with [`ResponseConfig::sighted_backtracking`]: a target beyond the stale promises is
     /// often in sight, so the robot goes there straight instead of retracing its way.
     Reappraised,
+    /// Beyond the paper: along the way the memory knows to the nearest place where information
+    /// is to be had and the robot has not been
+    /// ([`MechanismEvaluator::way_to_information`](crate::MechanismEvaluator::way_to_information):
+    /// for the navigation robot the nearest frontier of its belief map). The way's states join
+    /// the state tree as a new branch of planned states growing from the robot's state
+    /// ([`StateTree::set_path_through`](crate::StateTree::set_path_through)), so A3 follows them
+    /// as it follows visited ones. When the memory knows of no such place, as `Reappraised`.
+    Frontier,
 }
 
 fn default_true() -> bool {

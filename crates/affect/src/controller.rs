@@ -353,7 +353,14 @@ impl<const DS: usize> AffectiveController<DS> {
             // Deliberate attention proposal.
             let t = Instant::now();
             if algorithm == Algorithm::A3 && self.tree.path().is_empty() {
-                self.new_backtracking_path(here, &cache, evaluator, &mut path_rng);
+                self.new_backtracking_path(
+                    here,
+                    &input.state,
+                    step,
+                    &cache,
+                    evaluator,
+                    &mut path_rng,
+                );
             }
             if algorithm == Algorithm::A3 {
                 self.sight_along_path(&input.state.mean, evaluator);
@@ -442,7 +449,14 @@ impl<const DS: usize> AffectiveController<DS> {
                         }
                     };
                     if used_up {
-                        self.new_backtracking_path(here, &cache, evaluator, &mut path_rng);
+                        self.new_backtracking_path(
+                            here,
+                            &input.state,
+                            step,
+                            &cache,
+                            evaluator,
+                            &mut path_rng,
+                        );
                     }
                     (mechanism, false)
                 }
@@ -472,9 +486,12 @@ impl<const DS: usize> AffectiveController<DS> {
     }
 
     /// `set_path_to_backtrack()` under [`ResponseConfig::backtracking_target`].
+    #[allow(clippy::too_many_arguments)]
     fn new_backtracking_path<const DA: usize>(
         &mut self,
         here: Option<NodeId>,
+        current: &IsoGaussian<DS>,
+        step: usize,
         cache: &EvaluationCache<DS, DA>,
         evaluator: &dyn MechanismEvaluator<DS, DA>,
         rng: &mut appraise_idiom::DecisionRng,
@@ -494,23 +511,40 @@ impl<const DS: usize> AffectiveController<DS> {
                 self.tree.set_path_to_obtainable(lim).is_some()
                     || self.tree.set_path_to_informative(lim).is_some()
             }
-            BacktrackingTarget::Reappraised => {
-                let mut info_rng =
-                    stream_rng(rand::RngExt::random(rng), name_stream("reappraisal"));
-                self.tree
-                    .set_path_to_first(|n| {
-                        n.obtainable_information > lim
-                            && evaluator.information_at(&n.state.mean, &mut info_rng) > lim
-                    })
-                    .is_some()
-                    || self.tree.set_path_to_obtainable(lim).is_some()
-                    || self.tree.set_path_to_informative(lim).is_some()
-            }
+            BacktrackingTarget::Reappraised => self.set_path_reappraised(evaluator, rng),
+            BacktrackingTarget::Frontier => match evaluator.way_to_information(&current.mean) {
+                Some(way) if !way.is_empty() => {
+                    let states: Vec<IsoGaussian<DS>> = way
+                        .iter()
+                        .map(|&mean| IsoGaussian { mean, ..*current })
+                        .collect();
+                    !self.tree.set_path_through(step, &states).is_empty()
+                }
+                _ => self.set_path_reappraised(evaluator, rng),
+            },
         };
         if !found {
             self.tree.set_path_to_backtrack(rng);
         }
         self.tree.shortcut_path(self.config.path_shortcut_radius);
+    }
+
+    /// The path of [`BacktrackingTarget::Reappraised`]; whether one was found.
+    fn set_path_reappraised<const DA: usize>(
+        &mut self,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+        rng: &mut appraise_idiom::DecisionRng,
+    ) -> bool {
+        let lim = self.config.p_z_i_lim;
+        let mut info_rng = stream_rng(rand::RngExt::random(rng), name_stream("reappraisal"));
+        self.tree
+            .set_path_to_first(|n| {
+                n.obtainable_information > lim
+                    && evaluator.information_at(&n.state.mean, &mut info_rng) > lim
+            })
+            .is_some()
+            || self.tree.set_path_to_obtainable(lim).is_some()
+            || self.tree.set_path_to_informative(lim).is_some()
     }
 }
 

@@ -45,6 +45,15 @@ pub trait MechanismEvaluator<const DS: usize, const DA: usize>: Sync {
         let _ = (state, rng);
         0.0
     }
+
+    /// The way from `from` to the nearest place where the memory offers information
+    /// ([`PerceptionModel::way_to_information`]); used only by frontier backtracking
+    /// ([`BacktrackingTarget::Frontier`](crate::BacktrackingTarget::Frontier)). The default
+    /// knows of none.
+    fn way_to_information(&self, from: &SVector<f64, DS>) -> Option<Vec<SVector<f64, DS>>> {
+        let _ = from;
+        None
+    }
 }
 
 /// How many times the usual `information_gain_subsampling` contexts
@@ -102,6 +111,10 @@ where
         self.decision.perception.way_is_clear(from, to)
     }
 
+    fn way_to_information(&self, from: &SVector<f64, DS>) -> Option<Vec<SVector<f64, DS>>> {
+        self.decision.perception.way_to_information(from)
+    }
+
     fn information_at(&self, state: &SVector<f64, DS>, rng: &mut DecisionRng) -> f64 {
         let mut params = self.decision.params.clone();
         params.information_gain_subsampling *= REAPPRAISAL_CONTEXTS;
@@ -134,6 +147,8 @@ pub struct ScriptedEvaluator<const DS: usize, const DA: usize> {
     /// [`MechanismEvaluator::information_at`] answers 0.5 for states whose first coordinate lies
     /// in one of these closed intervals, 0 elsewhere.
     pub informative_at: Vec<(f64, f64)>,
+    /// What [`MechanismEvaluator::way_to_information`] answers, from any state.
+    pub way_to_information: Option<Vec<SVector<f64, DS>>>,
     calls: Mutex<Vec<String>>,
 }
 
@@ -209,6 +224,10 @@ impl<const DS: usize, const DA: usize> MechanismEvaluator<DS, DA> for ScriptedEv
 
     fn way_is_clear(&self, _from: &SVector<f64, DS>, to: &SVector<f64, DS>) -> bool {
         first_coordinate_in(&self.clear_to, to)
+    }
+
+    fn way_to_information(&self, _from: &SVector<f64, DS>) -> Option<Vec<SVector<f64, DS>>> {
+        self.way_to_information.clone()
     }
 
     fn information_at(&self, state: &SVector<f64, DS>, _rng: &mut DecisionRng) -> f64 {

@@ -767,6 +767,33 @@ mod controller {
         }
     }
 
+    /// Frontier backtracking: the path leads along the way the memory knows to information (here
+    /// ahead, at x = 6 and 7), whose states join the tree as planned nodes after the current one
+    /// (node 5); without such a way it is reappraised backtracking.
+    #[test]
+    fn frontier_backtracking_follows_the_way_to_information() {
+        let mut c = controller_targeting(crate::BacktrackingTarget::Frontier);
+        let mut e = explored_line(&mut c, 5);
+        e.way_to_information = Some(vec![SVector::from([6.0, 0.0]), SVector::from([7.0, 0.0])]);
+        e.set("SR[bt 7]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(17.0)]);
+        e.set("SR[bt 6]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(16.0)]);
+        let d = c.decide_with(&input(5.0, false, 100), &e);
+        assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
+        assert_eq!(d.record.chosen, "SR[bt 7]");
+        assert_eq!(d.action, act(17.0));
+        let (n6, n7) = (c.tree().node(6), c.tree().node(7));
+        assert_eq!((n6.state.mean.x, n7.state.mean.x), (6.0, 7.0));
+        assert_eq!((n6.parent, n7.parent), (Some(5), Some(6)));
+        // The planned nodes carry the spread of the current state.
+        assert_eq!(n7.state.sd, c.tree().node(5).state.sd);
+
+        // Without a way to information: as reappraised backtracking (the last promise, node 4).
+        let mut c = controller_targeting(crate::BacktrackingTarget::Frontier);
+        let mut e = explored_line(&mut c, 5);
+        let d = backtrack_at_5(&mut c, &mut e);
+        assert_eq!(d.record.chosen, "SR[bt 4]");
+    }
+
     /// Sighted backtracking: the path (here the paper's first one, back to the start at x = 0)
     /// is cut to its farthest state within range whose way is clear, and SR aims at most `step`
     /// along that way; the state stays the target until the robot is within `step` of it.

@@ -363,6 +363,42 @@ impl<const DS: usize> StateTree<DS> {
         Some(&self.path)
     }
 
+    /// Frontier backtracking: the path leads through `states` (nearest first), which join the
+    /// tree as a new chain of planned nodes growing from the cursor (their `step` is `step`, the
+    /// decision that planned them); the current branch stays as it is, so a later
+    /// [`visit`](Self::visit) grows the tree from wherever the robot then is. Returns the new
+    /// path (empty when `states` is empty or the tree is).
+    pub fn set_path_through(&mut self, step: usize, states: &[IsoGaussian<DS>]) -> &[NodeId] {
+        self.path.clear();
+        let Some(mut parent) = self.cursor else {
+            return &self.path;
+        };
+        if states.is_empty() {
+            return &self.path;
+        }
+        let branch = self.branches.len();
+        self.branches.push(Branch {
+            parent: Some(parent),
+            nodes: Vec::new(),
+        });
+        for &state in states {
+            let id = self.nodes.len();
+            self.nodes.push(TreeNode {
+                step,
+                state,
+                parent: Some(parent),
+                branch,
+                information: 0.0,
+                obtainable_information: 0.0,
+            });
+            self.branches[branch].nodes.push(id);
+            self.path.push(id);
+            parent = id;
+        }
+        self.paths_built += 1;
+        &self.path
+    }
+
     /// Sighted backtracking: drop the first `index` states of the path (the robot heads
     /// straight for path state `index`). The cursor does not move.
     pub fn skip_path_to(&mut self, index: usize) {

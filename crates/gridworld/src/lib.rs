@@ -62,6 +62,7 @@
 pub mod connectivity;
 pub mod error;
 pub mod floorplan;
+pub mod frontier;
 pub mod generator;
 pub mod grid;
 pub mod render;
@@ -71,6 +72,9 @@ pub mod world;
 pub use connectivity::{ConfigSpace, disc_collides, reachable};
 pub use error::{GridError, Result};
 pub use floorplan::{BBox, FloorPlan, RasterOptions, load_floor_plan, save_floor_plan};
+pub use frontier::{
+    FrontierPath, FrontierSearch, frontier_clusters, nearest_frontier_path, wall_distance,
+};
 pub use generator::{
     GeneratorOptions, generate_floor_plan, generate_plan_set, try_generate_floor_plan,
 };

@@ -110,4 +110,15 @@ pub trait PerceptionModel<const DS: usize>: Sync {
         let _ = (from, to);
         false
     }
+
+    /// A way through the known part of the long-term memory from `from` to the nearest place
+    /// where information is to be had (in the robot application the nearest frontier of the
+    /// belief map, a known-free cell next to unknown ones), as states to pass, nearest first,
+    /// the last one at that place; `None` when the memory knows of none. Not part of the paper's
+    /// idiom; it lets a controller backtrack towards information it has not been near yet
+    /// ("frontier backtracking", beyond the paper). The default knows of none.
+    fn way_to_information(&self, from: &SVector<f64, DS>) -> Option<Vec<SVector<f64, DS>>> {
+        let _ = from;
+        None
+    }
 }

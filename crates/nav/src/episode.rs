@@ -112,7 +112,8 @@ where
         settings.beams(),
         settings.range_likelihood(),
         settings.indicator(),
-    );
+    )
+    .with_frontier(settings.frontier_search());
     let perception = wrap(lidar);
     let past = past_states(settings, &model, history);
     let decision_model = DecisionModel {

@@ -40,5 +40,7 @@ pub use episode::{
     EpisodeOutcome, StepReport, StepSummary, decide, decide_with_perception, past_states,
     planning_model, run_episode,
 };
-pub use perception::LidarPerception;
-pub use settings::{LidarSettings, NavSettings, PlanningSettings, RobotSettings, SettingsError};
+pub use perception::{FrontierWay, LidarPerception};
+pub use settings::{
+    FrontierSettings, LidarSettings, NavSettings, PlanningSettings, RobotSettings, SettingsError,
+};

@@ -1,6 +1,8 @@
 //! The lidar perception model on the robot's belief map.
 
-use appraise_gridworld::{OccupancyGrid, disc_collides, traverse_ray};
+use appraise_gridworld::{
+    FrontierSearch, OccupancyGrid, disc_collides, nearest_frontier_path, traverse_ray,
+};
 use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
 use appraise_idiom::{DecisionRng, PerceptionModel, Scalar, sample_distinct_indices};
 use nalgebra::SVector;
@@ -23,6 +25,19 @@ pub struct LidarPerception<'m> {
     pub likelihood: RangeLikelihood,
     /// The constraint indicator.
     pub indicator: LogisticIndicator,
+    frontier: Option<FrontierWay>,
+}
+
+/// How [`LidarPerception::way_to_information`] finds the way to the nearest frontier (beyond the
+/// paper; see [`NavSettings::frontier`](crate::NavSettings::frontier)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrontierWay {
+    /// The search (its clearance includes the robot's radius).
+    pub search: FrontierSearch,
+    /// The clearance of a second search when the first finds no frontier (the robot's radius).
+    pub fallback_clearance: f64,
+    /// The distance between the states of the way handed out (metres).
+    pub spacing: f64,
 }
 
 impl<'m> LidarPerception<'m> {
@@ -42,7 +57,14 @@ impl<'m> LidarPerception<'m> {
             directions,
             likelihood,
             indicator,
+            frontier: None,
         }
+    }
+
+    /// The same perception with frontier search on (`Some`) or off (beyond the paper).
+    pub fn with_frontier(mut self, frontier: Option<FrontierWay>) -> Self {
+        self.frontier = frontier;
+        self
     }
 
     /// Number of beams.
@@ -134,6 +156,35 @@ impl PerceptionModel<2> for LidarPerception<'_> {
             !disc_collides(self.belief, [p.x, p.y], r)
         })
     }
+
+    /// The way to the nearest frontier of the belief map
+    /// ([`appraise_gridworld::nearest_frontier_path`]), as states every `spacing` metres of arc
+    /// length after the robot's own cell, ending at the frontier cell; `None` without frontier
+    /// search or without a reachable frontier.
+    fn way_to_information(&self, from: &SVector<f64, 2>) -> Option<Vec<SVector<f64, 2>>> {
+        let f = self.frontier.as_ref()?;
+        let from = [from.x, from.y];
+        let path = nearest_frontier_path(self.belief, from, &f.search).or_else(|| {
+            let mut search = f.search;
+            search.clearance = f.fallback_clearance;
+            nearest_frontier_path(self.belief, from, &search)
+        })?;
+        let mut way = Vec::new();
+        let mut arc = 0.0;
+        let mut next = f.spacing;
+        for w in path.waypoints.windows(2) {
+            arc += (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+            if arc >= next {
+                way.push(SVector::<f64, 2>::new(w[1][0], w[1][1]));
+                next = arc + f.spacing;
+            }
+        }
+        let last = *path.waypoints.last().expect("a way has a cell");
+        if way.last().is_none_or(|p| (p.x, p.y) != (last[0], last[1])) {
+            way.push(SVector::<f64, 2>::new(last[0], last[1]));
+        }
+        Some(way)
+    }
 }
 
 impl LidarPerception<'_> {
@@ -152,5 +203,90 @@ impl LidarPerception<'_> {
             }
             None => S::from(self.likelihood.range),
         }
+    }
+}
+
+#[cfg(test)]
+mod frontier_tests {
+    use super::*;
+    use appraise_gridworld::{FREE, GridSpec, OCCUPIED, UNKNOWN};
+    use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
+
+    /// A known 2 m x 2 m room walled on three sides, open to unknown space at x >= 2 m.
+    fn room() -> OccupancyGrid {
+        let spec = GridSpec {
+            width: 100,
+            height: 50,
+            resolution: 25.0,
+            origin: [0.0, 0.0],
+        };
+        let mut g = OccupancyGrid::filled(spec, UNKNOWN);
+        for iy in 0..50 {
+            for ix in 0..50 {
+                let wall = ix < 3 || !(3..47).contains(&iy);
+                g.set(ix, iy, if wall { OCCUPIED } else { FREE });
+            }
+        }
+        g
+    }
+
+    fn lidar(g: &OccupancyGrid) -> LidarPerception<'_> {
+        LidarPerception::new(
+            g,
+            360,
+            RangeLikelihood {
+                range: 2.0,
+                sigma_hit: 0.1,
+                p_hit: 0.99999,
+                p_rand: 1e-5,
+            },
+            LogisticIndicator {
+                scale: 500.0,
+                d_min: 0.2,
+            },
+        )
+    }
+
+    #[test]
+    fn the_way_to_information_ends_at_the_frontier_in_evenly_spaced_states() {
+        let g = room();
+        let from = SVector::<f64, 2>::new(0.5, 1.0);
+        // Off by default: the paper's perception knows of no such way.
+        assert!(lidar(&g).way_to_information(&from).is_none());
+        let way = FrontierWay {
+            search: FrontierSearch {
+                clearance: 0.25,
+                prefer: 0.5,
+                centring: 4.0,
+                min_cluster_cells: 5,
+                lookahead: 0.5,
+            },
+            fallback_clearance: 0.2,
+            spacing: 0.5,
+        };
+        let p = lidar(&g).with_frontier(Some(way));
+        let states = p
+            .way_to_information(&from)
+            .expect("the open side is a frontier");
+        let last = states.last().unwrap();
+        assert!((1.96..2.0).contains(&last.x), "{last:?}");
+        assert!(states.len() >= 3, "{states:?}");
+        for w in states.windows(2) {
+            let d = (w[1] - w[0]).norm();
+            assert!(d <= 0.5 * std::f64::consts::SQRT_2 + 1e-9, "{d}");
+        }
+        // A fully known map has no frontier.
+        let mut known = g.clone();
+        for c in known.cells.iter_mut() {
+            if *c == UNKNOWN {
+                *c = OCCUPIED;
+            }
+        }
+        assert!(
+            lidar(&known)
+                .with_frontier(Some(way))
+                .way_to_information(&from)
+                .is_none()
+        );
     }
 }

@@ -1,7 +1,8 @@
 //! Validated settings of the navigation application.
 
+use crate::perception::FrontierWay;
 use appraise_affect::ControllerSpec;
-use appraise_gridworld::WorldConfig;
+use appraise_gridworld::{FrontierSearch, WorldConfig};
 use appraise_idiom::AppraisalParams;
 use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
 use appraise_svi::SviConfig;
@@ -71,6 +72,35 @@ pub struct NavSettings {
     pub explore_done_fraction: f64,
     /// Sub-steps of one motion (50).
     pub substeps: usize,
+    /// Beyond the paper: how the robot finds the way to the nearest frontier of its belief map
+    /// for frontier backtracking (`backtracking_target: "frontier"`); default off (the perception
+    /// knows of no such way, and frontier backtracking falls back to reappraised backtracking).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frontier: Option<FrontierSettings>,
+}
+
+/// The frontier search of [`NavSettings::frontier`] (beyond the paper).
+///
+/// The cheapest way over known-free cells from the robot to the nearest frontier (a known-free
+/// cell next to an unknown one, of a frontier cluster of at least `min_cluster_cells` cells) for
+/// a disc of radius `robot.radius + clearance_margin`, keeping to the middle of doors and
+/// corridors ([`appraise_gridworld::nearest_frontier_path`]); without one at that clearance the
+/// search is repeated at the robot's radius alone. The way is handed to the controller as
+/// states `spacing` metres apart ([`LidarPerception::way_to_information`](crate::LidarPerception)).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrontierSettings {
+    /// Clearance beyond the robot's radius that the way keeps from known walls (metres).
+    pub clearance_margin: f64,
+    /// Cells nearer than this to a known wall (metres) cost more on the way.
+    pub prefer: f64,
+    /// How much more a cell at the clearance costs than one at `prefer` (a factor `1 +
+    /// centring`).
+    pub centring: f64,
+    /// The smallest frontier cluster (cells) worth going to.
+    pub min_cluster_cells: usize,
+    /// The distance between the states of the way (metres).
+    pub spacing: f64,
 }
 
 /// A settings field that is out of range.
@@ -127,6 +157,7 @@ impl NavSettings {
             t_max: 400,
             explore_done_fraction: 0.95,
             substeps: 50,
+            frontier: None,
         }
     }
 
@@ -176,6 +207,22 @@ impl NavSettings {
         if self.substeps == 0 {
             return Err(err("substeps", "must be at least 1"));
         }
+        if let Some(f) = &self.frontier {
+            if !(f.clearance_margin.is_finite() && f.clearance_margin >= 0.0) {
+                return Err(err(
+                    "frontier.clearance_margin",
+                    "must be a finite number >= 0",
+                ));
+            }
+            positive("frontier.prefer", f.prefer)?;
+            if !(f.centring.is_finite() && f.centring >= 0.0) {
+                return Err(err("frontier.centring", "must be a finite number >= 0"));
+            }
+            if f.min_cluster_cells == 0 {
+                return Err(err("frontier.min_cluster_cells", "must be at least 1"));
+            }
+            positive("frontier.spacing", f.spacing)?;
+        }
         Ok(())
     }
 
@@ -212,6 +259,22 @@ impl NavSettings {
 
     fn distance_buffer(&self) -> f64 {
         self.robot.distance_buffer
+    }
+
+    /// The frontier search of [`NavSettings::frontier`], if on: the clearances (with the
+    /// robot's radius) and the spacing of the way's states.
+    pub fn frontier_search(&self) -> Option<FrontierWay> {
+        self.frontier.as_ref().map(|f| FrontierWay {
+            search: FrontierSearch {
+                clearance: self.robot.radius + f.clearance_margin,
+                prefer: f.prefer,
+                centring: f.centring,
+                min_cluster_cells: f.min_cluster_cells,
+                lookahead: f.spacing,
+            },
+            fallback_clearance: self.robot.radius,
+            spacing: f.spacing,
+        })
     }
 
     /// Number of lidar beams.
