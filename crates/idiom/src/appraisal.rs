@@ -182,7 +182,10 @@ pub fn information_gain<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
             for mem in &memories {
                 ll.push(perception.reading_log_likelihood(r, ctx, mem, z));
             }
-            let mean = ll.iter().fold(S::zero(), |a, &x| a + x) / S::from(n as f64);
+            let mut mean = ll.iter().fold(S::zero(), |a, &x| a + x) / S::from(n as f64);
+            if params.detached_information_mean {
+                mean = S::from(mean.value());
+            }
             info += relu(log_sum_exp(&ll) - S::from(ln_n) - mean);
         }
         let info = info / S::from(params.m as f64);

@@ -2,7 +2,7 @@
 //! by an attention mechanism.
 
 use crate::appraisal::{
-    Appraisals, Target, constraint, desirability, gate_open, information_gain, progress, safe_ln,
+    Appraisals, Target, constraint, desirability, gate_open, information_gain, progress,
 };
 use crate::mechanism::{AttentionMechanism, Phi};
 use crate::model::{PerceptionModel, PlanningModel};
@@ -104,10 +104,13 @@ where
                 if gate_open(self.model.params, self.p_ac.value()) {
                     self.eval_log(p, rng, ctx)
                 } else {
-                    safe_ln(self.p_ac)
+                    self.model.params.ln_prob(self.p_ac)
                 }
             }
-            other => safe_ln(self.eval(other, rng, ctx)),
+            other => {
+                let p = self.eval(other, rng, ctx);
+                self.model.params.ln_prob(p)
+            }
         }
     }
 
@@ -187,7 +190,7 @@ where
             total += if self.params.log_space_conjunctions {
                 step.eval_log(phi, rng, ctx)
             } else {
-                safe_ln(step.eval(phi, rng, ctx))
+                self.params.ln_prob(step.eval(phi, rng, ctx))
             };
         });
         total
@@ -256,20 +259,51 @@ where
         let mut prev: SVector<S, DS> = start.map(S::from);
         let mut p_ac = S::one();
         let horizon = z_a.len();
-        for (k, (a, e)) in z_a.iter().zip(eps).enumerate() {
-            let z = self.planning.transition(&prev, a, e);
-            let log_p_tau = self.planning.transition_log_prob(&z, &prev, a);
-            let mut p_c = constraint(self.params, self.perception, &z, rng, &mut ctx);
+        // One predicted step: the state, its transition log-density and its constraint.
+        let predict = |prev: &SVector<S, DS>,
+                       a: &SVector<S, DA>,
+                       e: &SVector<f64, DS>,
+                       rng: &mut DecisionRng,
+                       ctx: &mut Vec<P::Context>| {
+            let z = self.planning.transition(prev, a, e);
+            let log_p_tau = self.planning.transition_log_prob(&z, prev, a);
+            let mut p_c = constraint(self.params, self.perception, &z, rng, ctx);
             let parts = self.params.constraint_midpoints + 1;
             for j in 1..parts {
                 let f = S::from(j as f64 / parts as f64);
-                let mid = prev + (z - prev) * f;
+                let mid = *prev + (z - *prev) * f;
                 p_c = and(
                     p_c,
-                    constraint(self.params, self.perception, &mid, rng, &mut ctx),
+                    constraint(self.params, self.perception, &mid, rng, ctx),
                 );
             }
-            p_ac = and(p_ac, p_c);
+            (z, log_p_tau, p_c)
+        };
+        // Corrections 4: every step sees the constraint accumulated over the whole horizon, so
+        // the horizon is predicted first.
+        let ahead: Vec<(SVector<S, DS>, S, S)> = if self.params.accumulate_to_horizon {
+            let mut out = Vec::with_capacity(horizon);
+            let mut p = prev;
+            for (a, e) in z_a.iter().zip(eps) {
+                let step = predict(&p, a, e, rng, &mut ctx);
+                p = step.0;
+                out.push(step);
+            }
+            out
+        } else {
+            Vec::new()
+        };
+        let p_ac_horizon = ahead.iter().fold(S::one(), |acc, s| and(acc, s.2));
+        for (k, (a, e)) in z_a.iter().zip(eps).enumerate() {
+            let (z, log_p_tau, p_c) = match ahead.get(k) {
+                Some(&s) => s,
+                None => predict(&prev, a, e, rng, &mut ctx),
+            };
+            p_ac = if ahead.is_empty() {
+                and(p_ac, p_c)
+            } else {
+                p_ac_horizon
+            };
             let mut step = StepAppraiser {
                 model: self,
                 target: mechanism.target(),

@@ -85,7 +85,9 @@ pub use decision::{AppraisedTrajectory, DecisionModel};
 pub use mechanism::{AttentionMechanism, CustomMechanism, MechanismKind, Phi, StandardMechanism};
 pub use model::{PerceptionModel, PlanningModel};
 pub use models::GaussianPointModel;
-pub use params::{AppraisalParams, ConstraintMode, ParamError, default_gate_tolerance};
+pub use params::{
+    AppraisalParams, ConstraintMode, FLOAT32_EPSILON, ParamError, default_gate_tolerance,
+};
 pub use rng::{DecisionRng, derive_seed, mix64, name_stream, sample_distinct_indices, stream_rng};
 pub use state::IsoGaussian;
 

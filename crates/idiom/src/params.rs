@@ -60,7 +60,28 @@ pub struct AppraisalParams {
     /// paper appraises the states only (default 0).
     #[serde(default)]
     pub constraint_midpoints: usize,
+    /// docs/reference-notes.md Corrections 3: every probability that enters a logarithm of the
+    /// loss is clamped to `[ε, 1 − ε]` with `ε` float32's machine epsilon (1.19e-7) and zero
+    /// gradient outside the clamp, as the reference's Pyro Bernoulli does; with
+    /// `log_space_conjunctions: false` that is the reference's whole-product clamp. Default
+    /// `false`: floored at [`MIN_LOG_PROB`](crate::MIN_LOG_PROB) only.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub float32_clamp: bool,
+    /// docs/reference-notes.md Corrections 4: for `τ < T`, `z_Ac` is the constraint accumulated
+    /// over the whole horizon (up to `T`), as the reference computes it, so the last step's
+    /// constraint counts at every step. Default `false`: accumulated up to `τ` (Eq. 4).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub accumulate_to_horizon: bool,
+    /// docs/reference-notes.md Corrections 10: the mean term `mean_n log p(r | m_n, ẑ)` of the
+    /// information-gain estimate is a constant for the gradient (detached, as in the
+    /// reference), so the gradient is `Σ_n softmax_n ∇ log p_n`. Default `false`: the whole
+    /// estimate is differentiated (its gradient is 0 whenever the `N` map samples agree).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub detached_information_mean: bool,
 }
+
+/// float32's machine epsilon, the clamp of [`AppraisalParams::float32_clamp`].
+pub const FLOAT32_EPSILON: f64 = f32::EPSILON as f64;
 
 fn default_true() -> bool {
     true
@@ -104,6 +125,24 @@ pub(crate) fn check_positive(field: &'static str, v: f64) -> Result<(), ParamErr
 }
 
 impl AppraisalParams {
+    /// `log p` of a probability entering the loss: [`safe_ln`](crate::safe_ln), or with
+    /// [`float32_clamp`](Self::float32_clamp) the log of `p` clamped to `[ε, 1 − ε]` (constant
+    /// outside the clamp).
+    #[inline]
+    pub fn ln_prob<S: appraise_logic::Scalar>(&self, p: S) -> S {
+        if !self.float32_clamp {
+            return crate::appraisal::safe_ln(p);
+        }
+        let v = p.value();
+        if v < FLOAT32_EPSILON {
+            S::from(FLOAT32_EPSILON.ln())
+        } else if v > 1.0 - FLOAT32_EPSILON {
+            S::from((1.0 - FLOAT32_EPSILON).ln())
+        } else {
+            p.ln()
+        }
+    }
+
     /// The goal-seeking parameters of the paper.
     pub fn paper_goal_seeking() -> Self {
         Self {
@@ -121,6 +160,9 @@ impl AppraisalParams {
             gate_tolerance: default_gate_tolerance(),
             log_space_conjunctions: true,
             constraint_midpoints: 0,
+            float32_clamp: false,
+            accumulate_to_horizon: false,
+            detached_information_mean: false,
         }
     }
 

@@ -241,3 +241,92 @@ fn constraint_midpoints_catch_a_step_across_a_thin_wall() {
     assert!(caught[0] >= 18, "{caught:?}");
     assert_eq!(caught[1], 20, "{caught:?}");
 }
+
+/// reference-notes.md Corrections 3: with `float32_clamp` a probability entering the loss is
+/// clamped to float32's `[ε, 1 − ε]`, constant (zero gradient) outside; without it only the
+/// `1e-300` floor applies.
+#[test]
+fn float32_clamp_holds_log_probabilities_within_float32_epsilon() {
+    let paper = AppraisalParams::paper_goal_seeking();
+    let clamped = AppraisalParams {
+        float32_clamp: true,
+        ..paper.clone()
+    };
+    let tiny = Grad::<1>::variable(1e-10, 0);
+    assert!((paper.ln_prob(tiny).value() - 1e-10f64.ln()).abs() < 1e-9);
+    assert_eq!(paper.ln_prob(tiny).gradient()[0], 1e10);
+    assert_eq!(clamped.ln_prob(tiny).value(), FLOAT32_EPSILON.ln());
+    assert_eq!(clamped.ln_prob(tiny).gradient()[0], 0.0);
+    let near_one = Grad::<1>::variable(1.0 - 1e-9, 0);
+    assert_eq!(clamped.ln_prob(near_one).gradient()[0], 0.0);
+    assert!(paper.ln_prob(near_one).gradient()[0] > 0.99);
+    let half = Grad::<1>::variable(0.5, 0);
+    assert_eq!(clamped.ln_prob(half).value(), 0.5f64.ln());
+    assert_eq!(clamped.ln_prob(half).gradient()[0], 2.0);
+}
+
+/// reference-notes.md Corrections 4: with `accumulate_to_horizon` the first step of a
+/// two-step plan already carries the second step's constraint: CA's loss term becomes
+/// `2 log P(z_Ac^T)` instead of `log P(z_c^1) + log P(z_Ac^T)`.
+#[test]
+fn accumulate_to_horizon_lets_the_last_constraint_count_at_every_step() {
+    // A known wall at x = 1; the plan stays safe at step 1 (x = 0) and ends in the wall.
+    let robot = GaussianPointModel::from_three_sigma(
+        Vector2::new(0.0, 0.0),
+        0.2,
+        0.2,
+        Vector2::new(2.0, 2.0),
+    );
+    let world = SegmentWorld::paper_like(vec![Segment {
+        a: [1.0, -3.0],
+        b: [1.0, 3.0],
+        p: 1.0,
+    }]);
+    let ca = StandardMechanism::constraint_avoidance();
+    let plan = [Vector2::new(0.5, 0.5), Vector2::new(0.95, 0.5)];
+    let eps = [Vector2::zeros(), Vector2::zeros()];
+    let start = Vector2::new(0.0, 0.0);
+    let log_att = |to_horizon: bool| {
+        let params = AppraisalParams {
+            accumulate_to_horizon: to_horizon,
+            ..AppraisalParams::paper_goal_seeking()
+        };
+        let decision = DecisionModel {
+            planning: &robot,
+            perception: &world,
+            params: &params,
+            past_states: &[],
+        };
+        let mut rng = stream_rng(3, 0);
+        decision.log_attention::<f64>(&ca, &start, &plan, &eps, &mut rng)
+    };
+    let (per_step, to_horizon) = (log_att(false), log_att(true));
+    // Step 1 is safe (log ≈ 0), the end state is 0.05 m from the wall (log ≪ 0).
+    assert!(per_step < -10.0, "{per_step}");
+    assert!(
+        (to_horizon - 2.0 * per_step).abs() < 1e-6 * per_step.abs(),
+        "{to_horizon} vs {per_step}"
+    );
+}
+
+/// reference-notes.md Corrections 10: detaching the mean term leaves the information-gain value
+/// as it is and changes its gradient.
+#[test]
+fn detached_information_mean_changes_the_gradient_not_the_value() {
+    let w = world();
+    let z = Vector2::new(Grad::<2>::variable(0.2, 0), Grad::<2>::variable(0.9, 1));
+    let gain = |detached: bool| {
+        let params = AppraisalParams {
+            detached_information_mean: detached,
+            info_gain_scale_factor: 1.0,
+            information_gain_subsampling: 60,
+            ..AppraisalParams::paper_goal_seeking()
+        };
+        let mut rng = stream_rng(11, 0);
+        information_gain(&params, &w, &z, &mut rng, &mut Vec::new())
+    };
+    let (full, detached) = (gain(false), gain(true));
+    assert!(full.value() > 0.0, "{}", full.value());
+    assert_eq!(full.value(), detached.value());
+    assert_ne!(full.gradient(), detached.gradient());
+}

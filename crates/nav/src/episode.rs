@@ -113,9 +113,10 @@ where
         settings.range_likelihood(),
         settings.indicator(),
     )
-    .with_frontier(settings.frontier_search());
+    .with_frontier(settings.frontier_search())
+    .with_reading(settings.beam_reading());
     let perception = wrap(lidar);
-    let past = past_states(settings, &model, history);
+    let past = progress_memory(settings, &model, history, position);
     let decision_model = DecisionModel {
         planning: &model,
         perception: &perception,
@@ -133,6 +134,24 @@ where
         seed,
     };
     controller.decide(&input, &evaluator)
+}
+
+/// The states progress compares against at `position`: [`past_states`] of `history`, with the
+/// current position as the most recent one under
+/// [`NavSettings::progress_memory_includes_current`] (reference-notes.md Corrections 12).
+pub fn progress_memory(
+    settings: &NavSettings,
+    model: &GaussianPointModel<2>,
+    history: &[[f64; 2]],
+    position: [f64; 2],
+) -> Vec<IsoGaussian<2>> {
+    if settings.progress_memory_includes_current {
+        let mut with_current = history.to_vec();
+        with_current.push(position);
+        past_states(settings, model, &with_current)
+    } else {
+        past_states(settings, model, history)
+    }
 }
 
 /// The remembered past states of progress: the last `L` positions of `history` (oldest first),

@@ -38,9 +38,9 @@ mod settings;
 
 pub use episode::{
     EpisodeOutcome, StepReport, StepSummary, decide, decide_with_perception, past_states,
-    planning_model, run_episode,
+    planning_model, progress_memory, run_episode,
 };
-pub use perception::{FrontierWay, LidarPerception};
+pub use perception::{BeamReading, FrontierWay, LidarPerception};
 pub use settings::{
     FrontierSettings, LidarSettings, NavSettings, PlanningSettings, RobotSettings, SettingsError,
 };

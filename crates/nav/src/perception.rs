@@ -26,6 +26,29 @@ pub struct LidarPerception<'m> {
     /// The constraint indicator.
     pub indicator: LogisticIndicator,
     frontier: Option<FrontierWay>,
+    reading: BeamReading,
+}
+
+/// Where the reference code reads the beams differently (docs/reference-notes.md Corrections 2,
+/// 6 and 11; see [`LidarSettings`](crate::LidarSettings)). The default is the paper as printed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BeamReading {
+    /// Information gain scores readings under the hit model alone (Corrections 2).
+    pub information_hit_only: bool,
+    /// Distances to a sampled obstacle end where the beam enters its cell (Corrections 6).
+    pub distance_to_cell_entry: bool,
+    /// The probability that a map sample finds a known wall occupied (Corrections 11).
+    pub wall_belief: f64,
+}
+
+impl Default for BeamReading {
+    fn default() -> Self {
+        Self {
+            information_hit_only: false,
+            distance_to_cell_entry: false,
+            wall_belief: 1.0,
+        }
+    }
 }
 
 /// How [`LidarPerception::way_to_information`] finds the way to the nearest frontier (beyond the
@@ -58,7 +81,14 @@ impl<'m> LidarPerception<'m> {
             likelihood,
             indicator,
             frontier: None,
+            reading: BeamReading::default(),
         }
+    }
+
+    /// The same perception with the beams read as `reading` says.
+    pub fn with_reading(mut self, reading: BeamReading) -> Self {
+        self.reading = reading;
+        self
     }
 
     /// The same perception with frontier search on (`Some`) or off (beyond the paper).
@@ -95,18 +125,28 @@ impl PerceptionModel<2> for LidarPerception<'_> {
     ) -> Option<[f64; 2]> {
         let spec = &self.belief.spec;
         let mut hit = None;
+        let direction = self.directions[*ctx as usize];
+        let wall = self.reading.wall_belief as f32;
         traverse_ray(
             spec,
             [state[0], state[1]],
-            self.directions[*ctx as usize],
+            direction,
             self.likelihood.range,
-            |ix, iy, _| {
-                let p = self.belief.get_i64(ix, iy);
+            |ix, iy, t| {
+                let mut p = self.belief.get_i64(ix, iy);
                 if p <= 0.0 {
                     return true;
                 }
+                if p >= 1.0 {
+                    p = wall;
+                }
                 if p >= 1.0 || rng.random::<f32>() < p {
-                    hit = Some(spec.cell_center_i64(ix, iy));
+                    hit = Some(if self.reading.distance_to_cell_entry {
+                        let (s, c) = direction.sin_cos();
+                        [state[0] + t * c, state[1] + t * s]
+                    } else {
+                        spec.cell_center_i64(ix, iy)
+                    });
                     return false;
                 }
                 true
@@ -132,8 +172,17 @@ impl PerceptionModel<2> for LidarPerception<'_> {
         memory: &Option<[f64; 2]>,
         state: &SVector<S, 2>,
     ) -> S {
-        self.likelihood
-            .log_likelihood(reading, self.distance(memory, state))
+        let d = self.distance(memory, state);
+        if self.reading.information_hit_only {
+            let hit = RangeLikelihood {
+                p_hit: 1.0,
+                p_rand: 0.0,
+                ..self.likelihood
+            };
+            hit.log_likelihood(reading, d)
+        } else {
+            self.likelihood.log_likelihood(reading, d)
+        }
     }
 
     fn sample_prior_reading(&self, _ctx: &u16, rng: &mut DecisionRng) -> f64 {
@@ -287,6 +336,129 @@ mod frontier_tests {
                 .with_frontier(Some(way))
                 .way_to_information(&from)
                 .is_none()
+        );
+    }
+}
+
+#[cfg(test)]
+mod reference_reading_tests {
+    use super::*;
+    use crate::{NavSettings, planning_model, progress_memory};
+    use appraise_gridworld::{FREE, GridSpec, OCCUPIED};
+    use appraise_idiom::{PlanningModel, stream_rng};
+
+    /// A free 4 m x 1 m strip with a known wall column at x in [2, 2.04).
+    fn strip() -> OccupancyGrid {
+        let spec = GridSpec {
+            width: 100,
+            height: 25,
+            resolution: 25.0,
+            origin: [0.0, 0.0],
+        };
+        let mut g = OccupancyGrid::filled(spec, FREE);
+        for iy in 0..25 {
+            g.set(50, iy, OCCUPIED);
+        }
+        g
+    }
+
+    fn lidar(g: &OccupancyGrid, reading: BeamReading) -> LidarPerception<'_> {
+        let s = NavSettings::paper_goal_seeking();
+        LidarPerception::new(g, 360, s.range_likelihood(), s.indicator()).with_reading(reading)
+    }
+
+    const EAST: u16 = 0;
+
+    /// Corrections 6: the hit is where the beam enters the wall cell (x = 2.00), not its centre
+    /// (x = 2.02).
+    #[test]
+    fn distance_to_cell_entry_measures_to_where_the_beam_enters() {
+        let g = strip();
+        let from = SVector::<f64, 2>::new(1.0, 0.5);
+        let mut rng = stream_rng(1, 0);
+        let centre = lidar(&g, BeamReading::default()).sample_memory(&EAST, &from, &mut rng);
+        let entry = lidar(
+            &g,
+            BeamReading {
+                distance_to_cell_entry: true,
+                ..BeamReading::default()
+            },
+        )
+        .sample_memory(&EAST, &from, &mut rng);
+        assert!((centre.unwrap()[0] - 2.02).abs() < 1e-9, "{centre:?}");
+        assert!((entry.unwrap()[0] - 2.0).abs() < 1e-9, "{entry:?}");
+    }
+
+    /// Corrections 11: with walls at 0.99 a map sample passes a known wall about 1 % of the
+    /// time; at 1 never.
+    #[test]
+    fn wall_belief_below_one_lets_map_samples_pass_known_walls() {
+        let g = strip();
+        let from = SVector::<f64, 2>::new(1.0, 0.5);
+        let passes = |wall_belief: f64| {
+            let p = lidar(
+                &g,
+                BeamReading {
+                    wall_belief,
+                    ..BeamReading::default()
+                },
+            );
+            let mut rng = stream_rng(2, 0);
+            (0..20_000)
+                .filter(|_| {
+                    p.sample_memory(&EAST, &from, &mut rng)
+                        .is_none_or(|h| h[0] > 2.04)
+                })
+                .count()
+        };
+        assert_eq!(passes(1.0), 0);
+        let n = passes(0.99);
+        assert!((120..280).contains(&n), "{n} of 20000");
+    }
+
+    /// Corrections 2: under the hit model alone a reading far from the sampled distance costs
+    /// hundreds of nats; the mixture floors it near log(P_rand / range).
+    #[test]
+    fn information_hit_only_drops_the_random_floor() {
+        let g = strip();
+        let from = SVector::<f64, 2>::new(1.0, 0.5);
+        let memory = Some([2.02, 0.5]);
+        let mixture = lidar(&g, BeamReading::default());
+        let hit_only = lidar(
+            &g,
+            BeamReading {
+                information_hit_only: true,
+                ..BeamReading::default()
+            },
+        );
+        let l_mix: f64 = mixture.reading_log_likelihood(3.5, &EAST, &memory, &from);
+        let l_hit: f64 = hit_only.reading_log_likelihood(3.5, &EAST, &memory, &from);
+        assert!(l_mix > -14.0, "{l_mix}");
+        assert!(l_hit < -100.0, "{l_hit}");
+        // Near the sampled distance the two agree (the hit term dominates the mixture).
+        let near_mix: f64 = mixture.reading_log_likelihood(1.0, &EAST, &memory, &from);
+        let near_hit: f64 = hit_only.reading_log_likelihood(1.0, &EAST, &memory, &from);
+        assert!((near_mix - near_hit).abs() < 1e-3);
+    }
+
+    /// Corrections 12: progress memory holds the current state first when asked.
+    #[test]
+    fn progress_memory_can_include_the_current_state() {
+        let mut s = NavSettings::paper_goal_seeking();
+        let model = planning_model(&s, [3.0, 0.0]);
+        let history = [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]];
+        let xs = |s: &NavSettings| -> Vec<f64> {
+            progress_memory(s, &model, &history, [3.0, 0.0])
+                .iter()
+                .map(|g| g.mean.x)
+                .collect()
+        };
+        assert_eq!(xs(&s), vec![2.0, 1.0, 0.0]);
+        s.progress_memory_includes_current = true;
+        assert_eq!(xs(&s), vec![3.0, 2.0, 1.0, 0.0]);
+        assert_eq!(
+            progress_memory(&s, &model, &history, [3.0, 0.0])[0].sd,
+            model.current_state().sd
         );
     }
 }

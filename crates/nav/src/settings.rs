@@ -1,6 +1,6 @@
 //! Validated settings of the navigation application.
 
-use crate::perception::FrontierWay;
+use crate::perception::{BeamReading, FrontierWay};
 use appraise_affect::ControllerSpec;
 use appraise_gridworld::{FrontierSearch, WorldConfig};
 use appraise_idiom::AppraisalParams;
@@ -34,6 +34,29 @@ pub struct LidarSettings {
     pub p_hit: f64,
     /// `P_rand` (0.00001).
     pub p_rand: f64,
+    /// docs/reference-notes.md Corrections 2: information gain scores a reading under the
+    /// truncated-normal hit model alone (no `P_rand` floor), as the reference does; the
+    /// constraint readings keep the mixture. Default `false`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub information_hit_only: bool,
+    /// docs/reference-notes.md Corrections 6: the distance to a sampled obstacle is measured to
+    /// where the beam enters the hit cell (as the reference), not to the cell's centre. Default
+    /// `false`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub distance_to_cell_entry: bool,
+    /// docs/reference-notes.md Corrections 11: the probability with which a map sample finds a
+    /// known wall cell occupied (the reference stores walls as 100/101 = 0.990, so a sample
+    /// passes a known wall with probability 0.0099). Default 1.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub wall_belief: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
 }
 
 /// The robot.
@@ -77,6 +100,12 @@ pub struct NavSettings {
     /// knows of no such way, and frontier backtracking falls back to reappraised backtracking).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frontier: Option<FrontierSettings>,
+    /// docs/reference-notes.md Corrections 12: progress's memory holds the current state and the
+    /// `L − 1` before it (the reference's AKS-era code; `λ = Λ_p,min` on the current state), so
+    /// progress is active from the first decision. Default `false`: the last `L` states before
+    /// the current one.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub progress_memory_includes_current: bool,
 }
 
 /// The frontier search of [`NavSettings::frontier`] (beyond the paper).
@@ -147,6 +176,9 @@ impl NavSettings {
                 sigma_hit: 0.1,
                 p_hit: 0.99999,
                 p_rand: 0.00001,
+                information_hit_only: false,
+                distance_to_cell_entry: false,
+                wall_belief: 1.0,
             },
             robot: RobotSettings {
                 radius: 0.35,
@@ -158,6 +190,7 @@ impl NavSettings {
             explore_done_fraction: 0.95,
             substeps: 50,
             frontier: None,
+            progress_memory_includes_current: false,
         }
     }
 
@@ -191,6 +224,9 @@ impl NavSettings {
         positive("lidar.p_hit", self.lidar.p_hit)?;
         if !(self.lidar.p_rand.is_finite() && self.lidar.p_rand >= 0.0) {
             return Err(err("lidar.p_rand", "must be a finite number >= 0"));
+        }
+        if !(self.lidar.wall_belief > 0.0 && self.lidar.wall_belief <= 1.0) {
+            return Err(err("lidar.wall_belief", "must be in (0, 1]"));
         }
         positive("robot.radius", self.robot.radius)?;
         positive("robot.p_z_c_scale", self.robot.p_z_c_scale)?;
@@ -275,6 +311,15 @@ impl NavSettings {
             fallback_clearance: self.robot.radius,
             spacing: f.spacing,
         })
+    }
+
+    /// The reference-code readings of the lidar ([`LidarSettings`], Corrections 2, 6 and 11).
+    pub fn beam_reading(&self) -> BeamReading {
+        BeamReading {
+            information_hit_only: self.lidar.information_hit_only,
+            distance_to_cell_entry: self.lidar.distance_to_cell_entry,
+            wall_belief: self.lidar.wall_belief,
+        }
     }
 
     /// Number of lidar beams.

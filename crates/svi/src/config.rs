@@ -42,6 +42,12 @@ pub struct SviConfig {
     /// How the executed plan is read off the posterior.
     #[serde(default = "default_plan_mode")]
     pub plan_mode: PlanMode,
+    /// docs/reference-notes.md Corrections 7: the reference's Pyro multiplies the learning rate
+    /// by `gamma^(1/epochs)` *before* each update (the first step already uses the decayed
+    /// rate: the rates over 30 steps sum to 0.726 instead of 0.766). Default `false`: the decay
+    /// follows each update, as the notes' planning model reads.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub decay_before_update: bool,
 }
 
 fn default_beta1() -> f64 {
@@ -83,6 +89,7 @@ impl SviConfig {
             mixture_components: 1,
             guide: GuideFamily::paper(),
             plan_mode: PlanMode::Mean,
+            decay_before_update: false,
         }
     }
 

@@ -167,7 +167,8 @@ where
             cfg.clip,
             cfg.beta1,
             cfg.beta2,
-        );
+        )
+        .decaying_before_update(cfg.decay_before_update);
         let current = self.decision.planning.current_state();
         let mut grad = vec![0.0; theta.len()];
         let mut samples: Vec<UnitSample> = vec![
