@@ -98,9 +98,16 @@ pub fn progress<S: Scalar, const DS: usize>(
     past_states: &[IsoGaussian<DS>],
 ) -> S {
     let l_max = params.l;
+    let n = past_states.len().min(l_max);
     let mut p = S::one();
     for (l, past) in past_states.iter().take(l_max).enumerate() {
-        let lambda = 1.0 - (1.0 - params.lambda_p_min) * (l_max - l) as f64 / l_max as f64;
+        let lambda = if !params.progress_available_weights {
+            1.0 - (1.0 - params.lambda_p_min) * (l_max - l) as f64 / l_max as f64
+        } else if n == 1 {
+            1.0
+        } else {
+            1.0 - (1.0 - params.lambda_p_min) * (n - 1 - l) as f64 / (n - 1) as f64
+        };
         let kl = kl_point_estimate(log_p_tau, past.log_prob(z), 1.0);
         p *= S::one() - S::from(lambda) * (-kl * S::from(params.progress_scale_factor)).exp();
     }

@@ -78,6 +78,13 @@ pub struct AppraisalParams {
     /// estimate is differentiated (its gradient is 0 whenever the `N` map samples agree).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub detached_information_mean: bool,
+    /// docs/reference-notes.md Corrections 5: progress weighs the `n` remembered states actually
+    /// available (not `L`), from `λ = Λ_p,min` on the most recent to `λ = 1` on the oldest,
+    /// evenly (`λ_l = 1 − (1 − Λ_p,min)(n − 1 − l)/(n − 1)`, and `λ = 1` when there is one),
+    /// as a `linspace` over the available states does. Default `false`:
+    /// `λ_l = 1 − (1 − Λ_p,min)(L − l)/L`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub progress_available_weights: bool,
 }
 
 /// float32's machine epsilon, the clamp of [`AppraisalParams::float32_clamp`].
@@ -163,6 +170,7 @@ impl AppraisalParams {
             float32_clamp: false,
             accumulate_to_horizon: false,
             detached_information_mean: false,
+            progress_available_weights: false,
         }
     }
 

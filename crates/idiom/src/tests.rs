@@ -330,3 +330,32 @@ fn detached_information_mean_changes_the_gradient_not_the_value() {
     assert_eq!(full.value(), detached.value());
     assert_ne!(full.gradient(), detached.gradient());
 }
+
+/// reference-notes.md Corrections 5: with `progress_available_weights` one remembered state has
+/// `λ = 1` (staying put gives progress 0, not 0.5), and with all `L` states the most recent has
+/// `Λ_p,min` and the oldest 1.
+#[test]
+fn progress_available_weights_weigh_the_states_there_are() {
+    let paper = AppraisalParams::paper_goal_seeking();
+    let reference = AppraisalParams {
+        progress_available_weights: true,
+        ..paper.clone()
+    };
+    let here = Vector2::new(0.0, 0.0);
+    let lp = IsoGaussian::new(here, 0.2 / 3.0).log_prob(&here);
+    let at = |x: f64| IsoGaussian::new(Vector2::new(x, 0.0), 0.2 / 3.0);
+    let one = [at(0.0)];
+    assert!((progress(&paper, &here, lp, &one) - 0.5).abs() < 1e-12);
+    assert!(progress(&reference, &here, lp, &one).abs() < 1e-12);
+    // Five states: the most recent right here, four far away (factors ~1): λ_0 = 0.5 both ways.
+    let five = [at(0.0), at(50.0), at(60.0), at(70.0), at(80.0)];
+    let (p, r) = (
+        progress(&paper, &here, lp, &five),
+        progress(&reference, &here, lp, &five),
+    );
+    assert!((p - 0.5).abs() < 1e-6 && (r - 0.5).abs() < 1e-6, "{p} {r}");
+    // The oldest right here instead: λ_4 = 0.9 as printed, 1 in the reference.
+    let oldest = [at(50.0), at(60.0), at(70.0), at(80.0), at(0.0)];
+    assert!((progress(&paper, &here, lp, &oldest) - 0.1).abs() < 1e-6);
+    assert!(progress(&reference, &here, lp, &oldest).abs() < 1e-6);
+}

@@ -138,13 +138,17 @@ where
 
 /// The states progress compares against at `position`: [`past_states`] of `history`, with the
 /// current position as the most recent one under
-/// [`NavSettings::progress_memory_includes_current`] (reference-notes.md Corrections 12).
+/// [`NavSettings::progress_memory_includes_current`] (reference-notes.md Corrections 12), and
+/// none at decisions 3 and 4 under [`NavSettings::progress_reference_slice`] (Corrections 5).
 pub fn progress_memory(
     settings: &NavSettings,
     model: &GaussianPointModel<2>,
     history: &[[f64; 2]],
     position: [f64; 2],
 ) -> Vec<IsoGaussian<2>> {
+    if settings.progress_reference_slice && matches!(history.len(), 3 | 4) {
+        return Vec::new();
+    }
     if settings.progress_memory_includes_current {
         let mut with_current = history.to_vec();
         with_current.push(position);

@@ -460,5 +460,8 @@ mod reference_reading_tests {
             progress_memory(&s, &model, &history, [3.0, 0.0])[0].sd,
             model.current_state().sd
         );
+        // Corrections 5: nothing remembered at decision 3 (three past positions) and 4.
+        s.progress_reference_slice = true;
+        assert!(xs(&s).is_empty());
     }
 }

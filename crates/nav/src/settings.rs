@@ -106,6 +106,12 @@ pub struct NavSettings {
     /// the current one.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub progress_memory_includes_current: bool,
+    /// docs/reference-notes.md Corrections 5: the reference's slice of past states starts at a
+    /// negative index at decisions `t = 3` and `t = 4` and comes out empty, so progress is 1
+    /// there; with this option progress remembers nothing at those two decisions. Default
+    /// `false`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub progress_reference_slice: bool,
 }
 
 /// The frontier search of [`NavSettings::frontier`] (beyond the paper).
@@ -191,6 +197,7 @@ impl NavSettings {
             substeps: 50,
             frontier: None,
             progress_memory_includes_current: false,
+            progress_reference_slice: false,
         }
     }
 
