@@ -65,25 +65,25 @@ pub struct AppraisalParams {
     /// gradient outside the clamp, as the reference's Pyro Bernoulli does; with
     /// `log_space_conjunctions: false` that is the reference's whole-product clamp. Default
     /// `false`: floored at [`MIN_LOG_PROB`](crate::MIN_LOG_PROB) only.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[serde(default)]
     pub float32_clamp: bool,
     /// docs/reference-notes.md Corrections 4: for `τ < T`, `z_Ac` is the constraint accumulated
     /// over the whole horizon (up to `T`), as the reference computes it, so the last step's
     /// constraint counts at every step. Default `false`: accumulated up to `τ` (Eq. 4).
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[serde(default)]
     pub accumulate_to_horizon: bool,
     /// docs/reference-notes.md Corrections 10: the mean term `mean_n log p(r | m_n, ẑ)` of the
     /// information-gain estimate is a constant for the gradient (detached, as in the
     /// reference), so the gradient is `Σ_n softmax_n ∇ log p_n`. Default `false`: the whole
     /// estimate is differentiated (its gradient is 0 whenever the `N` map samples agree).
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[serde(default)]
     pub detached_information_mean: bool,
     /// docs/reference-notes.md Corrections 5: progress weighs the `n` remembered states actually
     /// available (not `L`), from `λ = Λ_p,min` on the most recent to `λ = 1` on the oldest,
     /// evenly (`λ_l = 1 − (1 − Λ_p,min)(n − 1 − l)/(n − 1)`, and `λ = 1` when there is one),
     /// as a `linspace` over the available states does. Default `false`:
     /// `λ_l = 1 − (1 − Λ_p,min)(L − l)/L`.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[serde(default)]
     pub progress_available_weights: bool,
 }
 

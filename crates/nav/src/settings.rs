@@ -37,26 +37,22 @@ pub struct LidarSettings {
     /// docs/reference-notes.md Corrections 2: information gain scores a reading under the
     /// truncated-normal hit model alone (no `P_rand` floor), as the reference does; the
     /// constraint readings keep the mixture. Default `false`.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[serde(default)]
     pub information_hit_only: bool,
     /// docs/reference-notes.md Corrections 6: the distance to a sampled obstacle is measured to
     /// where the beam enters the hit cell (as the reference), not to the cell's centre. Default
     /// `false`.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[serde(default)]
     pub distance_to_cell_entry: bool,
     /// docs/reference-notes.md Corrections 11: the probability with which a map sample finds a
     /// known wall cell occupied (the reference stores walls as 100/101 = 0.990, so a sample
     /// passes a known wall with probability 0.0099). Default 1.
-    #[serde(default = "one", skip_serializing_if = "is_one")]
+    #[serde(default = "one")]
     pub wall_belief: f64,
 }
 
 fn one() -> f64 {
     1.0
-}
-
-fn is_one(v: &f64) -> bool {
-    *v == 1.0
 }
 
 /// The robot.
@@ -98,19 +94,19 @@ pub struct NavSettings {
     /// Beyond the paper: how the robot finds the way to the nearest frontier of its belief map
     /// for frontier backtracking (`backtracking_target: "frontier"`); default off (the perception
     /// knows of no such way, and frontier backtracking falls back to reappraised backtracking).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub frontier: Option<FrontierSettings>,
     /// docs/reference-notes.md Corrections 12: progress's memory holds the current state and the
     /// `L − 1` before it (the reference's AKS-era code; `λ = Λ_p,min` on the current state), so
     /// progress is active from the first decision. Default `false`: the last `L` states before
     /// the current one.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[serde(default)]
     pub progress_memory_includes_current: bool,
     /// docs/reference-notes.md Corrections 5: the reference's slice of past states starts at a
     /// negative index at decisions `t = 3` and `t = 4` and comes out empty, so progress is 1
     /// there; with this option progress remembers nothing at those two decisions. Default
     /// `false`.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[serde(default)]
     pub progress_reference_slice: bool,
 }
 

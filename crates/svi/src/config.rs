@@ -46,7 +46,7 @@ pub struct SviConfig {
     /// by `gamma^(1/epochs)` *before* each update (the first step already uses the decayed
     /// rate: the rates over 30 steps sum to 0.726 instead of 0.766). Default `false`: the decay
     /// follows each update, as the notes' planning model reads.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[serde(default)]
     pub decay_before_update: bool,
 }
 
