@@ -18,7 +18,6 @@ declare -a options=(
   "c7 settings.svi.decay_before_update=true"
   "c10 settings.appraisal.detached_information_mean=true"
   "c11 settings.lidar.wall_belief=0.990099"
-  "c12 settings.progress_memory_includes_current=true"
 )
 for entry in "${options[@]}"; do
   read -r name sets <<<"$entry"

@@ -117,6 +117,7 @@ where
     fn eval(&mut self, phi: &Phi, rng: &mut DecisionRng, ctx: &mut Vec<P::Context>) -> S {
         match phi {
             Phi::AccumulatedConstraints => self.p_ac,
+            Phi::Constraint if self.model.params.aks_accumulated_constraints => self.p_ac,
             Phi::Constraint => self.p_c,
             Phi::Progress => self.progress(),
             Phi::InformationGain => self.information_gain(rng, ctx),
@@ -181,11 +182,12 @@ where
         rng: &mut DecisionRng,
     ) -> S {
         let mut total = S::zero();
+        let table2_or = self.params.table2_or.then(|| mechanism.last().table2_or());
         self.rollout(mechanism, start, z_a, eps, rng, |step, last, rng, ctx| {
-            let phi = if last {
-                mechanism.last()
-            } else {
-                mechanism.intermediate()
+            let phi = match (last, &table2_or) {
+                (true, Some(or)) => or,
+                (true, None) => mechanism.last(),
+                (false, _) => mechanism.intermediate(),
             };
             total += if self.params.log_space_conjunctions {
                 step.eval_log(phi, rng, ctx)

@@ -39,6 +39,23 @@ impl Phi {
         Phi::Gated(Box::new(inner))
     }
 
+    /// The reference code's reading of Table 2 (docs/reference-notes.md Corrections 1): every
+    /// gated conjunction of exactly two of `z_d`, `z_p`, `z_i` becomes their disjunction
+    /// (`z_Ac` when `P(z_Ac = 1) < 1`, else `z_a ∨ z_b`); anything else is left as it is.
+    pub fn table2_or(&self) -> Phi {
+        let appraisal =
+            |p: &Phi| matches!(p, Phi::Desirability | Phi::Progress | Phi::InformationGain);
+        match self {
+            Phi::Gated(inner) => match inner.as_ref() {
+                Phi::And(v) if v.len() == 2 && v.iter().all(appraisal) => {
+                    Phi::gated(Phi::Or(v.clone()))
+                }
+                _ => self.clone(),
+            },
+            _ => self.clone(),
+        }
+    }
+
     /// Whether the formula reads desirability (so needs a target).
     pub fn uses_desirability(&self) -> bool {
         match self {

@@ -85,6 +85,17 @@ pub struct AppraisalParams {
     /// `λ_l = 1 − (1 − Λ_p,min)(L − l)/L`.
     #[serde(default)]
     pub progress_available_weights: bool,
+    /// docs/reference-notes.md Corrections 1: Table 2's gated conjunctions of two appraisals at
+    /// `τ = T` (SRP `z_d ∧ z_p`, SRE `z_d ∧ z_i`, EP `z_i ∧ z_p`) are read as OR, as the
+    /// reference code combines them ([`Phi::table2_or`](crate::Phi::table2_or)). Default
+    /// `false`: AND, as printed.
+    #[serde(default)]
+    pub table2_or: bool,
+    /// docs/reference-notes.md Corrections 12: the constraint leaf `z_c` (the AKS formula of
+    /// Eq. 2) reads the constraint accumulated up to `τ`, as the reference's AKS-era code does
+    /// (the first step's constraint then counts `T_delta` times). Default `false`.
+    #[serde(default)]
+    pub aks_accumulated_constraints: bool,
 }
 
 /// float32's machine epsilon, the clamp of [`AppraisalParams::float32_clamp`].
@@ -171,6 +182,8 @@ impl AppraisalParams {
             accumulate_to_horizon: false,
             detached_information_mean: false,
             progress_available_weights: false,
+            table2_or: false,
+            aks_accumulated_constraints: false,
         }
     }
 

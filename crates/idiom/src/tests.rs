@@ -359,3 +359,94 @@ fn progress_available_weights_weigh_the_states_there_are() {
     assert!((progress(&paper, &here, lp, &oldest) - 0.1).abs() < 1e-6);
     assert!(progress(&reference, &here, lp, &oldest).abs() < 1e-6);
 }
+
+/// reference-notes.md Corrections 1: `table2_or` reads SRP, SRE and EP's gated conjunctions as
+/// OR and leaves every other formula alone.
+#[test]
+fn table2_or_turns_the_gated_pairs_into_disjunctions() {
+    use Phi::*;
+    let last = |k: MechanismKind| k.formulas().1;
+    assert_eq!(
+        last(MechanismKind::StateReachWithProgress).table2_or(),
+        Phi::gated(Or(vec![Desirability, Progress]))
+    );
+    assert_eq!(
+        last(MechanismKind::StateReachWithExplore).table2_or(),
+        Phi::gated(Or(vec![Desirability, InformationGain]))
+    );
+    assert_eq!(
+        last(MechanismKind::ExploreWithProgress).table2_or(),
+        Phi::gated(Or(vec![InformationGain, Progress]))
+    );
+    for k in [
+        MechanismKind::ConstraintAvoidance,
+        MechanismKind::StateReach,
+        MechanismKind::Explore,
+        MechanismKind::ActiveKnowledgeSearch,
+    ] {
+        assert_eq!(last(k).table2_or(), last(k));
+    }
+}
+
+/// The two AKS-era and Table 2 readings change the loss the way the notes say: with no
+/// information in reach EP's loss as printed is held at the log floor (`z_i = 0` in a
+/// conjunction), as OR it is progress's; and AKS's constraint leaf reads `z_Ac` when asked.
+#[test]
+fn table2_or_and_aks_accumulated_constraints_change_the_attention_term() {
+    let robot = GaussianPointModel::from_three_sigma(
+        Vector2::new(0.0, 0.0),
+        0.2,
+        0.2,
+        Vector2::new(2.0, 2.0),
+    );
+    // A known wall at x = 1 and nothing unknown: information gain is 0 everywhere.
+    let world = SegmentWorld::paper_like(vec![Segment {
+        a: [1.0, -3.0],
+        b: [1.0, 3.0],
+        p: 1.0,
+    }]);
+    let eps = [Vector2::zeros(), Vector2::zeros()];
+    let start = Vector2::new(0.0, 0.0);
+    let past = [IsoGaussian::new(Vector2::new(-1.0, 0.0), 0.2 / 3.0)];
+    let log_att = |params: &AppraisalParams, m: &StandardMechanism<2>, plan: &[Vector2<f64>]| {
+        let decision = DecisionModel {
+            planning: &robot,
+            perception: &world,
+            params,
+            past_states: &past,
+        };
+        let mut rng = stream_rng(5, 0);
+        decision.log_attention::<f64>(m, &start, plan, &eps, &mut rng)
+    };
+    let paper = AppraisalParams::paper_goal_seeking();
+    let or = AppraisalParams {
+        table2_or: true,
+        ..paper.clone()
+    };
+    let ep = StandardMechanism::explore_with_progress();
+    // A safe plan away from the wall.
+    let away = [Vector2::new(0.3, 0.5), Vector2::new(0.3, 0.5)];
+    let (and_v, or_v) = (log_att(&paper, &ep, &away), log_att(&or, &ep, &away));
+    assert!(and_v < -600.0, "{and_v}");
+    assert!(or_v > -5.0, "{or_v}");
+
+    // AKS: the first step ends 0.05 m from the wall, the second back in the open.
+    let aks = StandardMechanism::active_knowledge_search();
+    let aks_params = AppraisalParams {
+        constraint_mode: ConstraintMode::Product,
+        ..paper.clone()
+    };
+    let acc = AppraisalParams {
+        aks_accumulated_constraints: true,
+        ..aks_params.clone()
+    };
+    let touch = [Vector2::new(0.975, 0.5), Vector2::new(0.025, 0.5)];
+    let (per_step, accumulated) = (
+        log_att(&aks_params, &aks, &touch),
+        log_att(&acc, &aks, &touch),
+    );
+    assert!(
+        accumulated < per_step - 5.0,
+        "{accumulated} vs {per_step}: the first step's constraint counts twice"
+    );
+}
