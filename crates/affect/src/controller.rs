@@ -86,6 +86,16 @@ impl ControllerSpec {
     }
 }
 
+/// A mechanism's fitted guide of one decision, kept for a warm start of the same mechanism
+/// with the same target in the next ([`appraise_svi::WarmStart`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct WarmGuide<const DS: usize> {
+    /// The mechanism's target `p(Z_s^*)`, if it has one.
+    pub target: Option<IsoGaussian<DS>>,
+    /// The fitted guide ([`Evaluation::guide`]).
+    pub guide: Vec<f64>,
+}
+
 /// The evaluations of one decision, by mechanism name: a reflective response that moves to
 /// another algorithm reuses what was evaluated already.
 #[derive(Debug)]
@@ -93,6 +103,7 @@ pub struct EvaluationCache<const DS: usize, const DA: usize> {
     seed: u64,
     entries: Vec<(ProposedMechanism<DS>, Evaluation<DS, DA>)>,
     index: BTreeMap<String, usize>,
+    warm: BTreeMap<String, WarmGuide<DS>>,
 }
 
 impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
@@ -102,7 +113,30 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
             seed,
             entries: Vec::new(),
             index: BTreeMap::new(),
+            warm: BTreeMap::new(),
         }
+    }
+
+    /// The previous decision's fitted guides by mechanism name: a mechanism evaluated here with
+    /// the same target starts from its guide ([`MechanismEvaluator::evaluate_warm`]).
+    pub fn with_warm_guides(mut self, guides: BTreeMap<String, WarmGuide<DS>>) -> Self {
+        self.warm = guides;
+        self
+    }
+
+    /// The fitted guides of this decision's evaluations, by mechanism name, for the next.
+    pub fn warm_guides(&self) -> BTreeMap<String, WarmGuide<DS>> {
+        self.entries
+            .iter()
+            .filter(|(_, e)| !e.guide.is_empty())
+            .map(|(p, e)| {
+                let w = WarmGuide {
+                    target: p.mechanism.target().map(|t| t.distribution),
+                    guide: e.guide.clone(),
+                };
+                (p.name().to_string(), w)
+            })
+            .collect()
     }
 
     /// Deliberate attention evaluation: evaluate every proposed mechanism not evaluated yet in
@@ -122,11 +156,17 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
             }
         }
         let seed = self.seed;
+        let warm = &self.warm;
         let results: Vec<Evaluation<DS, DA>> = todo
             .par_iter()
             .map(|p| {
                 let mut rng = stream_rng(seed, name_stream(p.name()));
-                evaluator.evaluate(&p.mechanism, &mut rng)
+                let target = p.mechanism.target().map(|t| t.distribution);
+                let guide = warm
+                    .get(p.name())
+                    .filter(|w| w.target == target)
+                    .map(|w| w.guide.as_slice());
+                evaluator.evaluate_warm(&p.mechanism, guide, &mut rng)
             })
             .collect();
         for (p, e) in todo.into_iter().zip(results) {
@@ -282,6 +322,7 @@ pub struct AffectiveController<const DS: usize> {
     tree: StateTree<DS>,
     next: Option<Algorithm>,
     step: usize,
+    warm: BTreeMap<String, WarmGuide<DS>>,
 }
 
 impl<const DS: usize> AffectiveController<DS> {
@@ -293,6 +334,7 @@ impl<const DS: usize> AffectiveController<DS> {
             config,
             next: None,
             step: 0,
+            warm: BTreeMap::new(),
         })
     }
 
@@ -346,7 +388,8 @@ impl<const DS: usize> AffectiveController<DS> {
         rec.timings.response_seconds += t.elapsed().as_secs_f64();
 
         let mut path_rng = stream_rng(input.seed, name_stream("backtracking path"));
-        let mut cache = EvaluationCache::<DS, DA>::new(input.seed);
+        let mut cache = EvaluationCache::<DS, DA>::new(input.seed)
+            .with_warm_guides(std::mem::take(&mut self.warm));
         loop {
             rec.algorithms.push(algorithm);
 
@@ -457,6 +500,7 @@ impl<const DS: usize> AffectiveController<DS> {
             if let Some(n) = here {
                 self.record_promise(n, &cache);
             }
+            self.warm = cache.warm_guides();
             let path = self.tree.path().to_vec();
             return rec.finish(step, cache, chosen, fallback, next, new_branch, path);
         }
@@ -572,9 +616,11 @@ impl<const DS: usize, const DA: usize> Controller<DS, DA> for AffectiveControlle
 /// The controller of the earlier AKS idiom: the one fixed mechanism of Eq. 2,
 /// `P(x_A) = (P_i ∨ P_p) ∧ P_c` at every step, evaluated and effectuated at every decision.
 /// The goal is ignored.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct AksController {
     step: usize,
+    /// The previous decision's fitted guide of the AKS mechanism (it has no target).
+    warm: BTreeMap<String, Vec<f64>>,
 }
 
 impl AksController {
@@ -609,8 +655,21 @@ impl<const DS: usize, const DA: usize> Controller<DS, DA> for AksController {
             },
         );
         rec.timings.proposal_seconds = t.elapsed().as_secs_f64();
-        let mut cache = EvaluationCache::<DS, DA>::new(input.seed);
+        let warm = std::mem::take(&mut self.warm)
+            .into_iter()
+            .map(|(name, guide)| {
+                let target = None;
+                (name, WarmGuide { target, guide })
+            })
+            .collect();
+        let mut cache = EvaluationCache::<DS, DA>::new(input.seed).with_warm_guides(warm);
         rec.timings.evaluation_wall_seconds = cache.evaluate(evaluator, proposals).as_secs_f64();
+        self.warm = cache
+            .warm_guides()
+            .into_iter()
+            .filter(|(_, w)| w.target.is_none())
+            .map(|(name, w)| (name, w.guide))
+            .collect();
         let chosen = crate::proposal::AKS.to_string();
         rec.finish(
             step,

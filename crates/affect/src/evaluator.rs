@@ -27,6 +27,19 @@ pub trait MechanismEvaluator<const DS: usize, const DA: usize>: Sync {
         rng: &mut DecisionRng,
     ) -> Evaluation<DS, DA>;
 
+    /// [`evaluate`](Self::evaluate) starting from `warm`, the previous decision's fitted guide of
+    /// the same mechanism and target ([`Evaluation::guide`]), for a warm start
+    /// ([`SviConfig::warm_start`]). The default ignores `warm`.
+    fn evaluate_warm(
+        &self,
+        mechanism: &dyn AttentionMechanism<DS>,
+        warm: Option<&[f64]>,
+        rng: &mut DecisionRng,
+    ) -> Evaluation<DS, DA> {
+        let _ = warm;
+        self.evaluate(mechanism, rng)
+    }
+
     /// Whether the straight way between two states is known to be clear
     /// ([`PerceptionModel::way_is_clear`]); used only by sighted backtracking
     /// ([`ResponseConfig::sighted_backtracking`](crate::ResponseConfig::sighted_backtracking)).
@@ -95,6 +108,16 @@ where
         rng: &mut DecisionRng,
     ) -> Evaluation<DS, DA> {
         appraise_svi::evaluate(self.decision, mechanism, &self.config, rng)
+            .expect("the SVI configuration was validated in SviEvaluator::new")
+    }
+
+    fn evaluate_warm(
+        &self,
+        mechanism: &dyn AttentionMechanism<DS>,
+        warm: Option<&[f64]>,
+        rng: &mut DecisionRng,
+    ) -> Evaluation<DS, DA> {
+        appraise_svi::evaluate_warm(self.decision, mechanism, &self.config, warm, rng)
             .expect("the SVI configuration was validated in SviEvaluator::new")
     }
 
@@ -204,6 +227,8 @@ impl<const DS: usize, const DA: usize> MechanismEvaluator<DS, DA> for ScriptedEv
             final_loss: 0.0,
             inference_time: Duration::ZERO,
             appraisal_time: Duration::ZERO,
+            guide: Vec::new(),
+            warm_started: false,
         }
     }
 

@@ -125,7 +125,7 @@ pub use config::{
 };
 pub use controller::{
     AffectiveController, AksController, Controller, ControllerSpec, Decision, DecisionInput,
-    EvaluationCache,
+    EvaluationCache, WarmGuide,
 };
 pub use evaluator::{
     Evaluation, MechanismEvaluator, REAPPRAISAL_CONTEXTS, Script, ScriptedEvaluator, SviEvaluator,

@@ -83,3 +83,44 @@ fn every_exploration_config_loads_and_lists_its_plans() {
         }
     }
 }
+
+/// The fast configs are the beyond configs with warm-started inference and nothing else; the
+/// paper and beyond configs keep the paper's cold start.
+#[test]
+fn fast_configs_are_the_beyond_configs_with_warm_start() {
+    let dir = repo().join("configs/goal_seeking");
+    let (paper, _) = load_goal_search(Some(&dir.join("paper.json"))).unwrap();
+    let (beyond, _) = load_goal_search(Some(&dir.join("beyond.json"))).unwrap();
+    let (fast, _) = load_goal_search(Some(&dir.join("fast.json"))).unwrap();
+    assert_eq!(paper.settings.svi.warm_start, None);
+    assert_eq!(beyond.settings.svi.warm_start, None);
+    let mut f = fast.settings.clone();
+    assert!(f.svi.warm_start.is_some(), "fast.json without warm start");
+    f.svi.warm_start = None;
+    assert_eq!(f, beyond.settings);
+    assert_eq!(fast.scenarios, beyond.scenarios);
+    assert_eq!((fast.runs, fast.seed), (beyond.runs, beyond.seed));
+
+    let dir = repo().join("configs/exploration");
+    let (beyond, _, _) = load_explore(Some(&dir.join("beyond.json"))).unwrap();
+    let (fast, _, _) = load_explore(Some(&dir.join("fast.json"))).unwrap();
+    assert_eq!(fast.methods.len(), 3);
+    for (fast_name, beyond_name) in [
+        ("AR fast", "AR 200 epochs"),
+        ("AR informative fast", "AR informative 200 epochs"),
+        ("AR small informative fast", "AR small informative 200 epochs"),
+    ] {
+        let m = fast.methods.iter().find(|m| m.name == fast_name).unwrap();
+        let b = beyond.methods.iter().find(|m| m.name == beyond_name).unwrap();
+        let mut s = m.settings.clone();
+        assert!(s.svi.warm_start.is_some(), "{fast_name} without warm start");
+        s.svi.warm_start = None;
+        assert_eq!(s, b.settings, "{fast_name}");
+        assert_eq!(b.settings.svi.warm_start, None);
+    }
+    assert_eq!(fast.seed, beyond.seed);
+    assert_eq!(
+        serde_json::to_value(&fast.plans).unwrap(),
+        serde_json::to_value(&beyond.plans).unwrap()
+    );
+}

@@ -2,17 +2,60 @@
 //! the paper's C_shape scenario, single-threaded, with the paper's parameters. The first decision
 //! runs Algorithm A1 (CA, SR, SRP, SRE); a second group measures a decision with two impasses
 //! (A1 -> A2 -> A3: 9 mechanisms), as in Figure 7's upper bound. A third measures the first
-//! decision with 200 SVI epochs (the beyond-the-paper budget).
+//! decision with 200 SVI epochs (the beyond-the-paper budget). A fourth measures the second
+//! decision of `configs/goal_seeking/fast.json`'s inference (200 epochs cold, then warm starts of
+//! 40 epochs from the previous decision's guides), and a fifth the first decision with the map
+//! sampled by the plain traversal (`LidarPerception::sample_memory_uncached`, the code before
+//! the per-decision map cache) for the ratio in the same run.
 
 use appraise_affect::{
     AffectiveController, Controller, DecisionInput, ResponseConfig, SviEvaluator,
 };
 use appraise_gridworld::{RasterOptions, World, load_floor_plan};
-use appraise_idiom::{DecisionModel, IsoGaussian, PlanningModel};
+use appraise_idiom::{DecisionModel, DecisionRng, IsoGaussian, PerceptionModel, PlanningModel, Scalar};
+use appraise_svi::WarmStart;
 use appraise_nav::{LidarPerception, NavSettings, planning_model};
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::Vector2;
+use nalgebra::{SVector, Vector2};
 use std::hint::black_box;
+
+/// The lidar perception with the map sampled by the plain traversal (no per-decision cache).
+struct Uncached<'m>(LidarPerception<'m>);
+
+impl PerceptionModel<2> for Uncached<'_> {
+    type Context = u16;
+    type MemorySample = Option<[f64; 2]>;
+    fn sample_contexts(&self, count: usize, rng: &mut DecisionRng, out: &mut Vec<u16>) {
+        self.0.sample_contexts(count, rng, out)
+    }
+    fn sample_memory(&self, c: &u16, s: &SVector<f64, 2>, rng: &mut DecisionRng) -> Self::MemorySample {
+        self.0.sample_memory_uncached(c, s, rng)
+    }
+    fn sample_reading<S: Scalar>(
+        &self,
+        c: &u16,
+        m: &Self::MemorySample,
+        s: &SVector<S, 2>,
+        rng: &mut DecisionRng,
+    ) -> S {
+        self.0.sample_reading(c, m, s, rng)
+    }
+    fn reading_log_likelihood<S: Scalar>(
+        &self,
+        r: f64,
+        c: &u16,
+        m: &Self::MemorySample,
+        s: &SVector<S, 2>,
+    ) -> S {
+        self.0.reading_log_likelihood(r, c, m, s)
+    }
+    fn sample_prior_reading(&self, c: &u16, rng: &mut DecisionRng) -> f64 {
+        self.0.sample_prior_reading(c, rng)
+    }
+    fn constraint_indicator<S: Scalar>(&self, reading: S) -> S {
+        self.0.constraint_indicator(reading)
+    }
+}
 
 fn bench(c: &mut Criterion) {
     let pool = rayon::ThreadPoolBuilder::new()
@@ -75,6 +118,44 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+
+    // fast.json's inference: a cold first decision at 200 epochs, then the decision timed is a
+    // warm start of 40 epochs from the guides of the first (same place, same mechanisms).
+    let mut svi_fast = settings.svi.clone();
+    svi_fast.epochs = 200;
+    svi_fast.warm_start = Some(WarmStart {
+        epochs: 40,
+        reset_concentration: false,
+    });
+    let evaluator_fast = SviEvaluator::new(&decision, svi_fast).unwrap();
+    let mut warmed = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
+    pool.install(|| warmed.decide(&input, &evaluator_fast));
+    c.bench_function("decision_c_shape/second_decision_A1_warm_start_40_epochs", |b| {
+        b.iter(|| {
+            seed += 1;
+            let mut controller = warmed.clone();
+            let input = DecisionInput { seed, ..input };
+            pool.install(|| black_box(controller.decide(&input, &evaluator_fast)))
+        })
+    });
+
+    // The first decision with the map sampled by the plain traversal.
+    let uncached = Uncached(perception.clone());
+    let decision_uncached = DecisionModel {
+        planning: &model,
+        perception: &uncached,
+        params: &settings.appraisal,
+        past_states: &[],
+    };
+    let evaluator_uncached = SviEvaluator::new(&decision_uncached, settings.svi.clone()).unwrap();
+    c.bench_function("decision_c_shape/first_decision_A1_uncached_map", |b| {
+        b.iter(|| {
+            seed += 1;
+            let mut controller = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
+            let input = DecisionInput { seed, ..input };
+            pool.install(|| black_box(controller.decide(&input, &evaluator_uncached)))
+        })
+    });
 
     // Drive a run into the C until a decision with two impasses (A1 -> A2 -> A3) comes up, then
     // time that decision again and again from a clone of the controller and world.

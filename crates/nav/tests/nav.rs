@@ -189,3 +189,114 @@ fn a_way_is_clear_only_through_known_free_cells_with_clearance() {
     let p = LidarPerception::new(&g, 360, settings.range_likelihood(), settings.indicator());
     assert!(!p.way_is_clear(&a, &Vector2::new(5.0, 2.0)));
 }
+
+/// The per-decision map cache of `sample_memory` gives the plain traversal's samples and random
+/// draws, on a belief map of free, unknown, occupied and fractional cells, from positions inside
+/// and outside the map (a map of odd size, so its last tiles are partial).
+#[test]
+fn cached_map_samples_equal_the_plain_traversal_and_draws() {
+    use rand::{Rng, RngExt};
+    let spec = GridSpec {
+        width: 101,
+        height: 77,
+        resolution: 25.0,
+        origin: [-0.3, 0.2],
+    };
+    let mut g = OccupancyGrid::filled(spec, UNKNOWN);
+    let mut fill = stream_rng(9, 9);
+    for v in g.cells.iter_mut() {
+        let u: f64 = fill.random();
+        *v = if u < 0.6 {
+            FREE
+        } else if u < 0.8 {
+            UNKNOWN
+        } else if u < 0.9 {
+            OCCUPIED
+        } else {
+            fill.random::<f32>()
+        };
+    }
+    let settings = NavSettings::paper_goal_seeking();
+    let p = LidarPerception::new(&g, 360, settings.range_likelihood(), settings.indicator());
+    let mut pos = stream_rng(3, 3);
+    let (mut hits, mut misses) = (0, 0);
+    for k in 0..4000u64 {
+        let state = Vector2::new(pos.random::<f64>() * 5.0 - 0.8, pos.random::<f64>() * 4.0);
+        let ctx = (k % 360) as u16;
+        let mut a = stream_rng(k, 1);
+        let mut b = a.clone();
+        let cached = p.sample_memory(&ctx, &state, &mut a);
+        let plain = p.sample_memory_uncached(&ctx, &state, &mut b);
+        assert_eq!(cached, plain, "beam {ctx} from {state:?}");
+        assert_eq!(a.next_u64(), b.next_u64(), "random draws differ: beam {ctx} from {state:?}");
+        if cached.is_some() {
+            hits += 1;
+        } else {
+            misses += 1;
+        }
+    }
+    assert!(hits > 1000, "{hits} hits, {misses} misses");
+    // A clone starts with an empty cache and samples the same.
+    let q = p.clone();
+    let s = Vector2::new(1.0, 1.0);
+    assert_eq!(
+        q.sample_memory(&7, &s, &mut stream_rng(5, 5)),
+        p.sample_memory_uncached(&7, &s, &mut stream_rng(5, 5))
+    );
+}
+
+/// Warm-started inference (`svi.warm_start`): from the second decision on, the mechanisms the
+/// previous decision evaluated with the same target start from their fitted guides and run the
+/// warm epochs; the episode is the same on one and two threads; and without the option nothing
+/// is warm-started.
+#[test]
+fn warm_started_episode_is_warm_and_the_same_on_one_and_two_threads() {
+    use appraise_svi::WarmStart;
+    let mut settings = NavSettings::paper_goal_seeking();
+    settings.t_max = 6;
+    let run = |settings: &NavSettings, threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut world = World::new(
+                room(6, 4),
+                settings.world_config(),
+                [1.0, 1.0],
+                Some([5.0, 3.0]),
+                1,
+            )
+            .unwrap();
+            let mut controller = settings.controller.build::<2, 2>().unwrap();
+            let mut warm: Vec<Vec<(String, bool)>> = Vec::new();
+            run_episode(&mut world, settings, controller.as_mut(), 5, |r| {
+                warm.push(
+                    r.decision
+                        .evaluations
+                        .iter()
+                        .map(|e| (e.mechanism.clone(), e.warm_started))
+                        .collect(),
+                );
+            });
+            (world.trajectory().to_vec(), warm)
+        })
+    };
+    let (cold_path, cold) = run(&settings, 1);
+    assert!(cold.iter().flatten().all(|(_, w)| !w), "warm without the option");
+    settings.svi.warm_start = Some(WarmStart {
+        epochs: 10,
+        reset_concentration: false,
+    });
+    let (path, warm) = run(&settings, 1);
+    assert!(warm[0].iter().all(|(_, w)| !w), "the first decision starts cold");
+    for (step, evals) in warm.iter().enumerate().skip(1) {
+        for (name, w) in evals {
+            let before = warm[step - 1].iter().any(|(n, _)| n == name);
+            assert_eq!(*w, before, "step {step}: {name}");
+        }
+    }
+    assert!(warm.iter().flatten().filter(|(_, w)| *w).count() >= 4);
+    assert_ne!(path, cold_path, "warm start changed nothing");
+    assert_eq!(run(&settings, 2), (path, warm));
+}

@@ -42,6 +42,33 @@ pub struct SviConfig {
     /// How the executed plan is read off the posterior.
     #[serde(default = "default_plan_mode")]
     pub plan_mode: PlanMode,
+    /// Beyond the paper: start each mechanism's guide from its fitted guide of the previous
+    /// decision, shifted by the executed step, and fit it for fewer epochs
+    /// ([`WarmStart`]). `None` (the default, the paper's rule): every decision starts at the
+    /// initial guide (`Beta(500, 500)`).
+    #[serde(default)]
+    pub warm_start: Option<WarmStart>,
+}
+
+/// Warm start of the guide (beyond the paper; the paper re-initialises every decision).
+///
+/// When the previous decision evaluated the same mechanism with the same target
+/// (`p(Z_s^*)`), its fitted guide `q_φ(z_a^{t}) … q_φ(z_a^{t+T−1})` is shifted by one step, the
+/// action just executed: step `k` starts from the previous step `k + 1`, the last step from the
+/// previous last. The fit then runs `epochs` steps (the learning-rate decay `gamma` spans them)
+/// instead of [`SviConfig::epochs`]. Without such a previous guide (the first decision, a new
+/// mechanism, another target) the fit starts cold at the initial guide with
+/// [`SviConfig::epochs`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WarmStart {
+    /// Optimisation steps of a warm-started fit.
+    pub epochs: usize,
+    /// Keep only the previous guide's mean: reset its concentration to the initial guide's
+    /// (`guide.init_concentration`), so the new fit starts as uncertain as a cold one but in the
+    /// previous direction. `false` (default): keep the previous guide as it is.
+    #[serde(default)]
+    pub reset_concentration: bool,
 }
 
 fn default_beta1() -> f64 {
@@ -83,6 +110,7 @@ impl SviConfig {
             mixture_components: 1,
             guide: GuideFamily::paper(),
             plan_mode: PlanMode::Mean,
+            warm_start: None,
         }
     }
 

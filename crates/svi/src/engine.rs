@@ -61,6 +61,14 @@ pub struct Evaluation<const DS: usize, const DA: usize> {
     pub inference_time: Duration,
     /// Wall time of the posterior appraisal.
     pub appraisal_time: Duration,
+    /// The fitted guide's unconstrained parameters `φ` (per component, step and action
+    /// dimension two, then the `K` mixture logits): what a warm start of the next decision
+    /// starts from ([`SviConfig::warm_start`](crate::SviConfig::warm_start)).
+    #[serde(default)]
+    pub guide: Vec<f64>,
+    /// Whether the fit started from a previous guide (warm start) rather than the initial one.
+    #[serde(default)]
+    pub warm_started: bool,
 }
 
 /// The SVI executor: a consuming builder, configured then run.
@@ -73,6 +81,7 @@ pub struct Svi<'d, 'a, M, P, const DS: usize, const DA: usize> {
     mechanism: &'d dyn AttentionMechanism<DS>,
     config: SviConfig,
     observers: Vec<&'d mut dyn SviObserver>,
+    warm: Option<&'d [f64]>,
 }
 
 impl<'d, 'a, M, P, const DS: usize, const DA: usize> Svi<'d, 'a, M, P, DS, DA>
@@ -90,7 +99,16 @@ where
             mechanism,
             config: SviConfig::paper(),
             observers: Vec::new(),
+            warm: None,
         }
+    }
+
+    /// The previous decision's fitted guide of this mechanism ([`Evaluation::guide`]), for a warm
+    /// start under [`SviConfig::warm_start`](crate::SviConfig::warm_start); ignored when that is
+    /// `None` or when `guide` does not have this configuration's layout (then the fit starts cold).
+    pub fn warm_start_from(mut self, guide: &'d [f64]) -> Self {
+        self.warm = Some(guide);
+        self
     }
 
     /// Replace the whole configuration.
@@ -159,7 +177,35 @@ where
                 }
             }
         }
-        let lrd = cfg.gamma.powf(1.0 / cfg.epochs.max(1) as f64);
+        let mut epochs = cfg.epochs;
+        let mut warm_started = false;
+        if let (Some(ws), Some(prev)) = (cfg.warm_start, self.warm)
+            && prev.len() == theta.len()
+        {
+            // Shift by the executed step: step h starts from the previous step h + 1, the last
+            // one from the previous last.
+            for k in 0..k_len {
+                for h in 0..h_len {
+                    let from = (h + 1).min(h_len - 1);
+                    for d in 0..DA {
+                        let i = 2 * (k * per_component + h * DA + d);
+                        let src = 2 * (k * per_component + from * DA + d);
+                        let unit = [prev[src], prev[src + 1]];
+                        let unit = if ws.reset_concentration {
+                            cfg.guide.recentred(unit)
+                        } else {
+                            unit
+                        };
+                        theta[i] = unit[0];
+                        theta[i + 1] = unit[1];
+                    }
+                }
+            }
+            theta[logits_at..].copy_from_slice(&prev[logits_at..]);
+            epochs = ws.epochs;
+            warm_started = true;
+        }
+        let lrd = cfg.gamma.powf(1.0 / epochs.max(1) as f64);
         let mut adam = ClippedAdam::new(
             theta.len(),
             cfg.initial_lr,
@@ -183,8 +229,16 @@ where
         let mut comp_loss = vec![0.0; k_len];
         let mut final_loss = f64::NAN;
 
+        let mut lqs: Vec<crate::guide::UnitLogProb> = vec![
+            crate::guide::UnitLogProb {
+                value: 0.0,
+                d_theta: [0.0; 2],
+                d_z: 0.0
+            };
+            per_component
+        ];
         let t0 = Instant::now();
-        for epoch in 0..cfg.epochs {
+        for epoch in 0..epochs {
             let start = current.reparameterise(&standard_normal(rng));
             for e in eps.iter_mut() {
                 *e = standard_normal(rng);
@@ -195,7 +249,7 @@ where
                 let base = k * per_component;
                 for j in 0..per_component {
                     let i = 2 * (base + j);
-                    samples[j] = family.sample([theta[i], theta[i + 1]], rng);
+                    (samples[j], lqs[j]) = family.sample_with_log_prob([theta[i], theta[i + 1]], rng);
                     z_a[j / DA][j % DA] = Grad::<N>::variable(samples[j].z, j);
                 }
                 let mut log_att =
@@ -209,7 +263,7 @@ where
                 let w = weights[k];
                 for j in 0..per_component {
                     let i = 2 * (base + j);
-                    let lq = family.log_prob([theta[i], theta[i + 1]], samples[j].z);
+                    let lq = lqs[j];
                     loss += lq.value;
                     let g_z = -g_att[j] + lq.d_z;
                     for p in 0..2 {
@@ -251,7 +305,7 @@ where
                 .map(|h| {
                     SVector::from_fn(|d, _| {
                         let i = 2 * (k * per_component + h * DA + d);
-                        family.sample([theta[i], theta[i + 1]], rng).z
+                        family.sample_z([theta[i], theta[i + 1]], rng)
                     })
                 })
                 .collect();
@@ -306,6 +360,8 @@ where
             final_loss,
             inference_time,
             appraisal_time,
+            guide: theta,
+            warm_started,
         }
     }
 }
@@ -331,6 +387,27 @@ where
     Svi::new(decision, mechanism)
         .config(config.clone())
         .run(rng)
+}
+
+/// [`evaluate`] with a warm start from `warm`, the previous decision's fitted guide of the same
+/// mechanism ([`Evaluation::guide`]), when `config.warm_start` is set (see
+/// [`WarmStart`](crate::WarmStart)); `None` starts cold.
+pub fn evaluate_warm<M, P, const DS: usize, const DA: usize>(
+    decision: &DecisionModel<'_, M, P, DS, DA>,
+    mechanism: &dyn AttentionMechanism<DS>,
+    config: &SviConfig,
+    warm: Option<&[f64]>,
+    rng: &mut DecisionRng,
+) -> Result<Evaluation<DS, DA>, SviError>
+where
+    M: PlanningModel<DS, DA>,
+    P: PerceptionModel<DS>,
+{
+    let svi = Svi::new(decision, mechanism).config(config.clone());
+    match warm {
+        Some(g) => svi.warm_start_from(g).run(rng),
+        None => svi.run(rng),
+    }
 }
 
 /// The loss `−Σ_τ log P(x_A^τ = 1) − Σ log p(z_a)` of one rollout and its gradient with respect to

@@ -35,6 +35,18 @@ pub trait UnitFamily: Send + Sync + std::fmt::Debug {
     fn sample(&self, theta: [f64; 2], rng: &mut DecisionRng) -> UnitSample;
     /// `log q(z; θ)` and its derivatives.
     fn log_prob(&self, theta: [f64; 2], z: f64) -> UnitLogProb;
+    /// A sample without its derivatives (posterior sampling): the `z` and random draws of
+    /// [`sample`](Self::sample).
+    fn sample_z(&self, theta: [f64; 2], rng: &mut DecisionRng) -> f64 {
+        self.sample(theta, rng).z
+    }
+    /// A reparameterised sample and `log q` at it, in one call so a family can share the work
+    /// between the two (the SVI loop needs both). Same values and random draws as
+    /// [`sample`](Self::sample) followed by [`log_prob`](Self::log_prob).
+    fn sample_with_log_prob(&self, theta: [f64; 2], rng: &mut DecisionRng) -> (UnitSample, UnitLogProb) {
+        let s = self.sample(theta, rng);
+        (s, self.log_prob(theta, s.z))
+    }
     /// The mean of `q(·; θ)`.
     fn mean(&self, theta: [f64; 2]) -> f64;
 }
@@ -71,6 +83,24 @@ impl GuideFamily {
             GuideFamily::Beta { init_concentration } => Box::new(BetaFamily { init_concentration }),
             GuideFamily::LogitNormal { init_concentration } => {
                 Box::new(LogitNormalFamily { init_concentration })
+            }
+        }
+    }
+
+    /// A unit guide with the mean of `theta` (kept within `[0.001, 0.999]` for the Beta) and the
+    /// initial concentration: a warm start that keeps only the direction
+    /// ([`WarmStart::reset_concentration`](crate::WarmStart::reset_concentration)).
+    pub fn recentred(&self, theta: [f64; 2]) -> [f64; 2] {
+        match *self {
+            GuideFamily::Beta { init_concentration } => {
+                // mean = α / (α + β) = σ(log α − log β)
+                let m = (1.0 / (1.0 + (theta[1] - theta[0]).exp())).clamp(1e-3, 1.0 - 1e-3);
+                let total = 2.0 * init_concentration;
+                [(total * m).ln(), (total * (1.0 - m)).ln()]
+            }
+            GuideFamily::LogitNormal { init_concentration } => {
+                let init = LogitNormalFamily { init_concentration }.init();
+                [theta[0], init[1]]
             }
         }
     }
@@ -130,6 +160,14 @@ fn gauss_legendre(a: f64, b: f64, mut f: impl FnMut(f64) -> f64) -> f64 {
 impl BetaFamily {
     /// `(∂F/∂α, ∂F/∂β)` at `z`.
     pub fn cdf_shape_derivatives(alpha: f64, beta: f64, z: f64) -> [f64; 2] {
+        let c = ShapeConstants::new(alpha, beta);
+        Self::cdf_shape_derivatives_with(&c, z)
+    }
+
+    /// [`cdf_shape_derivatives`](Self::cdf_shape_derivatives) with the shape constants computed
+    /// once for the sample and its `log q`.
+    fn cdf_shape_derivatives_with(c: &ShapeConstants, z: f64) -> [f64; 2] {
+        let (alpha, beta) = (c.alpha, c.beta);
         if alpha < 8.0 || beta < 8.0 {
             let ha = 1e-5 * alpha.max(1.0);
             let hb = 1e-5 * beta.max(1.0);
@@ -137,10 +175,10 @@ impl BetaFamily {
             let db = (beta_reg(alpha, beta + hb, z) - beta_reg(alpha, beta - hb, z)) / (2.0 * hb);
             return [da, db];
         }
-        let lnb = ln_beta(alpha, beta);
-        let psi_ab = digamma(alpha + beta);
-        let ca = psi_ab - digamma(alpha);
-        let cb = psi_ab - digamma(beta);
+        let lnb = c.ln_beta;
+        let psi_ab = c.psi_ab;
+        let ca = psi_ab - c.psi_a;
+        let cb = psi_ab - c.psi_b;
         let mean = alpha / (alpha + beta);
         let sd = (alpha * beta / ((alpha + beta).powi(2) * (alpha + beta + 1.0))).sqrt();
         let lo = (mean - 14.0 * sd).max(0.0);
@@ -176,38 +214,82 @@ impl UnitFamily for BetaFamily {
     }
 
     fn sample(&self, theta: [f64; 2], rng: &mut DecisionRng) -> UnitSample {
+        self.sample_with_log_prob(theta, rng).0
+    }
+
+    fn log_prob(&self, theta: [f64; 2], z: f64) -> UnitLogProb {
+        ShapeConstants::new(theta[0].exp(), theta[1].exp()).log_prob(z)
+    }
+
+    fn sample_z(&self, theta: [f64; 2], rng: &mut DecisionRng) -> f64 {
         let (alpha, beta) = (theta[0].exp(), theta[1].exp());
         let dist = rand_distr::Beta::new(alpha, beta).expect("finite positive shapes");
         let z: f64 = dist.sample(rng);
+        z.clamp(1e-12, 1.0 - 1e-12)
+    }
+
+    fn sample_with_log_prob(
+        &self,
+        theta: [f64; 2],
+        rng: &mut DecisionRng,
+    ) -> (UnitSample, UnitLogProb) {
+        let c = ShapeConstants::new(theta[0].exp(), theta[1].exp());
+        let (alpha, beta) = (c.alpha, c.beta);
+        let dist = rand_distr::Beta::new(alpha, beta).expect("finite positive shapes");
+        let z: f64 = dist.sample(rng);
         let z = z.clamp(1e-12, 1.0 - 1e-12);
-        let q = self.log_prob(theta, z).value.exp();
-        let [fa, fb] = Self::cdf_shape_derivatives(alpha, beta, z);
+        let lq = c.log_prob(z);
+        let q = lq.value.exp();
+        let [fa, fb] = Self::cdf_shape_derivatives_with(&c, z);
         // dz/dθ = α dz/dα with θ = log α.
         let dz = if q > 0.0 {
             [-fa / q * alpha, -fb / q * beta]
         } else {
             [0.0, 0.0]
         };
-        UnitSample { z, dz }
-    }
-
-    fn log_prob(&self, theta: [f64; 2], z: f64) -> UnitLogProb {
-        let (alpha, beta) = (theta[0].exp(), theta[1].exp());
-        let psi_ab = digamma(alpha + beta);
-        let value = (alpha - 1.0) * z.ln() + (beta - 1.0) * (1.0 - z).ln() - ln_beta(alpha, beta);
-        UnitLogProb {
-            value,
-            d_theta: [
-                alpha * (z.ln() - digamma(alpha) + psi_ab),
-                beta * ((1.0 - z).ln() - digamma(beta) + psi_ab),
-            ],
-            d_z: (alpha - 1.0) / z - (beta - 1.0) / (1.0 - z),
-        }
+        (UnitSample { z, dz }, lq)
     }
 
     fn mean(&self, theta: [f64; 2]) -> f64 {
         let (alpha, beta) = (theta[0].exp(), theta[1].exp());
         alpha / (alpha + beta)
+    }
+}
+
+/// What the Beta's density, score and CDF derivatives share for one `(α, β)`.
+struct ShapeConstants {
+    alpha: f64,
+    beta: f64,
+    ln_beta: f64,
+    psi_a: f64,
+    psi_b: f64,
+    psi_ab: f64,
+}
+
+impl ShapeConstants {
+    fn new(alpha: f64, beta: f64) -> Self {
+        Self {
+            alpha,
+            beta,
+            ln_beta: ln_beta(alpha, beta),
+            psi_a: digamma(alpha),
+            psi_b: digamma(beta),
+            psi_ab: digamma(alpha + beta),
+        }
+    }
+
+    /// `log Beta(z; α, β)` and its derivatives (`θ = (log α, log β)`).
+    fn log_prob(&self, z: f64) -> UnitLogProb {
+        let (alpha, beta, psi_ab) = (self.alpha, self.beta, self.psi_ab);
+        let value = (alpha - 1.0) * z.ln() + (beta - 1.0) * (1.0 - z).ln() - self.ln_beta;
+        UnitLogProb {
+            value,
+            d_theta: [
+                alpha * (z.ln() - self.psi_a + psi_ab),
+                beta * ((1.0 - z).ln() - self.psi_b + psi_ab),
+            ],
+            d_z: (alpha - 1.0) / z - (beta - 1.0) / (1.0 - z),
+        }
     }
 }
 

@@ -52,9 +52,10 @@ mod engine;
 mod guide;
 
 pub use adam::ClippedAdam;
-pub use config::{PlanMode, SviConfig, SviError};
+pub use config::{PlanMode, SviConfig, SviError, WarmStart};
 pub use engine::{
     Evaluation, LossTrace, MAX_GRADIENT_WIDTH, Svi, SviObserver, attention_loss_gradient, evaluate,
+    evaluate_warm,
 };
 pub use guide::{BetaFamily, GuideFamily, LogitNormalFamily, UnitFamily, UnitLogProb, UnitSample};
 

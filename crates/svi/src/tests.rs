@@ -449,3 +449,152 @@ fn invalid_configuration_is_an_error_naming_the_field() {
             .contains("posterior_samples")
     );
 }
+
+/// A goal-seeking SR decision in open space, as in the crate example.
+fn open_space_sr() -> (GaussianPointModel<2>, SegmentWorld, AppraisalParams) {
+    (
+        robot_at(0.0, 0.0),
+        SegmentWorld::paper_like(vec![]),
+        AppraisalParams::paper_goal_seeking(),
+    )
+}
+
+#[test]
+fn warm_start_shifts_the_previous_guide_by_one_step_and_runs_its_own_epochs() {
+    let (robot, world, params) = open_space_sr();
+    let decision = DecisionModel {
+        planning: &robot,
+        perception: &world,
+        params: &params,
+        past_states: &[],
+    };
+    let mut rng = stream_rng(1, 0);
+    let goal = target_for(&robot, IsoGaussian::new(Vector2::new(3.0, 0.0), 0.5 / 3.0), &mut rng);
+    let sr = StandardMechanism::state_reach(goal);
+    let cold = Svi::new(&decision, &sr).run(&mut stream_rng(2, 2)).unwrap();
+    assert!(!cold.warm_started);
+    assert_eq!(cold.guide.len(), 2 * 2 * 2 + 1);
+    // A previous guide whose two steps differ: step 0 = (a, b), step 1 = (c, d) per dimension.
+    let prev: Vec<f64> = vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 0.0];
+    // Without the option the previous guide is ignored: the same fit as a cold start.
+    let ignored = Svi::new(&decision, &sr)
+        .warm_start_from(&prev)
+        .run(&mut stream_rng(2, 2))
+        .unwrap();
+    assert!(!ignored.warm_started);
+    assert_eq!(ignored.guide, cold.guide);
+    // With it and 0 warm epochs the fit is the shifted guide itself: step 0 <- step 1,
+    // step 1 <- step 1.
+    let warm0 = SviConfig {
+        warm_start: Some(WarmStart {
+            epochs: 0,
+            reset_concentration: false,
+        }),
+        ..SviConfig::paper()
+    };
+    let e = Svi::new(&decision, &sr)
+        .config(warm0.clone())
+        .warm_start_from(&prev)
+        .run(&mut stream_rng(2, 2))
+        .unwrap();
+    assert!(e.warm_started);
+    assert_eq!(e.guide, vec![5.0, 6.0, 7.0, 8.0, 5.0, 6.0, 7.0, 8.0, 0.0]);
+    // A guide of another layout starts cold (with the configuration's own epochs).
+    let mut trace = LossTrace::default();
+    let other = Svi::new(&decision, &sr)
+        .config(warm0)
+        .warm_start_from(&prev[..4])
+        .observe(&mut trace)
+        .run(&mut stream_rng(2, 2))
+        .unwrap();
+    assert!(!other.warm_started);
+    assert_eq!(trace.losses.len(), 30);
+    // A warm start from the cold fit runs the warm epochs and moves on towards the goal.
+    let warm = SviConfig {
+        warm_start: Some(WarmStart {
+            epochs: 12,
+            reset_concentration: false,
+        }),
+        ..SviConfig::paper()
+    };
+    let mut trace = LossTrace::default();
+    let next = Svi::new(&decision, &sr)
+        .config(warm)
+        .warm_start_from(&cold.guide)
+        .observe(&mut trace)
+        .run(&mut stream_rng(3, 3))
+        .unwrap();
+    assert!(next.warm_started);
+    assert_eq!(trace.losses.len(), 12);
+    assert!(
+        next.action_plan[0].x > cold.action_plan[0].x,
+        "{:?} after {:?}",
+        next.action_plan[0],
+        cold.action_plan[0]
+    );
+}
+
+#[test]
+fn warm_start_with_reset_concentration_keeps_the_mean_at_the_initial_concentration() {
+    let (robot, world, params) = open_space_sr();
+    let decision = DecisionModel {
+        planning: &robot,
+        perception: &world,
+        params: &params,
+        past_states: &[],
+    };
+    let ca = StandardMechanism::constraint_avoidance();
+    // Step 1 of the previous guide: Beta(3000, 1000) in x, Beta(20, 60) in y.
+    let prev: Vec<f64> = [1.0, 1.0, 1.0, 1.0, 3000.0, 1000.0, 20.0, 60.0]
+        .iter()
+        .map(|v: &f64| v.ln())
+        .chain([0.0])
+        .collect();
+    for (reset, expect) in [
+        (false, [3000.0, 1000.0, 20.0, 60.0]),
+        (true, [750.0, 250.0, 250.0, 750.0]),
+    ] {
+        let cfg = SviConfig {
+            warm_start: Some(WarmStart {
+                epochs: 0,
+                reset_concentration: reset,
+            }),
+            ..SviConfig::paper()
+        };
+        let e = evaluate_warm(&decision, &ca, &cfg, Some(&prev), &mut stream_rng(4, 4)).unwrap();
+        for h in 0..2 {
+            for (k, want) in expect.iter().enumerate() {
+                let got = e.guide[4 * h + k].exp();
+                assert!((got - want).abs() < 1e-9 * want, "reset {reset}: {got} vs {want}");
+            }
+        }
+    }
+    // The logit-normal keeps its location and resets its scale.
+    let ln = GuideFamily::LogitNormal {
+        init_concentration: 500.0,
+    };
+    let init = LogitNormalFamily {
+        init_concentration: 500.0,
+    }
+    .init();
+    assert_eq!(ln.recentred([0.7, 3.0]), [0.7, init[1]]);
+}
+
+#[test]
+fn joint_sample_and_log_prob_equal_separate_calls() {
+    use crate::guide::UnitFamily;
+    let beta = BetaFamily {
+        init_concentration: 500.0,
+    };
+    for theta in [[6.2, 6.2], [8.0, 3.0], [1.5, 2.5], [2.0, 0.5]] {
+        let mut a = stream_rng(7, 1);
+        let mut b = a.clone();
+        let mut c = a.clone();
+        let (s, lq) = beta.sample_with_log_prob(theta, &mut a);
+        let s2 = beta.sample(theta, &mut b);
+        assert_eq!(s, s2);
+        assert_eq!(lq, beta.log_prob(theta, s.z));
+        assert_eq!(beta.sample_z(theta, &mut c), s.z);
+        assert_eq!(rand::Rng::next_u64(&mut a), rand::Rng::next_u64(&mut c));
+    }
+}

@@ -39,6 +39,15 @@ struct Cli {
     /// Threads of the "all threads" measurement (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Goal-search config to time (default: the embedded paper config). Given twice, the two
+    /// are timed side by side (their 1-thread decisions interleaved) and the table adds the
+    /// per-phase ratio second / first.
+    #[arg(long = "goal-search", value_name = "FILE")]
+    goal_search: Vec<PathBuf>,
+    /// Explore config to time, optionally with the method (`FILE:METHOD`, default the timing
+    /// config's `exploration_method`), on its first plan. Given twice, as `--goal-search`.
+    #[arg(long = "explore", value_name = "FILE[:METHOD]")]
+    explore: Vec<String>,
 }
 
 /// `configs/timing/*.json`.
@@ -171,50 +180,94 @@ struct Setting {
     settings: NavSettings,
 }
 
-/// Run `n` decisions along an episode (restarting when it ends); returns the samples and the
-/// wall time.
-fn run_decisions(s: &Setting, n: usize, seed: u64) -> Result<(Vec<Sample>, f64)> {
-    let t0 = Instant::now();
-    let mut out = Vec::with_capacity(n);
-    let mut world = World::new(
-        s.grid.clone(),
-        s.settings.world_config(),
-        s.start,
-        s.goal,
-        seed,
-    )?;
-    let mut controller = s
-        .settings
-        .controller
-        .build::<2, 2>()
-        .map_err(|e| anyhow!("{}: controller: {e}", s.name))?;
-    let mut history: Vec<[f64; 2]> = Vec::new();
-    let mut step = 0u64;
-    while out.len() < n {
-        let pos = world.position();
+/// One episode's decisions, one at a time (restarting the episode when it ends).
+struct Runner<'s> {
+    s: &'s Setting,
+    seed: u64,
+    world: World,
+    controller: Box<dyn Controller<2, 2>>,
+    history: Vec<[f64; 2]>,
+    step: u64,
+    /// Wall time spent in [`Runner::next`].
+    wall: f64,
+}
+
+impl<'s> Runner<'s> {
+    fn new(s: &'s Setting, seed: u64) -> Result<Self> {
+        let world = World::new(
+            s.grid.clone(),
+            s.settings.world_config(),
+            s.start,
+            s.goal,
+            seed,
+        )?;
+        let controller = s
+            .settings
+            .controller
+            .build::<2, 2>()
+            .map_err(|e| anyhow!("{}: controller: {e}", s.name))?;
+        Ok(Self {
+            s,
+            seed,
+            world,
+            controller,
+            history: Vec::new(),
+            step: 0,
+            wall: 0.0,
+        })
+    }
+
+    fn next(&mut self) -> Result<Sample> {
+        let t0 = Instant::now();
+        let s = self.s;
+        let pos = self.world.position();
         let (d, sample) = timed_decide(
-            &world,
+            &self.world,
             &s.settings,
-            controller.as_mut(),
-            &history,
-            derive_seed(seed, step),
+            self.controller.as_mut(),
+            &self.history,
+            derive_seed(self.seed, self.step),
         );
-        out.push(sample);
-        history.push(pos);
-        step += 1;
-        let o = world.step([d.action.x, d.action.y]);
+        self.history.push(pos);
+        self.step += 1;
+        let o = self.world.step([d.action.x, d.action.y]);
         let done = o.done || o.reached_goal;
-        if done || world.steps() >= s.settings.t_max {
-            world.reset();
-            history.clear();
-            controller = s
+        if done || self.world.steps() >= s.settings.t_max {
+            self.world.reset();
+            self.history.clear();
+            self.controller = s
                 .settings
                 .controller
                 .build::<2, 2>()
                 .map_err(|e| anyhow!("{}: controller: {e}", s.name))?;
         }
+        self.wall += t0.elapsed().as_secs_f64();
+        Ok(sample)
     }
-    Ok((out, t0.elapsed().as_secs_f64()))
+}
+
+/// Run `n` decisions along an episode (restarting when it ends); returns the samples and the
+/// wall time.
+fn run_decisions(s: &Setting, n: usize, seed: u64) -> Result<(Vec<Sample>, f64)> {
+    let mut r = Runner::new(s, seed)?;
+    let out = (0..n).map(|_| r.next()).collect::<Result<Vec<_>>>()?;
+    Ok((out, r.wall))
+}
+
+/// [`run_decisions`] for several settings at once, their decisions interleaved one by one so
+/// that they share whatever else loads the machine.
+fn run_interleaved(ss: &[&Setting], n: usize, seed: u64) -> Result<Vec<(Vec<Sample>, f64)>> {
+    let mut runners = ss
+        .iter()
+        .map(|s| Runner::new(s, seed))
+        .collect::<Result<Vec<_>>>()?;
+    let mut out: Vec<Vec<Sample>> = vec![Vec::with_capacity(n); ss.len()];
+    for _ in 0..n {
+        for (r, o) in runners.iter_mut().zip(out.iter_mut()) {
+            o.push(r.next()?);
+        }
+    }
+    Ok(out.into_iter().zip(runners.iter().map(|r| r.wall)).collect())
 }
 
 fn quantile(v: &[f64], q: f64) -> f64 {
@@ -255,6 +308,18 @@ struct Report {
     notes: Vec<String>,
     paper: String,
     settings: Vec<SettingReport>,
+    /// Settings timed side by side: per-phase ratio of the medians, second / first.
+    comparisons: Vec<Comparison>,
+}
+
+#[derive(Debug, Serialize)]
+struct Comparison {
+    first: String,
+    second: String,
+    /// (phase, first median ms, second median ms, second / first).
+    phases: Vec<(String, f64, f64, f64)>,
+    /// Decisions per second on one thread, second / first.
+    decisions_per_second_ratio: f64,
 }
 
 fn main() -> ExitCode {
@@ -288,47 +353,111 @@ fn run() -> Result<ExitCode> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("results/timing").join(&cfg.name));
 
+    if cli.goal_search.len() > 2 || cli.explore.len() > 2 {
+        bail!("--goal-search and --explore: at most two configs each (one, or two to compare)");
+    }
     let mut settings = Vec::new();
-    let (gs, origin) = load_goal_search(None)?;
-    let sc = gs.scenarios.iter().find(|s| s.name == cfg.goal_seeking_scenario).ok_or_else(|| {
-        anyhow!("{source}: field `goal_seeking_scenario`: no scenario `{}` in the goal-search config", cfg.goal_seeking_scenario)
-    })?;
-    settings.push(Setting {
-        name: format!("goal seeking ({})", sc.name),
-        grid: origin.load_map(&sc.map, gs.meter2pixel)?,
-        start: sc.start,
-        goal: Some(sc.goal),
-        settings: gs.scenario_settings(sc),
-    });
-    let (ex, base, _) = load_explore(None)?;
-    let m = ex
-        .methods
-        .iter()
-        .find(|m| m.name == cfg.exploration_method)
-        .ok_or_else(|| {
-            anyhow!(
-                "{source}: field `exploration_method`: no method `{}` in the explore config",
-                cfg.exploration_method
-            )
+    let goal_paths: Vec<Option<&Path>> = if cli.goal_search.is_empty() {
+        vec![None]
+    } else {
+        cli.goal_search.iter().map(|p| Some(p.as_path())).collect()
+    };
+    for path in &goal_paths {
+        let (gs, origin) = load_goal_search(*path)?;
+        let sc = gs.scenarios.iter().find(|s| s.name == cfg.goal_seeking_scenario).ok_or_else(|| {
+            anyhow!("{source}: field `goal_seeking_scenario`: no scenario `{}` in the goal-search config {}", cfg.goal_seeking_scenario, origin.display())
         })?;
-    let plans = plan_list(&ex, &base)?;
-    let plan = load_plan(&ex, &plans[0])?;
-    settings.push(Setting {
-        name: format!("exploration ({}, {})", m.name, plan.id),
-        start: shared_start(&ex, &plan)?,
-        grid: plan.grid,
-        goal: None,
-        settings: m.settings.clone(),
-    });
+        let name = if path.is_some() {
+            format!("goal seeking ({}, {})", sc.name, gs.name)
+        } else {
+            format!("goal seeking ({})", sc.name)
+        };
+        settings.push(Setting {
+            name,
+            grid: origin.load_map(&sc.map, gs.meter2pixel)?,
+            start: sc.start,
+            goal: Some(sc.goal),
+            settings: gs.scenario_settings(sc),
+        });
+    }
+    let explore_args: Vec<Option<(PathBuf, String)>> = if cli.explore.is_empty() {
+        vec![None]
+    } else {
+        cli.explore
+            .iter()
+            .map(|a| match a.split_once(':') {
+                Some((f, m)) if !m.is_empty() => Some((PathBuf::from(f), m.to_string())),
+                _ => Some((PathBuf::from(a), cfg.exploration_method.clone())),
+            })
+            .collect()
+    };
+    for arg in &explore_args {
+        let (path, method) = match arg {
+            Some((p, m)) => (Some(p.as_path()), m.clone()),
+            None => (None, cfg.exploration_method.clone()),
+        };
+        let (ex, base, _) = load_explore(path)?;
+        let m = ex.methods.iter().find(|m| m.name == method).ok_or_else(|| {
+            let known: Vec<&str> = ex.methods.iter().map(|m| m.name.as_str()).collect();
+            match path {
+                Some(p) => anyhow!(
+                    "--explore {}: no method `{method}` (methods: {})",
+                    p.display(),
+                    known.join(", ")
+                ),
+                None => anyhow!(
+                    "{source}: field `exploration_method`: no method `{method}` in the explore config"
+                ),
+            }
+        })?;
+        let plans = plan_list(&ex, &base)?;
+        let plan = load_plan(&ex, &plans[0])?;
+        let name = if path.is_some() {
+            format!("exploration ({}, {}, {})", m.name, plan.id, ex.name)
+        } else {
+            format!("exploration ({}, {})", m.name, plan.id)
+        };
+        settings.push(Setting {
+            name,
+            start: shared_start(&ex, &plan)?,
+            grid: plan.grid,
+            goal: None,
+            settings: m.settings.clone(),
+        });
+    }
+    // Settings timed side by side: the two goal-seeking ones, the two exploration ones.
+    let n_goal = goal_paths.len();
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for range in [0..n_goal, n_goal..settings.len()] {
+        if range.len() == 2 {
+            groups.push(range.collect());
+        } else {
+            groups.extend(range.map(|i| vec![i]));
+        }
+    }
 
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
     let all = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
+    let mut single: Vec<Option<(Vec<Sample>, f64)>> = settings.iter().map(|_| None).collect();
+    for g in &groups {
+        let members: Vec<&Setting> = g.iter().map(|&i| &settings[i]).collect();
+        let names: Vec<&str> = members.iter().map(|s| s.name.as_str()).collect();
+        eprintln!(
+            "timing: {} ({} decisions each, 1 thread{})",
+            names.join(" | "),
+            cfg.decisions,
+            if g.len() > 1 { ", interleaved" } else { "" }
+        );
+        let runs = one.install(|| run_interleaved(&members, cfg.decisions, cfg.seed))?;
+        for (&i, r) in g.iter().zip(runs) {
+            single[i] = Some(r);
+        }
+    }
     let mut reports = Vec::new();
-    for s in &settings {
-        eprintln!("timing: {} ({} decisions, 1 thread)", s.name, cfg.decisions);
-        let (samples, wall1) = one.install(|| run_decisions(s, cfg.decisions, cfg.seed))?;
+    for (s, one_thread) in settings.iter().zip(single) {
+        let (samples, wall1) = one_thread.expect("every setting is in a group");
         eprintln!(
             "timing: {} ({} decisions, {threads} threads)",
             s.name, cfg.decisions
@@ -404,6 +533,25 @@ fn run() -> Result<ExitCode> {
             threads,
         });
     }
+    let comparisons = groups
+        .iter()
+        .filter(|g| g.len() == 2)
+        .map(|g| {
+            let (a, b) = (&reports[g[0]], &reports[g[1]]);
+            Comparison {
+                first: a.name.clone(),
+                second: b.name.clone(),
+                phases: a
+                    .phases
+                    .iter()
+                    .zip(&b.phases)
+                    .map(|(p, q)| (p.name.clone(), p.median_ms, q.median_ms, q.median_ms / p.median_ms))
+                    .collect(),
+                decisions_per_second_ratio: b.decisions_per_second_single_thread
+                    / a.decisions_per_second_single_thread,
+            }
+        })
+        .collect();
     let report = Report {
         config: cfg.name.clone(),
         notes: vec![
@@ -415,6 +563,7 @@ fn run() -> Result<ExitCode> {
         ],
         paper: "Python reference: about 1.7 s (no impasse) to 5.3 s (two impasses) per decision; about 22 s median at C_shape on 2 cores serially.".into(),
         settings: reports,
+        comparisons,
     };
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     write_json_atomic(&out.join("timing.json"), &report)?;
@@ -485,6 +634,19 @@ fn table(r: &Report) -> String {
         ));
     }
     t.push('\n');
+    for c in &r.comparisons {
+        t.push_str(&format!(
+            "\nSide by side (1-thread decisions interleaved), median ms:\n\n| phase | {} | {} | ratio |\n|---|---|---|---|\n",
+            c.first, c.second
+        ));
+        for (name, a, b, ratio) in &c.phases {
+            t.push_str(&format!("| {name} | {a:.2} | {b:.2} | {ratio:.3} |\n"));
+        }
+        t.push_str(&format!(
+            "| decisions/s, 1 thread (ratio) | | | {:.3} |\n",
+            c.decisions_per_second_ratio
+        ));
+    }
     t
 }
 
@@ -493,7 +655,11 @@ fn write_chart(r: &Report, out: &Path) -> Result<()> {
     for (si, s) in r.settings.iter().enumerate() {
         for p in &s.phases {
             bars.push(Bar {
-                label: format!("{}: {}", if si == 0 { "goal" } else { "explore" }, p.name),
+                label: if r.settings.len() <= 2 {
+                    format!("{}: {}", if si == 0 { "goal" } else { "explore" }, p.name)
+                } else {
+                    format!("{}: {}", s.name, p.name)
+                },
                 value: p.median_ms,
                 lo: p.p10_ms,
                 hi: p.p90_ms,
