@@ -84,19 +84,20 @@ fn every_exploration_config_loads_and_lists_its_plans() {
     }
 }
 
-/// The fast configs are the beyond configs with warm-started inference and nothing else; the
-/// paper and beyond configs keep the paper's cold start.
+/// The fast configs are the beyond configs with a third of the epochs at three times the
+/// learning rate and nothing else; no shipped config uses warm start (measured, not kept).
 #[test]
-fn fast_configs_are_the_beyond_configs_with_warm_start() {
+fn fast_configs_are_the_beyond_configs_with_fewer_larger_steps() {
     let dir = repo().join("configs/goal_seeking");
     let (paper, _) = load_goal_search(Some(&dir.join("paper.json"))).unwrap();
     let (beyond, _) = load_goal_search(Some(&dir.join("beyond.json"))).unwrap();
     let (fast, _) = load_goal_search(Some(&dir.join("fast.json"))).unwrap();
-    assert_eq!(paper.settings.svi.warm_start, None);
-    assert_eq!(beyond.settings.svi.warm_start, None);
+    for c in [&paper, &beyond, &fast] {
+        assert_eq!(c.settings.svi.warm_start, None, "{}", c.name);
+    }
     let mut f = fast.settings.clone();
-    assert!(f.svi.warm_start.is_some(), "fast.json without warm start");
-    f.svi.warm_start = None;
+    assert_eq!((f.svi.epochs, f.svi.initial_lr), (70, 0.15));
+    (f.svi.epochs, f.svi.initial_lr) = (200, 0.05);
     assert_eq!(f, beyond.settings);
     assert_eq!(fast.scenarios, beyond.scenarios);
     assert_eq!((fast.runs, fast.seed), (beyond.runs, beyond.seed));
@@ -108,15 +109,22 @@ fn fast_configs_are_the_beyond_configs_with_warm_start() {
     for (fast_name, beyond_name) in [
         ("AR fast", "AR 200 epochs"),
         ("AR informative fast", "AR informative 200 epochs"),
-        ("AR small informative fast", "AR small informative 200 epochs"),
+        (
+            "AR small informative fast",
+            "AR small informative 200 epochs",
+        ),
     ] {
         let m = fast.methods.iter().find(|m| m.name == fast_name).unwrap();
-        let b = beyond.methods.iter().find(|m| m.name == beyond_name).unwrap();
+        let b = beyond
+            .methods
+            .iter()
+            .find(|m| m.name == beyond_name)
+            .unwrap();
         let mut s = m.settings.clone();
-        assert!(s.svi.warm_start.is_some(), "{fast_name} without warm start");
-        s.svi.warm_start = None;
+        assert_eq!((s.svi.epochs, s.svi.initial_lr), (70, 0.15), "{fast_name}");
+        (s.svi.epochs, s.svi.initial_lr) = (200, 0.05);
         assert_eq!(s, b.settings, "{fast_name}");
-        assert_eq!(b.settings.svi.warm_start, None);
+        assert_eq!(s.svi.warm_start, None);
     }
     assert_eq!(fast.seed, beyond.seed);
     assert_eq!(

@@ -2,9 +2,10 @@
 //! the paper's C_shape scenario, single-threaded, with the paper's parameters. The first decision
 //! runs Algorithm A1 (CA, SR, SRP, SRE); a second group measures a decision with two impasses
 //! (A1 -> A2 -> A3: 9 mechanisms), as in Figure 7's upper bound. A third measures the first
-//! decision with 200 SVI epochs (the beyond-the-paper budget). A fourth measures the second
-//! decision of `configs/goal_seeking/fast.json`'s inference (200 epochs cold, then warm starts of
-//! 40 epochs from the previous decision's guides), and a fifth the first decision with the map
+//! decision with 200 SVI epochs (the beyond-the-paper budget). A fourth measures the first
+//! decision with `configs/goal_seeking/fast.json`'s budget (70 epochs at initial_lr 0.15), a fifth
+//! the second decision with warm-started inference (`svi.warm_start`: 200 epochs cold, then 40
+//! from the previous decision's guides; measured, not used by any config), and a sixth the first decision with the map
 //! sampled by the plain traversal (`LidarPerception::sample_memory_uncached`, the code before
 //! the per-decision map cache) for the ratio in the same run.
 
@@ -12,9 +13,11 @@ use appraise_affect::{
     AffectiveController, Controller, DecisionInput, ResponseConfig, SviEvaluator,
 };
 use appraise_gridworld::{RasterOptions, World, load_floor_plan};
-use appraise_idiom::{DecisionModel, DecisionRng, IsoGaussian, PerceptionModel, PlanningModel, Scalar};
-use appraise_svi::WarmStart;
+use appraise_idiom::{
+    DecisionModel, DecisionRng, IsoGaussian, PerceptionModel, PlanningModel, Scalar,
+};
 use appraise_nav::{LidarPerception, NavSettings, planning_model};
+use appraise_svi::WarmStart;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{SVector, Vector2};
 use std::hint::black_box;
@@ -28,7 +31,12 @@ impl PerceptionModel<2> for Uncached<'_> {
     fn sample_contexts(&self, count: usize, rng: &mut DecisionRng, out: &mut Vec<u16>) {
         self.0.sample_contexts(count, rng, out)
     }
-    fn sample_memory(&self, c: &u16, s: &SVector<f64, 2>, rng: &mut DecisionRng) -> Self::MemorySample {
+    fn sample_memory(
+        &self,
+        c: &u16,
+        s: &SVector<f64, 2>,
+        rng: &mut DecisionRng,
+    ) -> Self::MemorySample {
         self.0.sample_memory_uncached(c, s, rng)
     }
     fn sample_reading<S: Scalar>(
@@ -119,7 +127,20 @@ fn bench(c: &mut Criterion) {
         });
     }
 
-    // fast.json's inference: a cold first decision at 200 epochs, then the decision timed is a
+    // fast.json's budget.
+    let mut svi70 = settings.svi.clone();
+    (svi70.epochs, svi70.initial_lr) = (70, 0.15);
+    let evaluator70 = SviEvaluator::new(&decision, svi70).unwrap();
+    c.bench_function("decision_c_shape/first_decision_A1_70_epochs_fast", |b| {
+        b.iter(|| {
+            seed += 1;
+            let mut controller = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
+            let input = DecisionInput { seed, ..input };
+            pool.install(|| black_box(controller.decide(&input, &evaluator70)))
+        })
+    });
+
+    // Warm-started inference: a cold first decision at 200 epochs, then the decision timed is a
     // warm start of 40 epochs from the guides of the first (same place, same mechanisms).
     let mut svi_fast = settings.svi.clone();
     svi_fast.epochs = 200;
@@ -130,14 +151,17 @@ fn bench(c: &mut Criterion) {
     let evaluator_fast = SviEvaluator::new(&decision, svi_fast).unwrap();
     let mut warmed = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
     pool.install(|| warmed.decide(&input, &evaluator_fast));
-    c.bench_function("decision_c_shape/second_decision_A1_warm_start_40_epochs", |b| {
-        b.iter(|| {
-            seed += 1;
-            let mut controller = warmed.clone();
-            let input = DecisionInput { seed, ..input };
-            pool.install(|| black_box(controller.decide(&input, &evaluator_fast)))
-        })
-    });
+    c.bench_function(
+        "decision_c_shape/second_decision_A1_warm_start_40_epochs",
+        |b| {
+            b.iter(|| {
+                seed += 1;
+                let mut controller = warmed.clone();
+                let input = DecisionInput { seed, ..input };
+                pool.install(|| black_box(controller.decide(&input, &evaluator_fast)))
+            })
+        },
+    );
 
     // The first decision with the map sampled by the plain traversal.
     let uncached = Uncached(perception.clone());

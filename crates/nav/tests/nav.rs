@@ -228,7 +228,11 @@ fn cached_map_samples_equal_the_plain_traversal_and_draws() {
         let cached = p.sample_memory(&ctx, &state, &mut a);
         let plain = p.sample_memory_uncached(&ctx, &state, &mut b);
         assert_eq!(cached, plain, "beam {ctx} from {state:?}");
-        assert_eq!(a.next_u64(), b.next_u64(), "random draws differ: beam {ctx} from {state:?}");
+        assert_eq!(
+            a.next_u64(),
+            b.next_u64(),
+            "random draws differ: beam {ctx} from {state:?}"
+        );
         if cached.is_some() {
             hits += 1;
         } else {
@@ -283,13 +287,19 @@ fn warm_started_episode_is_warm_and_the_same_on_one_and_two_threads() {
         })
     };
     let (cold_path, cold) = run(&settings, 1);
-    assert!(cold.iter().flatten().all(|(_, w)| !w), "warm without the option");
+    assert!(
+        cold.iter().flatten().all(|(_, w)| !w),
+        "warm without the option"
+    );
     settings.svi.warm_start = Some(WarmStart {
         epochs: 10,
         reset_concentration: false,
     });
     let (path, warm) = run(&settings, 1);
-    assert!(warm[0].iter().all(|(_, w)| !w), "the first decision starts cold");
+    assert!(
+        warm[0].iter().all(|(_, w)| !w),
+        "the first decision starts cold"
+    );
     for (step, evals) in warm.iter().enumerate().skip(1) {
         for (name, w) in evals {
             let before = warm[step - 1].iter().any(|(n, _)| n == name);

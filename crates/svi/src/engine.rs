@@ -249,7 +249,8 @@ where
                 let base = k * per_component;
                 for j in 0..per_component {
                     let i = 2 * (base + j);
-                    (samples[j], lqs[j]) = family.sample_with_log_prob([theta[i], theta[i + 1]], rng);
+                    (samples[j], lqs[j]) =
+                        family.sample_with_log_prob([theta[i], theta[i + 1]], rng);
                     z_a[j / DA][j % DA] = Grad::<N>::variable(samples[j].z, j);
                 }
                 let mut log_att =

@@ -43,7 +43,11 @@ pub trait UnitFamily: Send + Sync + std::fmt::Debug {
     /// A reparameterised sample and `log q` at it, in one call so a family can share the work
     /// between the two (the SVI loop needs both). Same values and random draws as
     /// [`sample`](Self::sample) followed by [`log_prob`](Self::log_prob).
-    fn sample_with_log_prob(&self, theta: [f64; 2], rng: &mut DecisionRng) -> (UnitSample, UnitLogProb) {
+    fn sample_with_log_prob(
+        &self,
+        theta: [f64; 2],
+        rng: &mut DecisionRng,
+    ) -> (UnitSample, UnitLogProb) {
         let s = self.sample(theta, rng);
         (s, self.log_prob(theta, s.z))
     }

@@ -469,7 +469,11 @@ fn warm_start_shifts_the_previous_guide_by_one_step_and_runs_its_own_epochs() {
         past_states: &[],
     };
     let mut rng = stream_rng(1, 0);
-    let goal = target_for(&robot, IsoGaussian::new(Vector2::new(3.0, 0.0), 0.5 / 3.0), &mut rng);
+    let goal = target_for(
+        &robot,
+        IsoGaussian::new(Vector2::new(3.0, 0.0), 0.5 / 3.0),
+        &mut rng,
+    );
     let sr = StandardMechanism::state_reach(goal);
     let cold = Svi::new(&decision, &sr).run(&mut stream_rng(2, 2)).unwrap();
     assert!(!cold.warm_started);
@@ -565,7 +569,10 @@ fn warm_start_with_reset_concentration_keeps_the_mean_at_the_initial_concentrati
         for h in 0..2 {
             for (k, want) in expect.iter().enumerate() {
                 let got = e.guide[4 * h + k].exp();
-                assert!((got - want).abs() < 1e-9 * want, "reset {reset}: {got} vs {want}");
+                assert!(
+                    (got - want).abs() < 1e-9 * want,
+                    "reset {reset}: {got} vs {want}"
+                );
             }
         }
     }

@@ -267,7 +267,10 @@ fn run_interleaved(ss: &[&Setting], n: usize, seed: u64) -> Result<Vec<(Vec<Samp
             o.push(r.next()?);
         }
     }
-    Ok(out.into_iter().zip(runners.iter().map(|r| r.wall)).collect())
+    Ok(out
+        .into_iter()
+        .zip(runners.iter().map(|r| r.wall))
+        .collect())
 }
 
 fn quantile(v: &[f64], q: f64) -> f64 {
@@ -545,7 +548,14 @@ fn run() -> Result<ExitCode> {
                     .phases
                     .iter()
                     .zip(&b.phases)
-                    .map(|(p, q)| (p.name.clone(), p.median_ms, q.median_ms, q.median_ms / p.median_ms))
+                    .map(|(p, q)| {
+                        (
+                            p.name.clone(),
+                            p.median_ms,
+                            q.median_ms,
+                            q.median_ms / p.median_ms,
+                        )
+                    })
                     .collect(),
                 decisions_per_second_ratio: b.decisions_per_second_single_thread
                     / a.decisions_per_second_single_thread,
