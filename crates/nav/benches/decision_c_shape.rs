@@ -5,65 +5,18 @@
 //! decision with 200 SVI epochs (the beyond-the-paper budget). A fourth measures the first
 //! decision with `configs/goal_seeking/fast.json`'s budget (70 epochs at initial_lr 0.15), a fifth
 //! the second decision with warm-started inference (`svi.warm_start`: 200 epochs cold, then 40
-//! from the previous decision's guides; measured, not used by any config), and a sixth the first decision with the map
-//! sampled by the plain traversal (`LidarPerception::sample_memory_uncached`, the code before
-//! the per-decision map cache) for the ratio in the same run.
+//! from the previous decision's guides; measured, not used by any config).
 
 use appraise_affect::{
     AffectiveController, Controller, DecisionInput, ResponseConfig, SviEvaluator,
 };
 use appraise_gridworld::{RasterOptions, World, load_floor_plan};
-use appraise_idiom::{
-    DecisionModel, DecisionRng, IsoGaussian, PerceptionModel, PlanningModel, Scalar,
-};
+use appraise_idiom::{DecisionModel, IsoGaussian, PlanningModel};
 use appraise_nav::{LidarPerception, NavSettings, planning_model};
 use appraise_svi::WarmStart;
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::{SVector, Vector2};
+use nalgebra::Vector2;
 use std::hint::black_box;
-
-/// The lidar perception with the map sampled by the plain traversal (no per-decision cache).
-struct Uncached<'m>(LidarPerception<'m>);
-
-impl PerceptionModel<2> for Uncached<'_> {
-    type Context = u16;
-    type MemorySample = Option<[f64; 2]>;
-    fn sample_contexts(&self, count: usize, rng: &mut DecisionRng, out: &mut Vec<u16>) {
-        self.0.sample_contexts(count, rng, out)
-    }
-    fn sample_memory(
-        &self,
-        c: &u16,
-        s: &SVector<f64, 2>,
-        rng: &mut DecisionRng,
-    ) -> Self::MemorySample {
-        self.0.sample_memory_uncached(c, s, rng)
-    }
-    fn sample_reading<S: Scalar>(
-        &self,
-        c: &u16,
-        m: &Self::MemorySample,
-        s: &SVector<S, 2>,
-        rng: &mut DecisionRng,
-    ) -> S {
-        self.0.sample_reading(c, m, s, rng)
-    }
-    fn reading_log_likelihood<S: Scalar>(
-        &self,
-        r: f64,
-        c: &u16,
-        m: &Self::MemorySample,
-        s: &SVector<S, 2>,
-    ) -> S {
-        self.0.reading_log_likelihood(r, c, m, s)
-    }
-    fn sample_prior_reading(&self, c: &u16, rng: &mut DecisionRng) -> f64 {
-        self.0.sample_prior_reading(c, rng)
-    }
-    fn constraint_indicator<S: Scalar>(&self, reading: S) -> S {
-        self.0.constraint_indicator(reading)
-    }
-}
 
 fn bench(c: &mut Criterion) {
     let pool = rayon::ThreadPoolBuilder::new()
@@ -162,24 +115,6 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
-
-    // The first decision with the map sampled by the plain traversal.
-    let uncached = Uncached(perception.clone());
-    let decision_uncached = DecisionModel {
-        planning: &model,
-        perception: &uncached,
-        params: &settings.appraisal,
-        past_states: &[],
-    };
-    let evaluator_uncached = SviEvaluator::new(&decision_uncached, settings.svi.clone()).unwrap();
-    c.bench_function("decision_c_shape/first_decision_A1_uncached_map", |b| {
-        b.iter(|| {
-            seed += 1;
-            let mut controller = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
-            let input = DecisionInput { seed, ..input };
-            pool.install(|| black_box(controller.decide(&input, &evaluator_uncached)))
-        })
-    });
 
     // Drive a run into the C until a decision with two impasses (A1 -> A2 -> A3) comes up, then
     // time that decision again and again from a clone of the controller and world.

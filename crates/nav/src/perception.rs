@@ -1,11 +1,12 @@
 //! The lidar perception model on the robot's belief map.
 
-use appraise_gridworld::{OccupancyGrid, disc_collides, traverse_ray};
+use appraise_gridworld::{
+    FrontierSearch, OccupancyGrid, disc_collides, nearest_frontier_path, traverse_ray,
+};
 use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
 use appraise_idiom::{DecisionRng, PerceptionModel, Scalar, sample_distinct_indices};
 use nalgebra::SVector;
 use rand::RngExt;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 /// A 360-beam lidar reasoning over the belief map (docs/reference-notes.md "Appraisals"):
 ///
@@ -16,21 +17,50 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// * the reading is the distance from the position to the hit cell's centre under the
 ///   [`RangeLikelihood`] beam model (range maximum when nothing is hit);
 /// * `I_c = σ(P_z_C_scale · (reading − d_min))` with `d_min = robot_radius + distance_buffer`.
-///
-/// Map samples walk the beam over a per-decision cache of the belief map, one bit per cell
-/// ("not known free") packed in 8 × 8-cell tiles filled on first use, so the free cells the beam
-/// crosses cost a bit test in a few kilobytes instead of a load from the whole map; the cells
-/// visited, the values sampled and the random draws are those of the plain traversal
-/// ([`sample_memory_uncached`](Self::sample_memory_uncached)).
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct LidarPerception<'m> {
     belief: &'m OccupancyGrid,
-    tiles: NonFreeTiles,
     directions: Vec<f64>,
     /// The beam model.
     pub likelihood: RangeLikelihood,
     /// The constraint indicator.
     pub indicator: LogisticIndicator,
+    frontier: Option<FrontierWay>,
+    reading: BeamReading,
+}
+
+/// Where the reference code reads the beams differently (docs/reference-notes.md Corrections 2,
+/// 6 and 11; see [`LidarSettings`](crate::LidarSettings)). The default is the paper as printed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BeamReading {
+    /// Information gain scores readings under the hit model alone (Corrections 2).
+    pub information_hit_only: bool,
+    /// Distances to a sampled obstacle end where the beam enters its cell (Corrections 6).
+    pub distance_to_cell_entry: bool,
+    /// The probability that a map sample finds a known wall occupied (Corrections 11).
+    pub wall_belief: f64,
+}
+
+impl Default for BeamReading {
+    fn default() -> Self {
+        Self {
+            information_hit_only: false,
+            distance_to_cell_entry: false,
+            wall_belief: 1.0,
+        }
+    }
+}
+
+/// How [`LidarPerception::way_to_information`] finds the way to the nearest frontier (beyond the
+/// paper; see [`NavSettings::frontier`](crate::NavSettings::frontier)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrontierWay {
+    /// The search (its clearance includes the robot's radius).
+    pub search: FrontierSearch,
+    /// The clearance of a second search when the first finds no frontier (the robot's radius).
+    pub fallback_clearance: f64,
+    /// The distance between the states of the way handed out (metres).
+    pub spacing: f64,
 }
 
 impl<'m> LidarPerception<'m> {
@@ -47,57 +77,24 @@ impl<'m> LidarPerception<'m> {
             .collect();
         Self {
             belief,
-            tiles: NonFreeTiles::new(belief),
             directions,
             likelihood,
             indicator,
+            frontier: None,
+            reading: BeamReading::default(),
         }
     }
 
-    /// [`PerceptionModel::sample_memory`] by the plain traversal of the belief map, without the
-    /// per-decision cache: the same cells, values and random draws, only slower (the reference
-    /// the cache is tested and benchmarked against).
-    pub fn sample_memory_uncached(
-        &self,
-        ctx: &u16,
-        state: &SVector<f64, 2>,
-        rng: &mut DecisionRng,
-    ) -> Option<[f64; 2]> {
-        let spec = &self.belief.spec;
-        let mut hit = None;
-        // The tile of the last cell and its word: consecutive cells mostly share a tile.
-        let mut tile = usize::MAX;
-        let mut word = 0u64;
-        traverse_ray(
-            spec,
-            [state[0], state[1]],
-            self.directions[*ctx as usize],
-            self.likelihood.range,
-            |ix, iy, _| {
-                if spec.contains_cell(ix, iy) {
-                    let (x, y) = (ix as usize, iy as usize);
-                    let t = (y >> 3) * self.tiles.tiles_x + (x >> 3);
-                    if t != tile {
-                        tile = t;
-                        word = self.tiles.word(t, self.belief);
-                    }
-                    if (word >> (((y & 7) << 3) | (x & 7))) & 1 == 0 {
-                        // Known free (`p <= 0`): the plain traversal passes it without a draw.
-                        return true;
-                    }
-                }
-                let p = self.belief.get_i64(ix, iy);
-                if p <= 0.0 {
-                    return true;
-                }
-                if p >= 1.0 || rng.random::<f32>() < p {
-                    hit = Some(spec.cell_center_i64(ix, iy));
-                    return false;
-                }
-                true
-            },
-        );
-        hit
+    /// The same perception with the beams read as `reading` says.
+    pub fn with_reading(mut self, reading: BeamReading) -> Self {
+        self.reading = reading;
+        self
+    }
+
+    /// The same perception with frontier search on (`Some`) or off (beyond the paper).
+    pub fn with_frontier(mut self, frontier: Option<FrontierWay>) -> Self {
+        self.frontier = frontier;
+        self
     }
 
     /// Number of beams.
@@ -128,18 +125,28 @@ impl PerceptionModel<2> for LidarPerception<'_> {
     ) -> Option<[f64; 2]> {
         let spec = &self.belief.spec;
         let mut hit = None;
+        let direction = self.directions[*ctx as usize];
+        let wall = self.reading.wall_belief as f32;
         traverse_ray(
             spec,
             [state[0], state[1]],
-            self.directions[*ctx as usize],
+            direction,
             self.likelihood.range,
-            |ix, iy, _| {
-                let p = self.belief.get_i64(ix, iy);
+            |ix, iy, t| {
+                let mut p = self.belief.get_i64(ix, iy);
                 if p <= 0.0 {
                     return true;
                 }
+                if p >= 1.0 {
+                    p = wall;
+                }
                 if p >= 1.0 || rng.random::<f32>() < p {
-                    hit = Some(spec.cell_center_i64(ix, iy));
+                    hit = Some(if self.reading.distance_to_cell_entry {
+                        let (s, c) = direction.sin_cos();
+                        [state[0] + t * c, state[1] + t * s]
+                    } else {
+                        spec.cell_center_i64(ix, iy)
+                    });
                     return false;
                 }
                 true
@@ -165,8 +172,17 @@ impl PerceptionModel<2> for LidarPerception<'_> {
         memory: &Option<[f64; 2]>,
         state: &SVector<S, 2>,
     ) -> S {
-        self.likelihood
-            .log_likelihood(reading, self.distance(memory, state))
+        let d = self.distance(memory, state);
+        if self.reading.information_hit_only {
+            let hit = RangeLikelihood {
+                p_hit: 1.0,
+                p_rand: 0.0,
+                ..self.likelihood
+            };
+            hit.log_likelihood(reading, d)
+        } else {
+            self.likelihood.log_likelihood(reading, d)
+        }
     }
 
     fn sample_prior_reading(&self, _ctx: &u16, rng: &mut DecisionRng) -> f64 {
@@ -189,73 +205,34 @@ impl PerceptionModel<2> for LidarPerception<'_> {
             !disc_collides(self.belief, [p.x, p.y], r)
         })
     }
-}
 
-impl Clone for LidarPerception<'_> {
-    /// A clone with an empty cache (it fills again on use).
-    fn clone(&self) -> Self {
-        Self {
-            belief: self.belief,
-            tiles: NonFreeTiles::new(self.belief),
-            directions: self.directions.clone(),
-            likelihood: self.likelihood,
-            indicator: self.indicator,
-        }
-    }
-}
-
-/// One bit per cell of a belief map, set where the cell is not known free (`!(p <= 0)`, NaN
-/// included), in 8 × 8-cell tiles of one `u64` each (bit `8·(y mod 8) + x mod 8`), each tile
-/// filled from the map the first time a beam enters it. Parallel evaluations share it; two
-/// threads filling one tile write the same word.
-struct NonFreeTiles {
-    tiles_x: usize,
-    words: Vec<AtomicU64>,
-    /// One bit per tile: filled.
-    filled: Vec<AtomicU64>,
-}
-
-impl NonFreeTiles {
-    fn new(grid: &OccupancyGrid) -> Self {
-        let tiles_x = grid.spec.width.div_ceil(8);
-        let n = tiles_x * grid.spec.height.div_ceil(8);
-        Self {
-            tiles_x,
-            words: (0..n).map(|_| AtomicU64::new(0)).collect(),
-            filled: (0..n.div_ceil(64)).map(|_| AtomicU64::new(0)).collect(),
-        }
-    }
-
-    /// The word of tile `t` (filled from `grid` if it is not yet).
-    #[inline]
-    fn word(&self, t: usize, grid: &OccupancyGrid) -> u64 {
-        let flag = 1u64 << (t & 63);
-        if self.filled[t >> 6].load(Ordering::Acquire) & flag != 0 {
-            return self.words[t].load(Ordering::Relaxed);
-        }
-        let spec = &grid.spec;
-        let (x0, y0) = ((t % self.tiles_x) * 8, (t / self.tiles_x) * 8);
-        let mut w = 0u64;
-        for y in y0..(y0 + 8).min(spec.height) {
-            for x in x0..(x0 + 8).min(spec.width) {
-                // Negated so that NaN counts as not free, as in the traversal's `p <= 0` test.
-                #[allow(clippy::neg_cmp_op_on_partial_ord)]
-                if !(grid.cells[spec.index(x, y)] <= 0.0) {
-                    w |= 1 << (((y & 7) << 3) | (x & 7));
-                }
+    /// The way to the nearest frontier of the belief map
+    /// ([`appraise_gridworld::nearest_frontier_path`]), as states every `spacing` metres of arc
+    /// length after the robot's own cell, ending at the frontier cell; `None` without frontier
+    /// search or without a reachable frontier.
+    fn way_to_information(&self, from: &SVector<f64, 2>) -> Option<Vec<SVector<f64, 2>>> {
+        let f = self.frontier.as_ref()?;
+        let from = [from.x, from.y];
+        let path = nearest_frontier_path(self.belief, from, &f.search).or_else(|| {
+            let mut search = f.search;
+            search.clearance = f.fallback_clearance;
+            nearest_frontier_path(self.belief, from, &search)
+        })?;
+        let mut way = Vec::new();
+        let mut arc = 0.0;
+        let mut next = f.spacing;
+        for w in path.waypoints.windows(2) {
+            arc += (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+            if arc >= next {
+                way.push(SVector::<f64, 2>::new(w[1][0], w[1][1]));
+                next = arc + f.spacing;
             }
         }
-        self.words[t].store(w, Ordering::Relaxed);
-        self.filled[t >> 6].fetch_or(flag, Ordering::Release);
-        w
-    }
-}
-
-impl std::fmt::Debug for NonFreeTiles {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("NonFreeTiles")
-            .field("tiles", &self.words.len())
-            .finish_non_exhaustive()
+        let last = *path.waypoints.last().expect("a way has a cell");
+        if way.last().is_none_or(|p| (p.x, p.y) != (last[0], last[1])) {
+            way.push(SVector::<f64, 2>::new(last[0], last[1]));
+        }
+        Some(way)
     }
 }
 
@@ -275,5 +252,216 @@ impl LidarPerception<'_> {
             }
             None => S::from(self.likelihood.range),
         }
+    }
+}
+
+#[cfg(test)]
+mod frontier_tests {
+    use super::*;
+    use appraise_gridworld::{FREE, GridSpec, OCCUPIED, UNKNOWN};
+    use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
+
+    /// A known 2 m x 2 m room walled on three sides, open to unknown space at x >= 2 m.
+    fn room() -> OccupancyGrid {
+        let spec = GridSpec {
+            width: 100,
+            height: 50,
+            resolution: 25.0,
+            origin: [0.0, 0.0],
+        };
+        let mut g = OccupancyGrid::filled(spec, UNKNOWN);
+        for iy in 0..50 {
+            for ix in 0..50 {
+                let wall = ix < 3 || !(3..47).contains(&iy);
+                g.set(ix, iy, if wall { OCCUPIED } else { FREE });
+            }
+        }
+        g
+    }
+
+    fn lidar(g: &OccupancyGrid) -> LidarPerception<'_> {
+        LidarPerception::new(
+            g,
+            360,
+            RangeLikelihood {
+                range: 2.0,
+                sigma_hit: 0.1,
+                p_hit: 0.99999,
+                p_rand: 1e-5,
+            },
+            LogisticIndicator {
+                scale: 500.0,
+                d_min: 0.2,
+            },
+        )
+    }
+
+    #[test]
+    fn the_way_to_information_ends_at_the_frontier_in_evenly_spaced_states() {
+        let g = room();
+        let from = SVector::<f64, 2>::new(0.5, 1.0);
+        // Off by default: the paper's perception knows of no such way.
+        assert!(lidar(&g).way_to_information(&from).is_none());
+        let way = FrontierWay {
+            search: FrontierSearch {
+                clearance: 0.25,
+                prefer: 0.5,
+                centring: 4.0,
+                min_cluster_cells: 5,
+                lookahead: 0.5,
+            },
+            fallback_clearance: 0.2,
+            spacing: 0.5,
+        };
+        let p = lidar(&g).with_frontier(Some(way));
+        let states = p
+            .way_to_information(&from)
+            .expect("the open side is a frontier");
+        let last = states.last().unwrap();
+        assert!((1.96..2.0).contains(&last.x), "{last:?}");
+        assert!(states.len() >= 3, "{states:?}");
+        for w in states.windows(2) {
+            let d = (w[1] - w[0]).norm();
+            assert!(d <= 0.5 * std::f64::consts::SQRT_2 + 1e-9, "{d}");
+        }
+        // A fully known map has no frontier.
+        let mut known = g.clone();
+        for c in known.cells.iter_mut() {
+            if *c == UNKNOWN {
+                *c = OCCUPIED;
+            }
+        }
+        assert!(
+            lidar(&known)
+                .with_frontier(Some(way))
+                .way_to_information(&from)
+                .is_none()
+        );
+    }
+}
+
+#[cfg(test)]
+mod reference_reading_tests {
+    use super::*;
+    use crate::{NavSettings, planning_model, progress_memory};
+    use appraise_gridworld::{FREE, GridSpec, OCCUPIED};
+    use appraise_idiom::{PlanningModel, stream_rng};
+
+    /// A free 4 m x 1 m strip with a known wall column at x in [2, 2.04).
+    fn strip() -> OccupancyGrid {
+        let spec = GridSpec {
+            width: 100,
+            height: 25,
+            resolution: 25.0,
+            origin: [0.0, 0.0],
+        };
+        let mut g = OccupancyGrid::filled(spec, FREE);
+        for iy in 0..25 {
+            g.set(50, iy, OCCUPIED);
+        }
+        g
+    }
+
+    fn lidar(g: &OccupancyGrid, reading: BeamReading) -> LidarPerception<'_> {
+        let s = NavSettings::paper_goal_seeking();
+        LidarPerception::new(g, 360, s.range_likelihood(), s.indicator()).with_reading(reading)
+    }
+
+    const EAST: u16 = 0;
+
+    /// Corrections 6: the hit is where the beam enters the wall cell (x = 2.00), not its centre
+    /// (x = 2.02).
+    #[test]
+    fn distance_to_cell_entry_measures_to_where_the_beam_enters() {
+        let g = strip();
+        let from = SVector::<f64, 2>::new(1.0, 0.5);
+        let mut rng = stream_rng(1, 0);
+        let centre = lidar(&g, BeamReading::default()).sample_memory(&EAST, &from, &mut rng);
+        let entry = lidar(
+            &g,
+            BeamReading {
+                distance_to_cell_entry: true,
+                ..BeamReading::default()
+            },
+        )
+        .sample_memory(&EAST, &from, &mut rng);
+        assert!((centre.unwrap()[0] - 2.02).abs() < 1e-9, "{centre:?}");
+        assert!((entry.unwrap()[0] - 2.0).abs() < 1e-9, "{entry:?}");
+    }
+
+    /// Corrections 11: with walls at 0.99 a map sample passes a known wall about 1 % of the
+    /// time; at 1 never.
+    #[test]
+    fn wall_belief_below_one_lets_map_samples_pass_known_walls() {
+        let g = strip();
+        let from = SVector::<f64, 2>::new(1.0, 0.5);
+        let passes = |wall_belief: f64| {
+            let p = lidar(
+                &g,
+                BeamReading {
+                    wall_belief,
+                    ..BeamReading::default()
+                },
+            );
+            let mut rng = stream_rng(2, 0);
+            (0..20_000)
+                .filter(|_| {
+                    p.sample_memory(&EAST, &from, &mut rng)
+                        .is_none_or(|h| h[0] > 2.04)
+                })
+                .count()
+        };
+        assert_eq!(passes(1.0), 0);
+        let n = passes(0.99);
+        assert!((120..280).contains(&n), "{n} of 20000");
+    }
+
+    /// Corrections 2: under the hit model alone a reading far from the sampled distance costs
+    /// hundreds of nats; the mixture floors it near log(P_rand / range).
+    #[test]
+    fn information_hit_only_drops_the_random_floor() {
+        let g = strip();
+        let from = SVector::<f64, 2>::new(1.0, 0.5);
+        let memory = Some([2.02, 0.5]);
+        let mixture = lidar(&g, BeamReading::default());
+        let hit_only = lidar(
+            &g,
+            BeamReading {
+                information_hit_only: true,
+                ..BeamReading::default()
+            },
+        );
+        let l_mix: f64 = mixture.reading_log_likelihood(3.5, &EAST, &memory, &from);
+        let l_hit: f64 = hit_only.reading_log_likelihood(3.5, &EAST, &memory, &from);
+        assert!(l_mix > -14.0, "{l_mix}");
+        assert!(l_hit < -100.0, "{l_hit}");
+        // Near the sampled distance the two agree (the hit term dominates the mixture).
+        let near_mix: f64 = mixture.reading_log_likelihood(1.0, &EAST, &memory, &from);
+        let near_hit: f64 = hit_only.reading_log_likelihood(1.0, &EAST, &memory, &from);
+        assert!((near_mix - near_hit).abs() < 1e-3);
+    }
+
+    /// Corrections 12: progress memory holds the current state first when asked.
+    #[test]
+    fn progress_memory_can_include_the_current_state() {
+        let mut s = NavSettings::paper_goal_seeking();
+        let model = planning_model(&s, [3.0, 0.0]);
+        let history = [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]];
+        let xs = |s: &NavSettings| -> Vec<f64> {
+            progress_memory(s, &model, &history, [3.0, 0.0])
+                .iter()
+                .map(|g| g.mean.x)
+                .collect()
+        };
+        assert_eq!(xs(&s), vec![2.0, 1.0, 0.0]);
+        s.progress_memory_includes_current = true;
+        assert_eq!(xs(&s), vec![3.0, 2.0, 1.0, 0.0]);
+        assert_eq!(
+            progress_memory(&s, &model, &history, [3.0, 0.0])[0].sd,
+            model.current_state().sd
+        );
+        // Corrections 5: nothing remembered at decision 3 (three past positions) and 4.
+        s.progress_reference_slice = true;
+        assert!(xs(&s).is_empty());
     }
 }

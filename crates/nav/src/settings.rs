@@ -1,7 +1,8 @@
 //! Validated settings of the navigation application.
 
+use crate::perception::{BeamReading, FrontierWay};
 use appraise_affect::ControllerSpec;
-use appraise_gridworld::WorldConfig;
+use appraise_gridworld::{FrontierSearch, WorldConfig};
 use appraise_idiom::AppraisalParams;
 use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
 use appraise_svi::SviConfig;
@@ -33,6 +34,29 @@ pub struct LidarSettings {
     pub p_hit: f64,
     /// `P_rand` (0.00001).
     pub p_rand: f64,
+    /// docs/reference-notes.md Corrections 2: information gain scores a reading under the
+    /// truncated-normal hit model alone (no `P_rand` floor), as the reference does; the
+    /// constraint readings keep the mixture. Default `false`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub information_hit_only: bool,
+    /// docs/reference-notes.md Corrections 6: the distance to a sampled obstacle is measured to
+    /// where the beam enters the hit cell (as the reference), not to the cell's centre. Default
+    /// `false`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub distance_to_cell_entry: bool,
+    /// docs/reference-notes.md Corrections 11: the probability with which a map sample finds a
+    /// known wall cell occupied (the reference stores walls as 100/101 = 0.990, so a sample
+    /// passes a known wall with probability 0.0099). Default 1.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub wall_belief: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
 }
 
 /// The robot.
@@ -71,6 +95,47 @@ pub struct NavSettings {
     pub explore_done_fraction: f64,
     /// Sub-steps of one motion (50).
     pub substeps: usize,
+    /// Beyond the paper: how the robot finds the way to the nearest frontier of its belief map
+    /// for frontier backtracking (`backtracking_target: "frontier"`); default off (the perception
+    /// knows of no such way, and frontier backtracking falls back to reappraised backtracking).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frontier: Option<FrontierSettings>,
+    /// docs/reference-notes.md Corrections 12: progress's memory holds the current state and the
+    /// `L − 1` before it (the reference's AKS-era code; `λ = Λ_p,min` on the current state), so
+    /// progress is active from the first decision. Default `false`: the last `L` states before
+    /// the current one.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub progress_memory_includes_current: bool,
+    /// docs/reference-notes.md Corrections 5: the reference's slice of past states starts at a
+    /// negative index at decisions `t = 3` and `t = 4` and comes out empty, so progress is 1
+    /// there; with this option progress remembers nothing at those two decisions. Default
+    /// `false`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub progress_reference_slice: bool,
+}
+
+/// The frontier search of [`NavSettings::frontier`] (beyond the paper).
+///
+/// The cheapest way over known-free cells from the robot to the nearest frontier (a known-free
+/// cell next to an unknown one, of a frontier cluster of at least `min_cluster_cells` cells) for
+/// a disc of radius `robot.radius + clearance_margin`, keeping to the middle of doors and
+/// corridors ([`appraise_gridworld::nearest_frontier_path`]); without one at that clearance the
+/// search is repeated at the robot's radius alone. The way is handed to the controller as
+/// states `spacing` metres apart ([`LidarPerception::way_to_information`](crate::LidarPerception)).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrontierSettings {
+    /// Clearance beyond the robot's radius that the way keeps from known walls (metres).
+    pub clearance_margin: f64,
+    /// Cells nearer than this to a known wall (metres) cost more on the way.
+    pub prefer: f64,
+    /// How much more a cell at the clearance costs than one at `prefer` (a factor `1 +
+    /// centring`).
+    pub centring: f64,
+    /// The smallest frontier cluster (cells) worth going to.
+    pub min_cluster_cells: usize,
+    /// The distance between the states of the way (metres).
+    pub spacing: f64,
 }
 
 /// A settings field that is out of range.
@@ -117,6 +182,9 @@ impl NavSettings {
                 sigma_hit: 0.1,
                 p_hit: 0.99999,
                 p_rand: 0.00001,
+                information_hit_only: false,
+                distance_to_cell_entry: false,
+                wall_belief: 1.0,
             },
             robot: RobotSettings {
                 radius: 0.35,
@@ -127,6 +195,9 @@ impl NavSettings {
             t_max: 400,
             explore_done_fraction: 0.95,
             substeps: 50,
+            frontier: None,
+            progress_memory_includes_current: false,
+            progress_reference_slice: false,
         }
     }
 
@@ -161,6 +232,9 @@ impl NavSettings {
         if !(self.lidar.p_rand.is_finite() && self.lidar.p_rand >= 0.0) {
             return Err(err("lidar.p_rand", "must be a finite number >= 0"));
         }
+        if !(self.lidar.wall_belief > 0.0 && self.lidar.wall_belief <= 1.0) {
+            return Err(err("lidar.wall_belief", "must be in (0, 1]"));
+        }
         positive("robot.radius", self.robot.radius)?;
         positive("robot.p_z_c_scale", self.robot.p_z_c_scale)?;
         if !(self.robot.distance_buffer.is_finite() && self.robot.distance_buffer >= 0.0) {
@@ -175,6 +249,22 @@ impl NavSettings {
         }
         if self.substeps == 0 {
             return Err(err("substeps", "must be at least 1"));
+        }
+        if let Some(f) = &self.frontier {
+            if !(f.clearance_margin.is_finite() && f.clearance_margin >= 0.0) {
+                return Err(err(
+                    "frontier.clearance_margin",
+                    "must be a finite number >= 0",
+                ));
+            }
+            positive("frontier.prefer", f.prefer)?;
+            if !(f.centring.is_finite() && f.centring >= 0.0) {
+                return Err(err("frontier.centring", "must be a finite number >= 0"));
+            }
+            if f.min_cluster_cells == 0 {
+                return Err(err("frontier.min_cluster_cells", "must be at least 1"));
+            }
+            positive("frontier.spacing", f.spacing)?;
         }
         Ok(())
     }
@@ -212,6 +302,31 @@ impl NavSettings {
 
     fn distance_buffer(&self) -> f64 {
         self.robot.distance_buffer
+    }
+
+    /// The frontier search of [`NavSettings::frontier`], if on: the clearances (with the
+    /// robot's radius) and the spacing of the way's states.
+    pub fn frontier_search(&self) -> Option<FrontierWay> {
+        self.frontier.as_ref().map(|f| FrontierWay {
+            search: FrontierSearch {
+                clearance: self.robot.radius + f.clearance_margin,
+                prefer: f.prefer,
+                centring: f.centring,
+                min_cluster_cells: f.min_cluster_cells,
+                lookahead: f.spacing,
+            },
+            fallback_clearance: self.robot.radius,
+            spacing: f.spacing,
+        })
+    }
+
+    /// The reference-code readings of the lidar ([`LidarSettings`], Corrections 2, 6 and 11).
+    pub fn beam_reading(&self) -> BeamReading {
+        BeamReading {
+            information_hit_only: self.lidar.information_hit_only,
+            distance_to_cell_entry: self.lidar.distance_to_cell_entry,
+            wall_belief: self.lidar.wall_belief,
+        }
     }
 
     /// Number of lidar beams.

@@ -42,11 +42,17 @@ pub struct SviConfig {
     /// How the executed plan is read off the posterior.
     #[serde(default = "default_plan_mode")]
     pub plan_mode: PlanMode,
+    /// docs/reference-notes.md Corrections 7: the reference's Pyro multiplies the learning rate
+    /// by `gamma^(1/epochs)` *before* each update (the first step already uses the decayed
+    /// rate: the rates over 30 steps sum to 0.726 instead of 0.766). Default `false`: the decay
+    /// follows each update, as the notes' planning model reads.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub decay_before_update: bool,
     /// Beyond the paper: start each mechanism's guide from its fitted guide of the previous
     /// decision, shifted by the executed step, and fit it for fewer epochs
     /// ([`WarmStart`]). `None` (the default, the paper's rule): every decision starts at the
     /// initial guide (`Beta(500, 500)`).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub warm_start: Option<WarmStart>,
 }
 
@@ -110,6 +116,7 @@ impl SviConfig {
             mixture_components: 1,
             guide: GuideFamily::paper(),
             plan_mode: PlanMode::Mean,
+            decay_before_update: false,
             warm_start: None,
         }
     }
