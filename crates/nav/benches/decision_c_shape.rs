@@ -2,7 +2,10 @@
 //! the paper's C_shape scenario, single-threaded, with the paper's parameters. The first decision
 //! runs Algorithm A1 (CA, SR, SRP, SRE); a second group measures a decision with two impasses
 //! (A1 -> A2 -> A3: 9 mechanisms), as in Figure 7's upper bound. A third measures the first
-//! decision with 200 SVI epochs (the beyond-the-paper budget).
+//! decision with 200 SVI epochs (the beyond-the-paper budget). A fourth measures the first
+//! decision with `configs/goal_seeking/fast.json`'s budget (70 epochs at initial_lr 0.15), a fifth
+//! the second decision with warm-started inference (`svi.warm_start`: 200 epochs cold, then 40
+//! from the previous decision's guides; measured, not used by any config).
 
 use appraise_affect::{
     AffectiveController, Controller, DecisionInput, ResponseConfig, SviEvaluator,
@@ -10,6 +13,7 @@ use appraise_affect::{
 use appraise_gridworld::{RasterOptions, World, load_floor_plan};
 use appraise_idiom::{DecisionModel, IsoGaussian, PlanningModel};
 use appraise_nav::{LidarPerception, NavSettings, planning_model};
+use appraise_svi::WarmStart;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector2;
 use std::hint::black_box;
@@ -75,6 +79,42 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+
+    // fast.json's budget.
+    let mut svi70 = settings.svi.clone();
+    (svi70.epochs, svi70.initial_lr) = (70, 0.15);
+    let evaluator70 = SviEvaluator::new(&decision, svi70).unwrap();
+    c.bench_function("decision_c_shape/first_decision_A1_70_epochs_fast", |b| {
+        b.iter(|| {
+            seed += 1;
+            let mut controller = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
+            let input = DecisionInput { seed, ..input };
+            pool.install(|| black_box(controller.decide(&input, &evaluator70)))
+        })
+    });
+
+    // Warm-started inference: a cold first decision at 200 epochs, then the decision timed is a
+    // warm start of 40 epochs from the guides of the first (same place, same mechanisms).
+    let mut svi_fast = settings.svi.clone();
+    svi_fast.epochs = 200;
+    svi_fast.warm_start = Some(WarmStart {
+        epochs: 40,
+        reset_concentration: false,
+    });
+    let evaluator_fast = SviEvaluator::new(&decision, svi_fast).unwrap();
+    let mut warmed = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
+    pool.install(|| warmed.decide(&input, &evaluator_fast));
+    c.bench_function(
+        "decision_c_shape/second_decision_A1_warm_start_40_epochs",
+        |b| {
+            b.iter(|| {
+                seed += 1;
+                let mut controller = warmed.clone();
+                let input = DecisionInput { seed, ..input };
+                pool.install(|| black_box(controller.decide(&input, &evaluator_fast)))
+            })
+        },
+    );
 
     // Drive a run into the C until a decision with two impasses (A1 -> A2 -> A3) comes up, then
     // time that decision again and again from a clone of the controller and world.

@@ -189,3 +189,65 @@ fn a_way_is_clear_only_through_known_free_cells_with_clearance() {
     let p = LidarPerception::new(&g, 360, settings.range_likelihood(), settings.indicator());
     assert!(!p.way_is_clear(&a, &Vector2::new(5.0, 2.0)));
 }
+
+/// Warm-started inference (`svi.warm_start`): from the second decision on, the mechanisms the
+/// previous decision evaluated with the same target start from their fitted guides and run the
+/// warm epochs; the episode is the same on one and two threads; and without the option nothing
+/// is warm-started.
+#[test]
+fn warm_started_episode_is_warm_and_the_same_on_one_and_two_threads() {
+    use appraise_svi::WarmStart;
+    let mut settings = NavSettings::paper_goal_seeking();
+    settings.t_max = 6;
+    let run = |settings: &NavSettings, threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut world = World::new(
+                room(6, 4),
+                settings.world_config(),
+                [1.0, 1.0],
+                Some([5.0, 3.0]),
+                1,
+            )
+            .unwrap();
+            let mut controller = settings.controller.build::<2, 2>().unwrap();
+            let mut warm: Vec<Vec<(String, bool)>> = Vec::new();
+            run_episode(&mut world, settings, controller.as_mut(), 5, |r| {
+                warm.push(
+                    r.decision
+                        .evaluations
+                        .iter()
+                        .map(|e| (e.mechanism.clone(), e.warm_started))
+                        .collect(),
+                );
+            });
+            (world.trajectory().to_vec(), warm)
+        })
+    };
+    let (cold_path, cold) = run(&settings, 1);
+    assert!(
+        cold.iter().flatten().all(|(_, w)| !w),
+        "warm without the option"
+    );
+    settings.svi.warm_start = Some(WarmStart {
+        epochs: 10,
+        reset_concentration: false,
+    });
+    let (path, warm) = run(&settings, 1);
+    assert!(
+        warm[0].iter().all(|(_, w)| !w),
+        "the first decision starts cold"
+    );
+    for (step, evals) in warm.iter().enumerate().skip(1) {
+        for (name, w) in evals {
+            let before = warm[step - 1].iter().any(|(n, _)| n == name);
+            assert_eq!(*w, before, "step {step}: {name}");
+        }
+    }
+    assert!(warm.iter().flatten().filter(|(_, w)| *w).count() >= 4);
+    assert_ne!(path, cold_path, "warm start changed nothing");
+    assert_eq!(run(&settings, 2), (path, warm));
+}
