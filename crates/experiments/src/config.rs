@@ -76,17 +76,92 @@ pub fn load_map_file(path: &Path, resolution: f64) -> Result<OccupancyGrid> {
     }
 }
 
-/// Parse JSON `text` into `T`; errors name the source, the line/column and serde's reason (which
-/// names unknown and missing fields).
+/// Parse JSON `text` into `T`; errors name the source, the field's path
+/// (`scenarios[0].start`), the line/column and serde's reason (which names unknown and missing
+/// fields). A text whose top level is not a JSON object is refused as such.
 pub fn parse_json<T: DeserializeOwned>(text: &str, source: &str) -> Result<T> {
-    serde_json::from_str(text).map_err(|e| anyhow!("{source}: {e}"))
+    let first = text.trim_start().chars().next();
+    if let Some(c) = first
+        && c != '{'
+    {
+        let what = match c {
+            '[' => "an array".to_string(),
+            '"' => "a string".to_string(),
+            c if c == '-' || c.is_ascii_digit() => "a number".to_string(),
+            't' | 'f' => "a boolean".to_string(),
+            'n' => "null".to_string(),
+            c => format!("`{c}`"),
+        };
+        bail!("{source}: expected a JSON object `{{ ... }}` at the top level, found {what}");
+    }
+    let mut de = serde_json::Deserializer::from_str(text);
+    let v = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        if path.is_empty() || path == "." {
+            anyhow!("{source}: {}", e.inner())
+        } else {
+            anyhow!("{source}: field `{path}`: {}", e.inner())
+        }
+    })?;
+    // Trailing text after the object.
+    de.end().map_err(|e| anyhow!("{source}: {e}"))?;
+    Ok(v)
 }
 
-/// Read and parse a JSON file.
+/// Read and parse a JSON file (a regular file of at most
+/// [`MAX_JSON_BYTES`](crate::output::MAX_JSON_BYTES)).
 pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("{}: cannot read the file", path.display()))?;
+    let text = crate::output::read_text_bounded(path, crate::output::MAX_JSON_BYTES)?;
     parse_json(&text, &path.display().to_string())
+}
+
+/// The largest number of runs per scenario (`runs`, `--runs`): 100 000.
+pub const MAX_RUNS: usize = 100_000;
+
+/// Parse a `--seed` value: a whole number in `0 ..= 2^64-1` (a negative one is named as such,
+/// not taken for a flag).
+pub fn parse_seed(s: &str) -> std::result::Result<u64, String> {
+    s.trim().parse::<u64>().map_err(|_| {
+        format!("`{s}` is not a seed: expected a whole number in 0..={}", u64::MAX)
+    })
+}
+
+/// Check a configuration `name`: it becomes one component of the default output path, so it
+/// must be a non-empty run of `[A-Za-z0-9._+-]`, not `.` or `..`.
+pub fn validate_name(name: &str, source: &str) -> Result<()> {
+    if name.is_empty()
+        || name == "."
+        || name == ".."
+        || !name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "._+-".contains(c))
+    {
+        bail!(
+            "{source}: field `name`: `{name}` is not a valid name: it names the output directory, so it must be one path component of letters, digits and `._+-` (not `.` or `..`)"
+        );
+    }
+    Ok(())
+}
+
+/// A point `[x, y]`: exactly two finite numbers (serde's fixed-size arrays report a third
+/// number as "trailing characters").
+mod point2 {
+    use serde::{Deserialize, Deserializer, Serializer, de::Error};
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+        let v = Vec::<f64>::deserialize(d)?;
+        match v[..] {
+            [x, y] => Ok([x, y]),
+            _ => Err(D::Error::custom(format!(
+                "expected a point [x, y] of 2 numbers, got {} numbers",
+                v.len()
+            ))),
+        }
+    }
+
+    pub fn serialize<S: Serializer>(p: &[f64; 2], s: S) -> Result<S::Ok, S::Error> {
+        serde::Serialize::serialize(p, s)
+    }
 }
 
 /// The paper's numbers for one scenario of Table 4.
@@ -109,9 +184,11 @@ pub struct Scenario {
     pub name: String,
     /// Map file, relative to the config file (HouseExpo JSON or ROS map YAML).
     pub map: String,
-    /// Start position, metres in the floor-plan frame.
+    /// Start position, metres in the floor-plan frame (collision-free for the robot).
+    #[serde(with = "point2")]
     pub start: [f64; 2],
-    /// Goal position.
+    /// Goal position (inside the map, reachable from the start).
+    #[serde(with = "point2")]
     pub goal: [f64; 2],
     /// Overrides of the robot radius for this scenario.
     #[serde(default)]
@@ -140,7 +217,7 @@ pub struct GoalSearchConfig {
     /// Free text.
     #[serde(default)]
     pub about: String,
-    /// Runs per scenario.
+    /// Runs per scenario (1 ..= [`MAX_RUNS`]).
     pub runs: usize,
     /// Base seed: run `k` of scenario `s` uses a seed derived from it, `s` and `k`.
     pub seed: u64,
@@ -158,8 +235,12 @@ pub struct GoalSearchConfig {
 impl GoalSearchConfig {
     /// Validate everything; errors name `source` and the field.
     pub fn validate(&self, source: &str) -> Result<()> {
-        if self.runs == 0 {
-            bail!("{source}: field `runs`: must be at least 1");
+        validate_name(&self.name, source)?;
+        if self.runs == 0 || self.runs > MAX_RUNS {
+            bail!(
+                "{source}: field `runs`: must be in 1..={MAX_RUNS}, got {}",
+                self.runs
+            );
         }
         if !(self.meter2pixel.is_finite() && self.meter2pixel > 0.0) {
             bail!("{source}: field `meter2pixel`: must be a finite number > 0");
@@ -216,6 +297,83 @@ impl GoalSearchConfig {
         }
         out
     }
+}
+
+/// Check scenario `i` against its loaded map `grid`: the start must be collision-free for the
+/// robot (a start given in the config is never replaced by a random one), and the goal inside
+/// the map and reachable from the start at the robot's radius (some configuration-space cell
+/// connected to the start lies within `goal_radius` of it). Errors name `source`, the scenario
+/// and the field.
+pub fn check_scenario_on_map(
+    cfg: &GoalSearchConfig,
+    i: usize,
+    grid: &OccupancyGrid,
+    source: &str,
+) -> Result<()> {
+    let s = &cfg.scenarios[i];
+    let settings = cfg.scenario_settings(s);
+    let r = settings.robot.radius;
+    let spec = grid.spec;
+    let size = spec.size_m();
+    let extent = format!(
+        "the map `{}` spans x {:.2} .. {:.2}, y {:.2} .. {:.2} m",
+        s.map,
+        spec.origin[0],
+        spec.origin[0] + size[0],
+        spec.origin[1],
+        spec.origin[1] + size[1]
+    );
+    let at = |field: &str| format!("{source}: field `scenarios[{i}].{field}` (scenario {})", s.name);
+    if !spec.contains(s.start) {
+        bail!("{}: {:?} is outside the map: {extent}", at("start"), s.start);
+    }
+    if appraise_gridworld::disc_collides(grid, s.start, r) {
+        bail!(
+            "{}: {:?} is not collision-free for the robot of radius {r} m (it overlaps a wall, unknown space or the map's edge)",
+            at("start"),
+            s.start
+        );
+    }
+    if !spec.contains(s.goal) {
+        bail!("{}: {:?} is outside the map: {extent}", at("goal"), s.goal);
+    }
+    let cs = appraise_gridworld::ConfigSpace::new(grid, r);
+    let reach = cs
+        .snap(s.start)
+        .map(|c| cs.flood_fill(c))
+        .unwrap_or_else(|| vec![false; spec.len()]);
+    // Cells whose centre lies within goal_radius of the goal.
+    let g = settings.goal_radius;
+    let (gx, gy) = spec.cell_of(s.goal);
+    let k = ((g * spec.resolution).ceil() as i64).saturating_add(1);
+    let (w, h) = (spec.width as i64, spec.height as i64);
+    let mut reachable = false;
+    'cells: for iy in gy.saturating_sub(k).max(0)..=gy.saturating_add(k).min(h - 1) {
+        for ix in gx.saturating_sub(k).max(0)..=gx.saturating_add(k).min(w - 1) {
+            if let Some((x, y)) = spec.checked_cell(ix, iy) {
+                let c = spec.cell_center(x, y);
+                if reach[spec.index(x, y)] && (c[0] - s.goal[0]).hypot(c[1] - s.goal[1]) <= g {
+                    reachable = true;
+                    break 'cells;
+                }
+            }
+        }
+    }
+    if !reachable {
+        let (x, y) = spec.checked_cell(gx, gy).expect("inside the map");
+        let why = if grid.is_free(x, y) {
+            "it lies in a region the robot cannot reach from the start"
+        } else {
+            "it lies in a wall (or unknown space)"
+        };
+        bail!(
+            "{}: {:?} is not reachable from the start {:?} at robot radius {r} m within goal_radius {g} m: {why}",
+            at("goal"),
+            s.goal,
+            s.start
+        );
+    }
+    Ok(())
 }
 
 /// The embedded default goal-seeking configuration (`configs/goal_seeking/paper.json`) and its

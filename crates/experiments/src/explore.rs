@@ -12,8 +12,11 @@
 //! order, so the same configuration gives the same numbers on any thread count (apart from the
 //! measured wall times).
 
-use crate::config::{parse_json, read_json};
-use crate::output::{JsonlWriter, median, read_jsonl, write_atomic, write_json_atomic};
+use crate::config::{parse_json, read_json, validate_name};
+use crate::output::{
+    JsonlWriter, check_foreign_results, drop_cut_off_line, lock_dir, median, read_jsonl,
+    read_jsonl_file, write_atomic, write_json_atomic,
+};
 use anyhow::{Context, Result, anyhow, bail};
 use appraise_gridworld::{
     FloorPlan, GeneratorOptions, OccupancyGrid, RasterOptions, World, try_generate_floor_plan,
@@ -101,6 +104,7 @@ pub struct ExploreConfig {
 impl ExploreConfig {
     /// Validate everything; errors name `source` and the field.
     pub fn validate(&self, source: &str) -> Result<()> {
+        validate_name(&self.name, source)?;
         if !(self.meter2pixel.is_finite() && self.meter2pixel > 0.0) {
             bail!(
                 "{source}: field `meter2pixel`: must be a finite number > 0, got {}",
@@ -109,8 +113,10 @@ impl ExploreConfig {
         }
         match &self.plans {
             PlanSource::Generate { count, options, .. } => {
-                if *count == 0 {
-                    bail!("{source}: field `plans.generate.count`: must be at least 1");
+                if *count == 0 || *count > MAX_PLANS {
+                    bail!(
+                        "{source}: field `plans.generate.count` (or --count): must be in 1..={MAX_PLANS}, got {count}"
+                    );
                 }
                 if let Some(o) = options {
                     o.validate()
@@ -155,6 +161,9 @@ impl ExploreConfig {
             .fold(0.0, f64::max)
     }
 }
+
+/// The largest number of floor plans of a study (`plans.generate.count`, `--count`): 100 000.
+pub const MAX_PLANS: usize = 100_000;
 
 /// The embedded default configuration (`configs/exploration/paper.json`).
 pub const EMBEDDED_PAPER: &str = include_str!("../../../configs/exploration/paper.json");
@@ -280,11 +289,15 @@ pub fn plan_list(cfg: &ExploreConfig, base: &Path) -> Result<Vec<PlanRef>> {
     let mut seen = BTreeMap::new();
     for p in &out {
         if let Some(prev) = seen.insert(p.id.clone(), p) {
+            let show = |o: &PlanOrigin| match o {
+                PlanOrigin::File(f) => f.display().to_string(),
+                PlanOrigin::Generated { seed } => format!("generated with seed {seed}"),
+            };
             bail!(
-                "plan id `{}` appears twice ({:?} and {:?}): plan ids (file stems) must be unique",
+                "plan id `{}` appears twice ({} and {}): plan ids (file stems) must be unique",
                 p.id,
-                prev.source,
-                p.source
+                show(&prev.source),
+                show(&p.source)
             );
         }
     }
@@ -519,8 +532,8 @@ pub struct MethodSummary {
     pub maps: usize,
     /// Plans not explored beyond the done fraction (95 %).
     pub not_fully_explored: usize,
-    /// Mean final explored area, percent.
-    pub mean_explored: f64,
+    /// Mean final explored area, percent (null without plans).
+    pub mean_explored: Option<f64>,
     /// Mean final explored area of the unfinished plans, percent (null if none).
     pub mean_explored_unfinished: Option<f64>,
     /// Plans with at least one collision.
@@ -529,8 +542,9 @@ pub struct MethodSummary {
     pub collisions: usize,
     /// Collisions per decision step (a fraction).
     pub collisions_per_timestep: f64,
-    /// Median decision wall time over all decisions, ms (a measurement: varies run to run).
-    pub decision_ms_median: f64,
+    /// Median decision wall time over all decisions, ms (a measurement: varies run to run;
+    /// null without decisions).
+    pub decision_ms_median: Option<f64>,
 }
 
 /// `summary.json`.
@@ -574,11 +588,9 @@ pub fn summarise(cfg: &ExploreConfig, plans: &[String], records: &[RunRecord]) -
                 name: m.name.clone(),
                 maps: n,
                 not_fully_explored: unfinished.len(),
-                mean_explored: if n > 0 {
+                mean_explored: (n > 0).then(|| {
                     runs.iter().map(|r| 100.0 * r.final_explored()).sum::<f64>() / n as f64
-                } else {
-                    f64::NAN
-                },
+                }),
                 mean_explored_unfinished: (!unfinished.is_empty())
                     .then(|| unfinished.iter().sum::<f64>() / unfinished.len() as f64),
                 maps_with_collisions: runs.iter().filter(|r| r.collisions > 0).count(),
@@ -588,7 +600,7 @@ pub fn summarise(cfg: &ExploreConfig, plans: &[String], records: &[RunRecord]) -
                 } else {
                     0.0
                 },
-                decision_ms_median: median(&ms),
+                decision_ms_median: (!ms.is_empty()).then(|| median(&ms)),
             }
         })
         .collect();
@@ -652,7 +664,7 @@ pub fn table_md(cfg: &ExploreConfig, s: &Summary) -> String {
         ),
         (
             "Mean explored",
-            Box::new(|m| pct(m.mean_explored)),
+            Box::new(|m| m.mean_explored.map(pct).unwrap_or_else(|| "-".into())),
             Box::new(|p| pct(p.mean_explored)),
         ),
         (
@@ -681,12 +693,9 @@ pub fn table_md(cfg: &ExploreConfig, s: &Summary) -> String {
         ),
         (
             "Median decision time",
-            Box::new(|m| {
-                if m.decision_ms_median.is_finite() {
-                    format!("{:.0} ms", m.decision_ms_median)
-                } else {
-                    "-".into()
-                }
+            Box::new(|m| match m.decision_ms_median {
+                Some(v) if v.is_finite() => format!("{v:.0} ms"),
+                _ => "-".into(),
             }),
             Box::new(|_| "1.7-5.3 s".into()),
         ),
@@ -739,10 +748,17 @@ pub fn run_study(cfg: &ExploreConfig, plans: &[PlanRef], opts: &RunOptions) -> R
         plans: plans.iter().map(|p| p.id.clone()).collect(),
         shard: opts.shard,
     };
+    if opts.out.exists() && !opts.out.is_dir() {
+        bail!("--out {}: exists and is not a directory", opts.out.display());
+    }
     std::fs::create_dir_all(&opts.out)
         .with_context(|| format!("creating {}", opts.out.display()))?;
+    // One process per output directory: a second one would run every run again.
+    let _lock = lock_dir(&opts.out)?;
+    check_foreign_results(&opts.out, "manifest.json")?;
     let mpath = opts.out.join("manifest.json");
-    if mpath.exists() {
+    let manifest_exists = mpath.exists();
+    if manifest_exists {
         let old: Manifest = read_json(&mpath)?;
         // Compare as written: the JSON text round trip is not bit-exact for every float.
         let manifest: Manifest = serde_json::from_str(&serde_json::to_string(&manifest)?)?;
@@ -759,15 +775,26 @@ pub fn run_study(cfg: &ExploreConfig, plans: &[PlanRef], opts: &RunOptions) -> R
                 opts.out.display()
             );
         }
-    } else {
-        write_json_atomic(&mpath, &manifest)?;
     }
     let runs_path = opts.out.join("runs.jsonl");
-    let done: Vec<RunRecord> = read_jsonl(&runs_path)?;
-    let done_keys: BTreeSet<(String, String)> = done
-        .iter()
-        .map(|r| (r.plan.clone(), r.method.clone()))
-        .collect();
+    let contents = read_jsonl_file::<RunRecord>(&runs_path)?;
+    let done = &contents.records;
+    let mut done_keys: BTreeSet<(String, String)> = BTreeSet::new();
+    for r in done {
+        if !done_keys.insert((r.plan.clone(), r.method.clone())) {
+            bail!(
+                "{}: plan {} / method {} appears twice: the file is damaged; use another --out",
+                runs_path.display(),
+                r.plan,
+                r.method
+            );
+        }
+    }
+    // Everything checked: now write.
+    if !manifest_exists {
+        write_json_atomic(&mpath, &manifest)?;
+    }
+    drop_cut_off_line(&runs_path, &contents)?;
     let mine: Vec<PlanRef> = match opts.shard {
         Some(s) => s.select(plans),
         None => plans.to_vec(),
@@ -924,7 +951,10 @@ pub fn figure5(cfg: &ExploreConfig, records: &[RunRecord]) -> crate::plot::Chart
 }
 
 /// Combine shard directories into `out`: the manifests must agree on the configuration and the
-/// plan list, and no (plan, method) may appear in two of them. Writes `manifest.json` (no
+/// plan list, the shards must be slices `K/N` of one split (the same `N`, each `K` once; an
+/// unsharded directory merges alone), and no (plan, method) may appear in two of them. `out`
+/// may be new, empty or an earlier merge of the same study; a directory holding other results
+/// is refused. Everything is checked before anything is written. Writes `manifest.json` (no
 /// shard), the combined `runs.jsonl`, `summary.json`, `table.md` and the Figure 5 plot.
 /// Returns the summary and the number of (plan, method) runs still missing.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Summary, usize)> {
@@ -933,6 +963,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Summary, usize)> {
     }
     let mut first: Option<(PathBuf, Manifest)> = None;
     let mut owner: BTreeMap<(String, String), PathBuf> = BTreeMap::new();
+    let mut shards: BTreeMap<usize, PathBuf> = BTreeMap::new();
     let mut all = Vec::new();
     for d in dirs {
         let mpath = d.join("manifest.json");
@@ -958,11 +989,47 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Summary, usize)> {
                     d.display()
                 );
             }
+            match (fm.shard, m.shard) {
+                (Some(a), Some(b)) if a.n != b.n => bail!(
+                    "{} (--shard {a}) and {} (--shard {b}): the shards split the plan list different ways; merge shards of one split K/{}",
+                    fd.display(),
+                    d.display(),
+                    a.n
+                ),
+                (Some(_), Some(_)) => {}
+                _ => bail!(
+                    "{} and {}: an unsharded directory holds every plan already: it cannot be merged with others",
+                    fd.display(),
+                    d.display()
+                ),
+            }
         } else {
             first = Some((d.clone(), m.clone()));
         }
+        if let Some(sh) = m.shard
+            && let Some(prev) = shards.insert(sh.k, d.clone())
+        {
+            bail!(
+                "{} and {}: both are shard {sh}: each shard can be merged once",
+                prev.display(),
+                d.display()
+            );
+        }
         let recs: Vec<RunRecord> = read_jsonl(&d.join("runs.jsonl"))?;
         for r in recs {
+            if let Some(sh) = m.shard
+                && !m
+                    .plans
+                    .iter()
+                    .position(|p| *p == r.plan)
+                    .is_some_and(|i| sh.contains(i))
+            {
+                bail!(
+                    "{}: plan {} is not in shard {sh} of the plan list: the directory is damaged",
+                    d.display(),
+                    r.plan
+                );
+            }
             if let Some(prev) = owner.insert((r.plan.clone(), r.method.clone()), d.clone()) {
                 bail!(
                     "plan {} / method {} is in {} and in {}: overlapping shards cannot be merged",
@@ -977,16 +1044,30 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Summary, usize)> {
     }
     let (_, m) = first.expect("at least one dir");
     let cfg = m.config.clone();
+    let merged = Manifest {
+        shard: None,
+        ..m.clone()
+    };
+    if out.exists() && !out.is_dir() {
+        bail!("--out {}: exists and is not a directory", out.display());
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let _lock = lock_dir(out)?;
+    check_foreign_results(out, "manifest.json")?;
+    let mpath = out.join("manifest.json");
+    if mpath.exists() {
+        let old: Manifest = read_json(&mpath)?;
+        let merged: Manifest = serde_json::from_str(&serde_json::to_string(&merged)?)?;
+        if old != merged {
+            bail!(
+                "{}: holds results of another study (its manifest.json differs from the shards'): use another --out or remove it",
+                out.display()
+            );
+        }
+    }
     let records = ordered(&cfg, &m.plans, &all);
     let missing = m.plans.len() * cfg.methods.len() - records.len();
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    write_json_atomic(
-        &out.join("manifest.json"),
-        &Manifest {
-            shard: None,
-            ..m.clone()
-        },
-    )?;
+    write_json_atomic(&mpath, &merged)?;
     let mut text = String::new();
     for r in &records {
         text.push_str(&serde_json::to_string(r)?);

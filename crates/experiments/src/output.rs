@@ -1,13 +1,64 @@
 //! Result files: append-and-flush JSON lines (resumable), atomic whole-file writes.
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, anyhow, bail};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use std::fs::{self, File, OpenOptions};
-use std::io::{BufRead, BufReader, Write};
+use std::io::{Read, Write};
 use std::path::Path;
 
+/// The largest `runs.jsonl` read back (4 GiB): a bigger file (or a device such as `/dev/zero`
+/// behind a symlink) is refused instead of read without bound.
+pub const MAX_RESULTS_BYTES: u64 = 4 << 30;
+
+/// The largest JSON file read (a configuration, `config.json`, `manifest.json`): 256 MiB.
+pub const MAX_JSON_BYTES: u64 = 256 << 20;
+
+/// Read a regular file of at most `limit` bytes. A path that is not a regular file (a
+/// directory, a device, a FIFO, also behind a symlink) or a larger file is an error naming it;
+/// nothing is read without bound.
+pub fn read_bounded(path: &Path, limit: u64) -> Result<Vec<u8>> {
+    let meta = fs::metadata(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    if !meta.is_file() {
+        bail!(
+            "{}: not a regular file (a directory, device or pipe is not read)",
+            path.display()
+        );
+    }
+    if meta.len() > limit {
+        bail!(
+            "{}: {} bytes, more than the {limit} bytes read at most",
+            path.display(),
+            meta.len()
+        );
+    }
+    let f = File::open(path).with_context(|| format!("{}: cannot open", path.display()))?;
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    f.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("{}: cannot read", path.display()))?;
+    if bytes.len() as u64 > limit {
+        bail!(
+            "{}: grew past the {limit} bytes read at most while being read",
+            path.display()
+        );
+    }
+    Ok(bytes)
+}
+
+/// [`read_bounded`] as UTF-8 text.
+pub fn read_text_bounded(path: &Path, limit: u64) -> Result<String> {
+    String::from_utf8(read_bounded(path, limit)?).map_err(|e| {
+        anyhow!(
+            "{}: not UTF-8 text (invalid byte at offset {}): not a JSON file",
+            path.display(),
+            e.utf8_error().valid_up_to()
+        )
+    })
+}
+
 /// Write `bytes` to `path` atomically: a temporary file in the same directory, then a rename.
+/// Every failure names the file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
     fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
@@ -15,10 +66,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         ".{}.tmp",
         path.file_name().and_then(|n| n.to_str()).unwrap_or("out")
     ));
-    {
-        let mut f = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+    let written = (|| -> std::io::Result<()> {
+        let mut f = File::create(&tmp)?;
         f.write_all(bytes)?;
-        f.sync_all()?;
+        f.sync_all()
+    })();
+    if let Err(e) = written {
+        let _ = fs::remove_file(&tmp);
+        return Err(anyhow::Error::new(e).context(format!("writing {}", path.display())));
     }
     fs::rename(&tmp, path)
         .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
@@ -31,58 +86,142 @@ pub fn write_json_atomic<T: Serialize>(path: &Path, value: &T) -> Result<()> {
     write_atomic(path, s.as_bytes())
 }
 
-/// Read every complete line of a JSON-lines file (a missing file is empty). A last line cut off
-/// by an interruption (no trailing newline or not valid JSON) is dropped and the file truncated
-/// to the complete lines, so appending resumes cleanly.
-pub fn read_jsonl<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>> {
-    if !path.exists() {
-        return Ok(Vec::new());
-    }
-    let f = File::open(path).with_context(|| format!("opening {}", path.display()))?;
-    let mut out = Vec::new();
-    let mut good_bytes = 0u64;
-    let mut reader = BufReader::new(f);
-    let mut line = String::new();
-    let mut line_no = 0;
-    loop {
-        line.clear();
-        let n = reader.read_line(&mut line)?;
-        if n == 0 {
-            break;
-        }
+/// The records of a JSON-lines text and how many of its bytes they span.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Jsonl<T> {
+    /// The complete records, in file order.
+    pub records: Vec<T>,
+    /// Bytes of the complete records (with their newlines); a cut-off last line follows them.
+    pub complete_bytes: u64,
+    /// Bytes of the whole text.
+    pub total_bytes: u64,
+}
+
+/// Parse a JSON-lines text (`source` names it in errors). Every newline-terminated line must be
+/// a valid record. Only a last line cut off by an interruption is left out (and counted past
+/// [`Jsonl::complete_bytes`]): one without a trailing newline, or one whose JSON ends early.
+/// Anything else (an invalid complete line anywhere, a blank line) is an error naming the line.
+pub fn parse_jsonl<T: DeserializeOwned>(bytes: &[u8], source: &str) -> Result<Jsonl<T>> {
+    let mut records = Vec::new();
+    let mut pos = 0usize;
+    let mut line_no = 0usize;
+    while pos < bytes.len() {
         line_no += 1;
-        if !line.ends_with('\n') {
-            break; // interrupted write
+        let Some(nl) = bytes[pos..].iter().position(|&b| b == b'\n') else {
+            break; // no trailing newline: a write cut off by an interruption
+        };
+        let line = &bytes[pos..pos + nl];
+        let last = pos + nl + 1 == bytes.len();
+        match serde_json::from_slice::<T>(line) {
+            Ok(v) => records.push(v),
+            Err(e) if last && e.is_eof() && !line.iter().all(u8::is_ascii_whitespace) => break,
+            Err(e) => bail!("{source}: line {line_no} is not a valid result record: {e}"),
         }
-        match serde_json::from_str::<T>(line.trim_end()) {
-            Ok(v) => {
-                out.push(v);
-                good_bytes += n as u64;
-            }
-            Err(e) => {
-                // A corrupt line in the middle is an error; a corrupt last line is a cut-off write.
-                let mut rest = String::new();
-                if reader.read_line(&mut rest)? > 0 {
-                    anyhow::bail!(
-                        "{}: line {line_no} is not a valid result record: {e}",
-                        path.display()
-                    );
-                }
-                break;
-            }
+        pos += nl + 1;
+    }
+    Ok(Jsonl {
+        records,
+        complete_bytes: pos as u64,
+        total_bytes: bytes.len() as u64,
+    })
+}
+
+/// Read a JSON-lines file ([`parse_jsonl`]; a missing file is empty) without changing it. The
+/// file must be a regular file of at most [`MAX_RESULTS_BYTES`].
+pub fn read_jsonl_file<T: DeserializeOwned>(path: &Path) -> Result<Jsonl<T>> {
+    match fs::symlink_metadata(path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Ok(Jsonl {
+                records: Vec::new(),
+                complete_bytes: 0,
+                total_bytes: 0,
+            });
+        }
+        _ => {}
+    }
+    let bytes = read_bounded(path, MAX_RESULTS_BYTES)?;
+    parse_jsonl(&bytes, &path.display().to_string())
+}
+
+/// The complete records of a JSON-lines file ([`read_jsonl_file`]).
+pub fn read_jsonl<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>> {
+    Ok(read_jsonl_file(path)?.records)
+}
+
+/// Cut a cut-off last line off `path` (read as `contents`), so appending resumes cleanly.
+pub fn drop_cut_off_line<T>(path: &Path, contents: &Jsonl<T>) -> Result<()> {
+    if contents.complete_bytes < contents.total_bytes {
+        let f = OpenOptions::new()
+            .write(true)
+            .open(path)
+            .with_context(|| format!("opening {}", path.display()))?;
+        f.set_len(contents.complete_bytes)
+            .with_context(|| format!("truncating {}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// An exclusive advisory lock on an output directory, held until dropped (or the process
+/// ends, however it ends). It is the operating system's lock on the directory itself
+/// (`flock(2)` through [`File::try_lock`]): no lock file is written, and a killed process
+/// leaves no stale lock behind.
+#[derive(Debug)]
+pub struct DirLock {
+    _dir: File,
+}
+
+/// Lock `dir` (which must exist) for this process; another process holding it is an error
+/// naming the directory.
+pub fn lock_dir(dir: &Path) -> Result<DirLock> {
+    let f = File::open(dir).with_context(|| format!("{}: cannot open to lock", dir.display()))?;
+    match f.try_lock() {
+        Ok(()) => Ok(DirLock { _dir: f }),
+        Err(fs::TryLockError::WouldBlock) => bail!(
+            "{}: another process is writing results into this directory (it holds its lock): wait for it to finish or use another --out",
+            dir.display()
+        ),
+        Err(fs::TryLockError::Error(e)) => {
+            Err(anyhow::Error::new(e).context(format!("{}: cannot lock", dir.display())))
         }
     }
-    let len = fs::metadata(path)?.len();
-    if len != good_bytes {
-        let f = OpenOptions::new().write(true).open(path)?;
-        f.set_len(good_bytes)?;
+}
+
+/// Files that only an output directory of these binaries holds.
+pub const RESULT_FILES: &[&str] = &[
+    "runs.jsonl",
+    "summary.json",
+    "table.md",
+    "config.json",
+    "manifest.json",
+    "timing.json",
+];
+
+/// Refuse an output directory `dir` that holds results but not `marker` (the file that says
+/// what made them: `config.json` of goal-search, `manifest.json` of explore): they belong to
+/// something else, and would be overwritten or mixed in.
+pub fn check_foreign_results(dir: &Path, marker: &str) -> Result<()> {
+    if dir.join(marker).exists() {
+        return Ok(());
     }
-    Ok(out)
+    let found: Vec<&str> = RESULT_FILES
+        .iter()
+        .copied()
+        .filter(|f| *f != marker && fs::symlink_metadata(dir.join(f)).is_ok())
+        .collect();
+    if !found.is_empty() {
+        bail!(
+            "{}: holds {} but no {marker}: results of something else (or a damaged directory); use another --out or remove it",
+            dir.display(),
+            found.join(", ")
+        );
+    }
+    Ok(())
 }
 
 /// An append-only JSON-lines writer that flushes every record.
 pub struct JsonlWriter {
     file: File,
+    path: std::path::PathBuf,
 }
 
 impl JsonlWriter {
@@ -96,16 +235,20 @@ impl JsonlWriter {
             .append(true)
             .open(path)
             .with_context(|| format!("opening {}", path.display()))?;
-        Ok(Self { file })
+        Ok(Self {
+            file,
+            path: path.to_path_buf(),
+        })
     }
 
-    /// Append one record as a line and flush it to disk.
+    /// Append one record as a line and flush it to disk (errors name the file).
     pub fn write<T: Serialize>(&mut self, value: &T) -> Result<()> {
         let mut s = serde_json::to_string(value)?;
         s.push('\n');
-        self.file.write_all(s.as_bytes())?;
-        self.file.sync_data()?;
-        Ok(())
+        self.file
+            .write_all(s.as_bytes())
+            .and_then(|()| self.file.sync_data())
+            .with_context(|| format!("writing {}", self.path.display()))
     }
 }
 

@@ -64,15 +64,17 @@ pub enum GridError {
     },
     /// The map would need more cells than the configured limit.
     #[error(
-        "{source_name}: map of {width} x {height} cells exceeds the limit of {max_cells} cells"
+        "{source_name}: map of {} x {} cells exceeds the limit of {max_cells} cells",
+        cell_count(*width),
+        cell_count(*height)
     )]
     TooLarge {
         /// File or in-memory source name.
         source_name: String,
-        /// Width in cells (saturated).
-        width: u64,
-        /// Height in cells (saturated).
-        height: u64,
+        /// Width in cells (as computed: may be far beyond any integer type).
+        width: f64,
+        /// Height in cells.
+        height: f64,
         /// The configured limit.
         max_cells: usize,
     },
@@ -100,9 +102,9 @@ pub enum GridError {
         /// Why it is rejected.
         reason: String,
     },
-    /// No collision-free start pose could be found.
+    /// The start collides and no collision-free start pose could be drawn instead.
     #[error(
-        "no collision-free start pose found after {attempts} random draws (robot radius {robot_radius} m)"
+        "no collision-free start position for a robot of radius {robot_radius} m: the start given collides and {attempts} random draws over the middle of the map found none (the map has no free space that wide)"
     )]
     NoFreeStart {
         /// Number of random poses tried.
@@ -120,6 +122,15 @@ pub enum GridError {
     },
 }
 
+/// A cell count for messages: an integer while it is one, else in scientific notation.
+fn cell_count(v: f64) -> String {
+    if v.is_finite() && v.abs() < 1e15 {
+        format!("{v:.0}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
 /// Result alias of this crate.
 pub type Result<T, E = GridError> = std::result::Result<T, E>;
 
@@ -135,4 +146,37 @@ pub(crate) fn config_err(field: &str, reason: impl Into<String>) -> GridError {
         field: field.to_string(),
         reason: reason.into(),
     }
+}
+
+/// Read `path`, a regular file of at most `limit` bytes: a directory, device or pipe (also
+/// behind a symlink) and a larger file are errors naming it, never read without bound.
+pub(crate) fn read_regular_file(path: &std::path::Path, limit: u64) -> Result<Vec<u8>> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path).map_err(|e| io_err(path, e))?;
+    let refuse = |reason: String| GridError::InvalidField {
+        source_name: path.display().to_string(),
+        field: "<file>".into(),
+        reason,
+    };
+    if !meta.is_file() {
+        return Err(refuse(
+            "not a regular file (a directory, device or pipe is not read)".into(),
+        ));
+    }
+    if meta.len() > limit {
+        return Err(refuse(format!(
+            "{} bytes, more than the {limit} bytes read at most",
+            meta.len()
+        )));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    std::fs::File::open(path)
+        .and_then(|f| f.take(limit + 1).read_to_end(&mut bytes))
+        .map_err(|e| io_err(path, e))?;
+    if bytes.len() as u64 > limit {
+        return Err(refuse(format!(
+            "grew past the {limit} bytes read at most while being read"
+        )));
+    }
+    Ok(bytes)
 }

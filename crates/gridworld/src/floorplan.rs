@@ -94,8 +94,14 @@ fn num(source: &str, field: &str, v: &Value) -> Result<f64> {
 fn point(source: &str, field: &str, v: &Value) -> Result<[f64; 2]> {
     let a = v
         .as_array()
-        .filter(|a| a.len() >= 2)
-        .ok_or_else(|| field_err(source, field, format!("expected [x, y], got {v}")))?;
+        .filter(|a| a.len() == 2)
+        .ok_or_else(|| {
+            field_err(
+                source,
+                field,
+                format!("expected a point [x, y] of 2 numbers, got {v}"),
+            )
+        })?;
     Ok([
         num(source, &format!("{field}[0]"), &a[0])?,
         num(source, &format!("{field}[1]"), &a[1])?,
@@ -277,8 +283,8 @@ impl FloorPlan {
         if wf * hf > opts.max_cells as f64 || wf.is_nan() || hf.is_nan() {
             return Err(GridError::TooLarge {
                 source_name: self.id.clone(),
-                width: wf.min(u64::MAX as f64) as u64,
-                height: hf.min(u64::MAX as f64) as u64,
+                width: wf,
+                height: hf,
                 max_cells: opts.max_cells,
             });
         }
@@ -381,9 +387,31 @@ fn bbox_of(verts: &[[f64; 2]]) -> BBox {
 /// Loads a HouseExpo JSON floor plan from `path`.
 pub fn load_floor_plan(path: impl AsRef<Path>) -> Result<FloorPlan> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|e| io_err(path, e))?;
+    let bytes = crate::error::read_regular_file(path, MAX_PLAN_BYTES)?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let image = matches!(
+            path.extension().and_then(|e| e.to_str()),
+            Some("pgm" | "png")
+        );
+        field_err(
+            &path.display().to_string(),
+            "<file>",
+            format!(
+                "not UTF-8 text (byte {} is not), so not a HouseExpo JSON file{}",
+                e.utf8_error().valid_up_to(),
+                if image {
+                    "; an image is given as a ROS map by the .yaml file that names it"
+                } else {
+                    ""
+                }
+            ),
+        )
+    })?;
     FloorPlan::from_json_str(&text, &path.display().to_string())
 }
+
+/// The largest HouseExpo JSON file read (64 MiB).
+pub const MAX_PLAN_BYTES: u64 = 64 << 20;
 
 /// Writes a floor plan as HouseExpo JSON (same as [`FloorPlan::save_floor_plan`]).
 pub fn save_floor_plan(plan: &FloorPlan, path: impl AsRef<Path>) -> Result<()> {

@@ -172,7 +172,9 @@ fn decode_err(path: &Path, reason: impl Into<String>) -> GridError {
     }
 }
 
-fn decode_pgm(bytes: &[u8], path: &Path, max_pixels: usize) -> Result<Gray> {
+/// The header of a PGM: binary (P5) or not (P2), width, height, maxval and the offset of the
+/// byte after the maxval token.
+fn pgm_header(bytes: &[u8], path: &Path) -> Result<(bool, usize, usize, usize, usize)> {
     // Header tokens: magic, width, height, maxval, with `#` comments.
     let mut pos = 0usize;
     let mut tokens = Vec::new();
@@ -187,7 +189,7 @@ fn decode_pgm(bytes: &[u8], path: &Path, max_pixels: usize) -> Result<Gray> {
             }
         }
         let start = pos;
-        while pos < bytes.len() && !bytes[pos].is_ascii_whitespace() {
+        while pos < bytes.len() && !bytes[pos].is_ascii_whitespace() && pos - start < 32 {
             pos += 1;
         }
         if start == pos {
@@ -210,6 +212,11 @@ fn decode_pgm(bytes: &[u8], path: &Path, max_pixels: usize) -> Result<Gray> {
     if width == 0 || height == 0 || maxval == 0 || maxval > 65535 {
         return Err(decode_err(path, "PGM size or maxval out of range"));
     }
+    Ok((binary, width, height, maxval, pos))
+}
+
+fn decode_pgm(bytes: &[u8], path: &Path, max_pixels: usize) -> Result<Gray> {
+    let (binary, width, height, maxval, mut pos) = pgm_header(bytes, path)?;
     if width.saturating_mul(height) > max_pixels {
         return Err(decode_err(
             path,
@@ -308,6 +315,36 @@ fn decode_png(bytes: &[u8], path: &Path, max_pixels: usize) -> Result<Gray> {
     })
 }
 
+/// The largest ROS map YAML file read (1 MiB).
+pub const MAX_YAML_BYTES: u64 = 1 << 20;
+
+/// Width and height of a PNG or PGM image, from its header only.
+fn image_dims(path: &Path) -> Result<(usize, usize)> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path).map_err(|e| io_err(path, e))?;
+    if !meta.is_file() {
+        return Err(decode_err(path, "not a regular file"));
+    }
+    let mut head = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(1 << 16).read_to_end(&mut head))
+        .map_err(|e| io_err(path, e))?;
+    if head.starts_with(b"\x89PNG") {
+        let f = std::fs::File::open(path).map_err(|e| io_err(path, e))?;
+        let decoder = png::Decoder::new(std::io::BufReader::new(f));
+        let reader = decoder
+            .read_info()
+            .map_err(|e| decode_err(path, e.to_string()))?;
+        let info = reader.info();
+        Ok((info.width as usize, info.height as usize))
+    } else if head.starts_with(b"P5") || head.starts_with(b"P2") {
+        let (_, w, h, _, _) = pgm_header(&head, path)?;
+        Ok((w, h))
+    } else {
+        Err(decode_err(path, "neither a PNG nor a PGM (P2/P5) image"))
+    }
+}
+
 /// Loads a ROS `map_server` map (YAML + PGM/PNG) and resamples it to `target_resolution` cells per
 /// metre.
 ///
@@ -322,7 +359,14 @@ pub fn load_ros_map(
     max_cells: usize,
 ) -> Result<OccupancyGrid> {
     let yaml_path = yaml_path.as_ref();
-    let text = std::fs::read_to_string(yaml_path).map_err(|e| io_err(yaml_path, e))?;
+    let yaml_bytes = crate::error::read_regular_file(yaml_path, MAX_YAML_BYTES)?;
+    let text = String::from_utf8(yaml_bytes).map_err(|_| {
+        field_err(
+            &yaml_path.display().to_string(),
+            "<file>",
+            "not UTF-8 text, so not a ROS map YAML file",
+        )
+    })?;
     let meta = parse_ros_map_yaml(&text, yaml_path)?;
     if !(target_resolution.is_finite() && target_resolution > 0.0) {
         return Err(crate::error::config_err(
@@ -330,31 +374,40 @@ pub fn load_ros_map(
             format!("must be a positive number of cells per metre, got {target_resolution}"),
         ));
     }
-    let bytes = std::fs::read(&meta.image).map_err(|e| io_err(&meta.image, e))?;
+    let src = yaml_path.display().to_string();
+    // Errors about the image name the YAML that points to it.
+    let image_err = |e: GridError| field_err(&src, "image", e.to_string());
+    // The dimensions first (from the header), so an oversized image is refused unread.
+    let (img_w, img_h) = image_dims(&meta.image).map_err(image_err)?;
     // Source images may be finer than the target; allow them to be somewhat larger.
     let max_pixels = max_cells.saturating_mul(64).max(1 << 20);
-    let img = if bytes.starts_with(b"\x89PNG") {
-        decode_png(&bytes, &meta.image, max_pixels)?
-    } else if bytes.starts_with(b"P5") || bytes.starts_with(b"P2") {
-        decode_pgm(&bytes, &meta.image, max_pixels)?
-    } else {
-        return Err(decode_err(
-            &meta.image,
-            "neither a PNG nor a PGM (P2/P5) image",
-        ));
-    };
     // Target geometry.
     let k = meta.resolution * target_resolution; // target cells per source pixel
-    let wf = (img.width as f64 * k - 1e-9).ceil().max(1.0);
-    let hf = (img.height as f64 * k - 1e-9).ceil().max(1.0);
+    let wf = (img_w as f64 * k - 1e-9).ceil().max(1.0);
+    let hf = (img_h as f64 * k - 1e-9).ceil().max(1.0);
     if wf * hf > max_cells as f64 || wf.is_nan() || hf.is_nan() {
         return Err(GridError::TooLarge {
-            source_name: yaml_path.display().to_string(),
-            width: wf as u64,
-            height: hf as u64,
+            source_name: src.clone(),
+            width: wf,
+            height: hf,
             max_cells,
         });
     }
+    if img_w.saturating_mul(img_h) > max_pixels {
+        return Err(image_err(decode_err(
+            &meta.image,
+            format!("image of {img_w} x {img_h} pixels is too large"),
+        )));
+    }
+    // At most 8 bytes a pixel (RGBA 16 bits, or an ASCII P2 sample) plus headers.
+    let limit = (img_w as u64 * img_h as u64).saturating_mul(8) + (1 << 20);
+    let bytes = crate::error::read_regular_file(&meta.image, limit).map_err(image_err)?;
+    let img = if bytes.starts_with(b"\x89PNG") {
+        decode_png(&bytes, &meta.image, max_pixels)
+    } else {
+        decode_pgm(&bytes, &meta.image, max_pixels)
+    }
+    .map_err(image_err)?;
     let spec = GridSpec {
         width: wf as usize,
         height: hf as usize,

@@ -3,7 +3,7 @@
 
 use anyhow::{Context, Result, bail};
 use appraise_experiments::explore::{
-    ExploreConfig, PlanRef, PlanSource, RunOptions, RunRecord, Shard, load_explore, load_plan,
+    ExploreConfig, MAX_PLANS, PlanRef, PlanSource, RunOptions, RunRecord, Shard, load_explore, load_plan,
     merge, plan_list, run_study, table_md,
 };
 use appraise_experiments::plot::PALETTE;
@@ -28,11 +28,11 @@ struct Cli {
     /// JSON / ROS map YAML files and directories.
     #[arg(long)]
     maps: Option<String>,
-    /// Number of plans: generated plans to make, or the first N files.
+    /// Number of plans: generated plans to make, or the first N files (at most 100000).
     #[arg(long)]
     count: Option<usize>,
-    /// Base seed of the starts and episodes (overrides the config).
-    #[arg(long)]
+    /// Base seed of the starts and episodes, 0 ..= 2^64-1 (overrides the config).
+    #[arg(long, allow_hyphen_values = true, value_parser = appraise_experiments::config::parse_seed)]
     seed: Option<u64>,
     /// Worker threads (default: all cores).
     #[arg(long)]
@@ -113,7 +113,6 @@ fn run() -> Result<ExitCode> {
     let (mut cfg, mut base, source) = load_explore(cli.config.as_deref())?;
     if !cli.set.is_empty() {
         cfg = appraise_experiments::config::apply_overrides(&cfg, &cli.set, &source)?;
-        cfg.name = appraise_experiments::config::overridden_name(&cfg.name, &cli.set);
     }
     if let Some(maps) = &cli.maps {
         let list: Vec<String> = maps
@@ -132,14 +131,17 @@ fn run() -> Result<ExitCode> {
         cfg.seed = s;
     }
     if let Some(n) = cli.count {
-        if n == 0 {
-            bail!("--count: must be at least 1");
+        if n == 0 || n > MAX_PLANS {
+            bail!("--count: must be in 1..={MAX_PLANS}, got {n}");
         }
         if let PlanSource::Generate { count, .. } = &mut cfg.plans {
             *count = n;
         }
     }
     cfg.validate(&source)?;
+    if !cli.set.is_empty() {
+        cfg.name = appraise_experiments::config::overridden_name(&cfg.name, &cli.set);
+    }
     let mut plans: Vec<PlanRef> =
         plan_list(&cfg, &base).with_context(|| format!("{source}: field `plans`"))?;
     if let (Some(n), PlanSource::Files(_)) = (cli.count, &cfg.plans) {

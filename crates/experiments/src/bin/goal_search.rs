@@ -2,10 +2,13 @@
 
 use anyhow::{Context, Result, bail};
 use appraise_experiments::config::{
-    GoalSearchConfig, Origin, Scenario, apply_overrides, load_goal_search, overridden_name,
+    GoalSearchConfig, MAX_RUNS, Origin, Scenario, apply_overrides, check_scenario_on_map,
+    load_goal_search, overridden_name, parse_seed,
 };
+use appraise_experiments::goal_search::{RunRecord, median_opt, summarise, table_md};
 use appraise_experiments::output::{
-    JsonlWriter, median, read_jsonl, write_atomic, write_json_atomic,
+    JsonlWriter, check_foreign_results, drop_cut_off_line, lock_dir, read_jsonl,
+    read_jsonl_file, write_atomic, write_json_atomic,
 };
 use appraise_experiments::progress;
 use appraise_gridworld::render::{Scene, render_png};
@@ -14,7 +17,6 @@ use appraise_idiom::{derive_seed, name_stream};
 use appraise_nav::run_episode;
 use clap::{Parser, Subcommand};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -31,11 +33,12 @@ struct Cli {
     /// Experiment configuration (JSON). Default: the embedded configs/goal_seeking/paper.json.
     #[arg(long, global = true)]
     config: Option<PathBuf>,
-    /// Runs per scenario (overrides the config).
+    /// Runs per scenario (overrides the config; at most 100000).
     #[arg(long)]
     runs: Option<usize>,
-    /// Base seed (overrides the config; `render` needs the seed the run was made with).
-    #[arg(long, global = true)]
+    /// Base seed, 0 ..= 2^64-1 (overrides the config; `render` needs the seed the run was made
+    /// with).
+    #[arg(long, global = true, allow_hyphen_values = true, value_parser = parse_seed)]
     seed: Option<u64>,
     /// Worker threads (default: all cores).
     #[arg(long)]
@@ -67,43 +70,6 @@ enum Command {
         #[arg(long)]
         frames: Option<PathBuf>,
     },
-}
-
-/// One line of runs.jsonl.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-struct RunRecord {
-    scenario: String,
-    run: usize,
-    seed: u64,
-    reached: bool,
-    steps: usize,
-    distance: f64,
-    collisions: usize,
-    wall_time_s: f64,
-    decision_ms_median: f64,
-    start: [f64; 2],
-    trajectory: Vec<[f64; 2]>,
-    mechanisms: Vec<String>,
-}
-
-#[derive(Debug, Serialize)]
-struct ScenarioSummary {
-    name: String,
-    runs: usize,
-    reached: usize,
-    success_rate: f64,
-    distance_mean: f64,
-    distance_min: f64,
-    distance_max: f64,
-    steps_mean: f64,
-    collisions: usize,
-    decision_ms_median: f64,
-}
-
-#[derive(Debug, Serialize)]
-struct Summary {
-    config: String,
-    scenarios: Vec<ScenarioSummary>,
 }
 
 fn main() -> ExitCode {
@@ -138,14 +104,15 @@ fn check_logged_seed(
 fn run() -> Result<ExitCode> {
     let cli = Cli::parse();
     let (mut cfg, origin) = load_goal_search(cli.config.as_deref())?;
+    let source = origin.display();
     if !cli.set.is_empty() {
-        cfg = apply_overrides(&cfg, &cli.set, &origin.display())?;
-        cfg.validate(&origin.display())?;
+        cfg = apply_overrides(&cfg, &cli.set, &source)?;
+        cfg.validate(&source)?;
         cfg.name = overridden_name(&cfg.name, &cli.set);
     }
     if let Some(r) = cli.runs {
-        if r == 0 {
-            bail!("--runs: must be at least 1");
+        if r == 0 || r > MAX_RUNS {
+            bail!("--runs: must be in 1..={MAX_RUNS}, got {r}");
         }
         cfg.runs = r;
     }
@@ -156,7 +123,7 @@ fn run() -> Result<ExitCode> {
         if !cfg.scenarios.iter().any(|c| &c.name == s) {
             bail!(
                 "--scenario {s}: no such scenario in {} (have: {})",
-                origin.display(),
+                source,
                 cfg.scenarios
                     .iter()
                     .map(|c| c.name.as_str())
@@ -165,12 +132,10 @@ fn run() -> Result<ExitCode> {
             );
         }
     }
-    let scenarios: Vec<Scenario> = cfg
-        .scenarios
-        .iter()
-        .filter(|s| cli.scenario.is_empty() || cli.scenario.contains(&s.name))
-        .cloned()
+    let selected: Vec<usize> = (0..cfg.scenarios.len())
+        .filter(|&i| cli.scenario.is_empty() || cli.scenario.contains(&cfg.scenarios[i].name))
         .collect();
+    let scenarios: Vec<Scenario> = selected.iter().map(|&i| cfg.scenarios[i].clone()).collect();
     let out = cli
         .out
         .clone()
@@ -184,6 +149,17 @@ fn run() -> Result<ExitCode> {
         .num_threads(cli.threads.unwrap_or(0))
         .build()?;
 
+    // Load the maps once and check every start and goal on them, before anything is written.
+    let mut grids: Vec<(Scenario, OccupancyGrid)> = Vec::new();
+    for &i in &selected {
+        let s = &cfg.scenarios[i];
+        let grid = origin
+            .load_map(&s.map, cfg.meter2pixel)
+            .with_context(|| format!("scenario {}", s.name))?;
+        check_scenario_on_map(&cfg, i, &grid, &source)?;
+        grids.push((s.clone(), grid));
+    }
+
     if let Some(Command::Render { run, frames }) = &cli.command {
         if scenarios.len() != 1 {
             bail!("render: name exactly one --scenario");
@@ -191,12 +167,13 @@ fn run() -> Result<ExitCode> {
         return render_run(&cfg, &origin, &scenarios[0], *run, frames.clone(), &out);
     }
 
-    // Load the maps once (before anything is written).
-    let mut grids: Vec<(Scenario, OccupancyGrid)> = Vec::new();
-    for s in &scenarios {
-        grids.push((s.clone(), origin.load_map(&s.map, cfg.meter2pixel)?));
+    if out.exists() && !out.is_dir() {
+        bail!("--out {}: exists and is not a directory", out.display());
     }
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    // One process per output directory: a second one would run every run again.
+    let _lock = lock_dir(&out)?;
+    check_foreign_results(&out, "config.json")?;
     // Resuming is only sound with the same configuration: refuse to mix runs of another one
     // (the number of runs may grow or shrink: run k's seed does not depend on it).
     let stored = out.join("config.json");
@@ -215,14 +192,26 @@ fn run() -> Result<ExitCode> {
             );
         }
     }
-    write_json_atomic(&stored, &cfg)?;
     let runs_path = out.join("runs.jsonl");
-    let done: Vec<RunRecord> = read_jsonl(&runs_path)?;
-    let done_keys: BTreeSet<(String, usize)> =
-        done.iter().map(|r| (r.scenario.clone(), r.run)).collect();
-    for r in &done {
+    let contents = read_jsonl_file::<RunRecord>(&runs_path)?;
+    let done = &contents.records;
+    for r in done {
         check_logged_seed(&cfg, r, &runs_path, "use another --out")?;
     }
+    let mut done_keys: BTreeSet<(String, usize)> = BTreeSet::new();
+    for r in done {
+        if !done_keys.insert((r.scenario.clone(), r.run)) {
+            bail!(
+                "{}: run {} of {} appears twice: the file is damaged; use another --out",
+                runs_path.display(),
+                r.run,
+                r.scenario
+            );
+        }
+    }
+    // Everything checked: now write.
+    write_json_atomic(&stored, &cfg)?;
+    drop_cut_off_line(&runs_path, &contents)?;
 
     let jobs: Vec<(usize, usize)> = (0..grids.len())
         .flat_map(|i| (0..cfg.runs).map(move |k| (i, k)))
@@ -243,7 +232,8 @@ fn run() -> Result<ExitCode> {
                     s.start,
                     Some(s.goal),
                     seed,
-                )?;
+                )
+                .with_context(|| format!("{source}: scenario {} (map `{}`)", s.name, s.map))?;
                 let mut controller = settings.controller.build::<2, 2>()?;
                 // Each run's decisions run on this worker; nested parallelism stays in the pool.
                 let outcome = run_episode(&mut world, &settings, controller.as_mut(), seed, |_| {});
@@ -257,7 +247,7 @@ fn run() -> Result<ExitCode> {
                     distance: outcome.travelled,
                     collisions: outcome.collisions,
                     wall_time_s: outcome.wall_time_s,
-                    decision_ms_median: median(&ms),
+                    decision_ms_median: median_opt(&ms),
                     start: outcome.start,
                     trajectory: world.trajectory().to_vec(),
                     mechanisms: outcome
@@ -293,123 +283,6 @@ fn run() -> Result<ExitCode> {
     println!("{table}");
     println!("results in {}", out.display());
     Ok(ExitCode::SUCCESS)
-}
-
-fn summarise(cfg: &GoalSearchConfig, scenarios: &[Scenario], all: &[RunRecord]) -> Summary {
-    let mut out = Vec::new();
-    for s in scenarios {
-        let runs: Vec<&RunRecord> = all
-            .iter()
-            .filter(|r| r.scenario == s.name && r.run < cfg.runs)
-            .collect();
-        let reached: Vec<&&RunRecord> = runs.iter().filter(|r| r.reached).collect();
-        let d: Vec<f64> = reached.iter().map(|r| r.distance).collect();
-        let n = runs.len();
-        out.push(ScenarioSummary {
-            name: s.name.clone(),
-            runs: n,
-            reached: reached.len(),
-            success_rate: if n > 0 {
-                reached.len() as f64 / n as f64
-            } else {
-                0.0
-            },
-            distance_mean: if d.is_empty() {
-                f64::NAN
-            } else {
-                d.iter().sum::<f64>() / d.len() as f64
-            },
-            distance_min: d.iter().copied().fold(f64::INFINITY, f64::min),
-            distance_max: d.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            steps_mean: if n > 0 {
-                runs.iter().map(|r| r.steps as f64).sum::<f64>() / n as f64
-            } else {
-                f64::NAN
-            },
-            collisions: runs.iter().map(|r| r.collisions).sum(),
-            decision_ms_median: median(
-                &runs
-                    .iter()
-                    .map(|r| r.decision_ms_median)
-                    .collect::<Vec<_>>(),
-            ),
-        });
-    }
-    Summary {
-        config: cfg.name.clone(),
-        scenarios: out,
-    }
-}
-
-fn fmt_dist(mean: f64, min: f64, max: f64) -> String {
-    if mean.is_finite() {
-        format!("{mean:.2} [{min:.2} - {max:.2}]")
-    } else {
-        "-".to_string()
-    }
-}
-
-fn table_md(cfg: &GoalSearchConfig, summary: &Summary) -> String {
-    let mut t = String::new();
-    t.push_str(&format!("# goal-search: {}\n\n", cfg.name));
-    t.push_str("Travelled distance (m) of the runs that reached the goal: mean [min - max]; success rate over all runs.\n\n");
-    t.push_str("| scenario | runs | ours: distance | ours: success | paper AR: distance | paper AR: success |");
-    for m in &cfg.comparison_methods {
-        t.push_str(&format!(" {m} |"));
-    }
-    t.push_str("\n|---|---|---|---|---|---|");
-    for _ in &cfg.comparison_methods {
-        t.push_str("---|");
-    }
-    t.push('\n');
-    for s in &summary.scenarios {
-        let spec = cfg.scenarios.iter().find(|c| c.name == s.name);
-        let paper = spec
-            .and_then(|c| c.paper.as_ref())
-            .map(|p| (fmt_dist(p.mean, p.min, p.max), "100 %".to_string()))
-            .unwrap_or(("-".into(), "-".into()));
-        t.push_str(&format!(
-            "| {} | {} | {} | {:.0} % ({}/{}) | {} | {} |",
-            s.name,
-            s.runs,
-            fmt_dist(s.distance_mean, s.distance_min, s.distance_max),
-            100.0 * s.success_rate,
-            s.reached,
-            s.runs,
-            paper.0,
-            paper.1
-        ));
-        let cmp = spec.and_then(|c| c.comparison.clone()).unwrap_or_default();
-        for i in 0..cfg.comparison_methods.len() {
-            t.push_str(&format!(
-                " {} |",
-                cmp.get(i)
-                    .map(|v| format!("{v}"))
-                    .unwrap_or_else(|| "-".into())
-            ));
-        }
-        t.push('\n');
-    }
-    t.push_str(&format!(
-        "\nMedian decision time: {} ms (per scenario: {}).\n",
-        format_args!(
-            "{:.2}",
-            median(
-                &summary
-                    .scenarios
-                    .iter()
-                    .map(|s| s.decision_ms_median)
-                    .collect::<Vec<_>>()
-            )
-        ),
-        summary
-            .scenarios
-            .iter()
-            .map(|s| format!("{} {:.2}", s.name, s.decision_ms_median))
-            .collect::<Vec<_>>()
-            .join(", ")
-    ));
-    t
 }
 
 fn draw_trajectories(
