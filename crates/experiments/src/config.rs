@@ -69,6 +69,12 @@ pub fn load_map_file(path: &Path, resolution: f64) -> Result<OccupancyGrid> {
         ..RasterOptions::default()
     };
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if matches!(ext, "pgm" | "png") {
+        bail!(
+            "{}: an image is not a map file: give the ROS map's .yaml (which names its image) or a HouseExpo .json",
+            path.display()
+        );
+    }
     if matches!(ext, "yaml" | "yml") {
         Ok(load_ros_map(path, resolution, opts.max_cells)?)
     } else {
@@ -445,7 +451,14 @@ pub fn apply_overrides<T: Serialize + DeserializeOwned>(
         }
         set_path(&mut v, &keys, &value, "").map_err(|e| anyhow!("--set `{set}`: {e}"))?;
     }
-    serde_json::from_value(v).map_err(|e| anyhow!("{source} with --set {}: {e}", sets.join(" ")))
+    serde_path_to_error::deserialize(v).map_err(|e| {
+        anyhow!(
+            "{source} with --set {}: field `{}`: {}",
+            sets.join(" "),
+            e.path(),
+            e.inner()
+        )
+    })
 }
 
 fn set_path(

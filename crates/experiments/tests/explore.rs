@@ -38,7 +38,7 @@ fn opts(out: &Path, threads: usize, shard: Option<Shard>) -> RunOptions {
 /// The summary without the measured decision times.
 fn strip(mut s: Summary) -> Summary {
     for m in &mut s.methods {
-        m.decision_ms_median = 0.0;
+        m.decision_ms_median = None;
     }
     s
 }

@@ -141,6 +141,10 @@ impl NavSettings {
             }
             other => err("svi", other.to_string()),
         })?;
+        if self.svi.epochs == 0 {
+            // No inference: the plan would be the untrained guide's.
+            return Err(err("svi.epochs", "must be at least 1"));
+        }
         match &self.controller {
             ControllerSpec::AffectiveResponses(r) => r
                 .validate()
@@ -158,8 +162,11 @@ impl NavSettings {
         }
         positive("lidar.sigma_hit", self.lidar.sigma_hit)?;
         positive("lidar.p_hit", self.lidar.p_hit)?;
-        if !(self.lidar.p_rand.is_finite() && self.lidar.p_rand >= 0.0) {
-            return Err(err("lidar.p_rand", "must be a finite number >= 0"));
+        if self.lidar.p_hit > 1.0 {
+            return Err(err("lidar.p_hit", "a probability: must be in (0, 1]"));
+        }
+        if !(0.0..=1.0).contains(&self.lidar.p_rand) {
+            return Err(err("lidar.p_rand", "a probability: must be in [0, 1]"));
         }
         positive("robot.radius", self.robot.radius)?;
         positive("robot.p_z_c_scale", self.robot.p_z_c_scale)?;

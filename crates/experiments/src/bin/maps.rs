@@ -25,7 +25,7 @@ struct Cli {
 enum Command {
     /// Generate HouseExpo-style plans (the same set as `explore --count N` with plan seed S).
     Generate {
-        /// Number of plans.
+        /// Number of plans (at most 100000).
         #[arg(long, default_value_t = 200)]
         count: usize,
         /// Base seed of the plan set.
@@ -47,7 +47,7 @@ enum Command {
         #[arg(long, default_value_t = 25.0)]
         resolution: f64,
     },
-    /// Draw a map to PNG (or SVG if the output ends in .svg).
+    /// Draw a map to PNG or SVG (by the output's extension, .png or .svg).
     Render {
         /// HouseExpo JSON or ROS map YAML file.
         file: PathBuf,
@@ -90,8 +90,9 @@ fn positive(flag: &str, v: f64) -> Result<()> {
 fn run() -> Result<ExitCode> {
     match Cli::parse().command {
         Command::Generate { count, seed, out } => {
-            if count == 0 {
-                bail!("--count: must be at least 1");
+            let max = appraise_experiments::explore::MAX_PLANS;
+            if count == 0 || count > max {
+                bail!("--count: must be in 1..={max}, got {count}");
             }
             std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
             for p in generate_plan_set(count, seed) {
@@ -125,6 +126,14 @@ fn run() -> Result<ExitCode> {
             resolution,
         } => {
             positive("--resolution", resolution)?;
+            let svg = match out.extension().and_then(|e| e.to_str()) {
+                Some("svg") => true,
+                Some("png") => false,
+                _ => bail!(
+                    "--out {}: the picture is drawn as PNG or SVG: name it .png or .svg",
+                    out.display()
+                ),
+            };
             let grid = load_map_file(&file, resolution)?;
             let name = file
                 .file_stem()
@@ -132,7 +141,7 @@ fn run() -> Result<ExitCode> {
                 .unwrap_or("map")
                 .to_string();
             let scene = Scene::new().truth(&grid).title(name);
-            if out.extension().and_then(|e| e.to_str()) == Some("svg") {
+            if svg {
                 render_svg(&scene, &out)?;
             } else {
                 render_png(&scene, &out)?;

@@ -19,6 +19,9 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
+/// The largest number of decisions per setting (`decisions`, `--decisions`).
+const MAX_DECISIONS: usize = 100_000;
+
 const EMBEDDED: &str = include_str!("../../../../configs/timing/paper.json");
 
 #[derive(Parser, Debug)]
@@ -30,7 +33,7 @@ struct Cli {
     /// Timing configuration (JSON). Default: the embedded configs/timing/paper.json.
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Decisions per setting (overrides the config).
+    /// Decisions per setting (overrides the config; at most 100000).
     #[arg(long)]
     decisions: Option<usize>,
     /// Output directory (default: results/timing/NAME, NAME being the config name).
@@ -273,8 +276,12 @@ fn run() -> Result<ExitCode> {
     if let Some(n) = cli.decisions {
         cfg.decisions = n;
     }
-    if cfg.decisions == 0 {
-        bail!("{source}: field `decisions` (or --decisions): must be at least 1");
+    appraise_experiments::config::validate_name(&cfg.name, &source)?;
+    if cfg.decisions == 0 || cfg.decisions > MAX_DECISIONS {
+        bail!(
+            "{source}: field `decisions` (or --decisions): must be in 1..={MAX_DECISIONS}, got {}",
+            cfg.decisions
+        );
     }
     let threads = match cli.threads {
         Some(0) => bail!("--threads: must be at least 1"),

@@ -1,0 +1,587 @@
+//! Issue 13: the experiment binaries never lose, duplicate or misreport a result, whatever the
+//! input. One test per numbered item of the issue (`item_NN_...`); each failed before its fix.
+
+mod common;
+
+use appraise_experiments::explore::{
+    ExploreConfig, PlanSource, RunOptions, Shard, load_explore, merge, plan_list, run_study,
+};
+use appraise_experiments::output::{JsonlWriter, lock_dir};
+use common::repo;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+fn tmp(name: &str) -> PathBuf {
+    common::tmp("rel", name)
+}
+
+fn gs() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_goal-search"))
+}
+
+fn ex() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_explore"))
+}
+
+fn maps() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_maps"))
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+/// The paper config cut down to V_shape, `runs` runs of `t_max` steps, with `edit` applied to
+/// the JSON, written beside a copy of the map.
+fn gs_config(dir: &Path, runs: usize, t_max: usize, edit: impl Fn(&mut serde_json::Value)) -> PathBuf {
+    let text = std::fs::read_to_string(repo().join("configs/goal_seeking/paper.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["name"] = "tiny".into();
+    v["runs"] = runs.into();
+    v["settings"]["t_max"] = t_max.into();
+    let sc = v["scenarios"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == "V_shape")
+        .unwrap()
+        .clone();
+    v["scenarios"] = serde_json::Value::Array(vec![sc]);
+    edit(&mut v);
+    let maps = dir.join("maps");
+    std::fs::create_dir_all(&maps).unwrap();
+    std::fs::copy(
+        repo().join("configs/goal_seeking/maps/V_shape.json"),
+        maps.join("V_shape.json"),
+    )
+    .unwrap();
+    let path = dir.join("tiny.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    path
+}
+
+fn run_gs(cfg: &Path, out: &Path, extra: &[&str]) -> Output {
+    gs().arg("--quiet")
+        .args(extra)
+        .arg("--config")
+        .arg(cfg)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+fn fails_with(o: &Output, needles: &[&str]) {
+    let e = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "expected an error, got {:?}: {e}", o.status);
+    for n in needles {
+        assert!(e.contains(n), "stderr lacks {n:?}: {e}");
+    }
+    assert!(!e.contains("panicked"), "{e}");
+}
+
+fn tiny_explore() -> ExploreConfig {
+    let (mut cfg, _, _) =
+        load_explore(Some(&repo().join("configs/exploration/smoke.json"))).expect("smoke config");
+    for m in &mut cfg.methods {
+        m.settings.t_max = 2;
+    }
+    cfg.plans = PlanSource::Generate {
+        count: 3,
+        seed: 11,
+        options: None,
+    };
+    cfg
+}
+
+fn ex_opts(out: &Path, shard: Option<Shard>) -> RunOptions {
+    RunOptions {
+        out: out.to_path_buf(),
+        threads: 1,
+        shard,
+        quiet: true,
+    }
+}
+
+fn lines(p: &Path) -> usize {
+    std::fs::read_to_string(p).unwrap().lines().count()
+}
+
+#[test]
+fn item_01_two_processes_same_out_refused() {
+    let dir = tmp("item01");
+    let cfg = gs_config(&dir, 1, 2, |_| {});
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    // This test process holds the directory as a running goal-search would.
+    let lock = lock_dir(&out).unwrap();
+    let o = run_gs(&cfg, &out, &[]);
+    fails_with(&o, &[out.to_str().unwrap(), "another process"]);
+    assert!(!out.join("runs.jsonl").exists(), "nothing run twice");
+
+    // explore and explore merge too.
+    let cfg_path = dir.join("ex.json");
+    std::fs::write(&cfg_path, serde_json::to_string(&tiny_explore()).unwrap()).unwrap();
+    let o = ex()
+        .args(["--quiet", "--config", cfg_path.to_str().unwrap(), "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    fails_with(&o, &["another process"]);
+    let plans = plan_list(&tiny_explore(), Path::new(".")).unwrap();
+    let shard = dir.join("shard");
+    run_study(&tiny_explore(), &plans, &ex_opts(&shard, None)).unwrap();
+    let o = ex()
+        .arg("merge")
+        .arg(&shard)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    fails_with(&o, &["another process"]);
+
+    // Released: the run goes ahead, once.
+    drop(lock);
+    let o = run_gs(&cfg, &out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(lines(&out.join("runs.jsonl")), 1);
+}
+
+#[test]
+fn item_02_zero_step_run_is_kept_and_reads_back() {
+    let dir = tmp("item02");
+    // The goal is the start: every run ends before its first decision.
+    let cfg = gs_config(&dir, 1, 5, |v| {
+        let start = v["scenarios"][0]["start"].clone();
+        v["scenarios"][0]["goal"] = start;
+    });
+    for runs in ["1", "2"] {
+        let out = dir.join(format!("out{runs}"));
+        let o = run_gs(&cfg, &out, &["--runs", runs]);
+        assert!(o.status.success(), "--runs {runs}: {}", stderr(&o));
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["scenarios"][0]["runs"].to_string(), runs);
+        assert_eq!(summary["scenarios"][0]["reached"].to_string(), runs);
+        let table = std::fs::read_to_string(out.join("table.md")).unwrap();
+        assert!(!table.contains("NaN") && !table.contains("inf"), "{table}");
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(!stdout.contains("NaN"), "{stdout}");
+        // A rerun reads every record back and adds nothing.
+        let o = run_gs(&cfg, &out, &["--runs", runs]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(lines(&out.join("runs.jsonl")).to_string(), runs);
+    }
+}
+
+#[test]
+fn item_03_only_a_cut_off_last_line_is_dropped() {
+    let dir = tmp("item03");
+    let cfg = gs_config(&dir, 2, 2, |_| {});
+    let out = dir.join("out");
+    assert!(run_gs(&cfg, &out, &[]).status.success());
+    let runs = out.join("runs.jsonl");
+    let good = std::fs::read_to_string(&runs).unwrap();
+
+    // A complete, newline-terminated but invalid last line is an error, and stays.
+    let bad = format!("{good}{{\"scenario\": \"V_shape\", \"run\": 1}}\n");
+    std::fs::write(&runs, &bad).unwrap();
+    fails_with(&run_gs(&cfg, &out, &[]), &["runs.jsonl", "line 3"]);
+    assert_eq!(std::fs::read_to_string(&runs).unwrap(), bad);
+
+    // A line cut off by an interruption (no newline) is dropped and its run redone.
+    let first = good.lines().next().unwrap();
+    std::fs::write(&runs, format!("{first}\n{}", &first[..first.len() / 2])).unwrap();
+    let o = run_gs(&cfg, &out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(lines(&runs), 2);
+
+    // A foreign runs.jsonl in a directory without config.json is refused, not overwritten.
+    let foreign = dir.join("foreign");
+    std::fs::create_dir_all(&foreign).unwrap();
+    std::fs::write(foreign.join("runs.jsonl"), "{\"mine\": 1}\n").unwrap();
+    fails_with(&run_gs(&cfg, &foreign, &[]), &["runs.jsonl", "no config.json"]);
+    assert_eq!(
+        std::fs::read_to_string(foreign.join("runs.jsonl")).unwrap(),
+        "{\"mine\": 1}\n"
+    );
+    // explore likewise (no manifest.json).
+    let e = run_study(
+        &tiny_explore(),
+        &plan_list(&tiny_explore(), Path::new(".")).unwrap(),
+        &ex_opts(&foreign, None),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("no manifest.json"), "{e}");
+}
+
+#[test]
+fn item_04_merge_refuses_other_results_and_mixed_splits() {
+    let dir = tmp("item04");
+    let cfg = tiny_explore();
+    let plans = plan_list(&cfg, Path::new(".")).unwrap();
+    let s12 = dir.join("s1of2");
+    let s23 = dir.join("s2of3");
+    run_study(&cfg, &plans, &ex_opts(&s12, Some(Shard { k: 1, n: 2 }))).unwrap();
+    run_study(&cfg, &plans, &ex_opts(&s23, Some(Shard { k: 2, n: 3 }))).unwrap();
+    let e = merge(&[s12.clone(), s23], &dir.join("m"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("different ways"), "{e}");
+    assert!(!dir.join("m").join("manifest.json").exists());
+
+    // Another experiment's results in --out are not replaced.
+    let mut other = cfg.clone();
+    other.seed += 1;
+    let theirs = dir.join("theirs");
+    run_study(&other, &plans, &ex_opts(&theirs, None)).unwrap();
+    let before = std::fs::read_to_string(theirs.join("runs.jsonl")).unwrap();
+    let e = merge(std::slice::from_ref(&s12), &theirs)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("another study"), "{e}");
+    assert_eq!(std::fs::read_to_string(theirs.join("runs.jsonl")).unwrap(), before);
+    // ... nor results without a manifest.
+    let loose = dir.join("loose");
+    std::fs::create_dir_all(&loose).unwrap();
+    std::fs::write(loose.join("summary.json"), "{}").unwrap();
+    let e = merge(std::slice::from_ref(&s12), &loose)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no manifest.json"), "{e}");
+    // Merging again into an earlier merge of the same study is fine.
+    let s22 = dir.join("s2of2");
+    run_study(&cfg, &plans, &ex_opts(&s22, Some(Shard { k: 2, n: 2 }))).unwrap();
+    let m = dir.join("merged");
+    merge(&[s12.clone(), s22.clone()], &m).unwrap();
+    let (_, missing) = merge(&[s12, s22], &m).unwrap();
+    assert_eq!(missing, 0);
+}
+
+#[test]
+fn item_05_a_refused_run_writes_nothing() {
+    let dir = tmp("item05");
+    let cfg = gs_config(&dir, 1, 2, |_| {});
+    let foreign = dir.join("foreign");
+    std::fs::create_dir_all(&foreign).unwrap();
+    std::fs::write(foreign.join("runs.jsonl"), "not json\n").unwrap();
+    assert!(!run_gs(&cfg, &foreign, &[]).status.success());
+    let names: Vec<String> = std::fs::read_dir(&foreign)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    assert_eq!(names, ["runs.jsonl"], "only the foreign file is there");
+    let e = run_study(
+        &tiny_explore(),
+        &plan_list(&tiny_explore(), Path::new(".")).unwrap(),
+        &ex_opts(&foreign, None),
+    );
+    assert!(e.is_err());
+    assert!(!foreign.join("manifest.json").exists());
+
+    // A damaged record in our own directory: config.json is not rewritten either.
+    let out = dir.join("out");
+    assert!(run_gs(&cfg, &out, &[]).status.success());
+    std::fs::write(out.join("runs.jsonl"), "{\"broken\": true}\n").unwrap();
+    std::fs::remove_file(out.join("config.json")).unwrap();
+    assert!(!run_gs(&cfg, &out, &[]).status.success());
+    assert!(!out.join("config.json").exists());
+}
+
+#[test]
+fn item_06_explicit_start_in_a_wall_or_outside_is_an_error() {
+    let dir = tmp("item06");
+    for (start, why) in [
+        ([-5.0, 3.0], "outside the map"),
+        ([0.05, 0.05], "not collision-free"),
+    ] {
+        let cfg = gs_config(&dir, 1, 2, |v| {
+            v["scenarios"][0]["start"] = serde_json::json!(start);
+        });
+        let o = run_gs(&cfg, &dir.join("out6"), &[]);
+        fails_with(&o, &["tiny.json", "scenarios[0].start", "V_shape", why]);
+    }
+    assert!(!dir.join("out6").exists(), "refused before the output is made");
+}
+
+#[test]
+fn item_07_goal_in_a_wall_outside_or_unreachable_is_refused() {
+    let dir = tmp("item07");
+    // Two rooms joined by a 0.3 m corridor: the robot (radius 0.35 m) cannot pass.
+    let rooms = dir.join("rooms.json");
+    std::fs::write(
+        &rooms,
+        r#"{"verts": [[0,0],[5,0],[5,2.35],[7,2.35],[7,0],[12,0],[12,5],[7,5],[7,2.65],[5,2.65],[5,5],[0,5]]}"#,
+    )
+    .unwrap();
+    for (goal, map, why) in [
+        ([50.0, 3.0], None, "outside the map"),
+        ([-0.3, 5.0], None, "in a wall"),
+        ([9.5, 2.5], Some("rooms.json"), "cannot reach"),
+    ] {
+        let cfg = gs_config(&dir, 1, 2, |v| {
+            v["scenarios"][0]["goal"] = serde_json::json!(goal);
+            if let Some(m) = map {
+                v["scenarios"][0]["map"] = m.into();
+                v["scenarios"][0]["start"] = serde_json::json!([2.0, 2.0]);
+            }
+        });
+        let o = run_gs(&cfg, &dir.join("out7"), &[]);
+        fails_with(&o, &["scenarios[0].goal", "V_shape", why]);
+    }
+    assert!(!dir.join("out7").exists());
+}
+
+#[test]
+fn item_08_probabilities_epochs_and_3d_vertices_are_refused() {
+    let dir = tmp("item08");
+    let cfg = gs_config(&dir, 1, 2, |_| {});
+    for (set, field) in [
+        ("settings.lidar.p_hit=2.0", "lidar.p_hit"),
+        ("settings.lidar.p_rand=5", "lidar.p_rand"),
+        ("settings.svi.epochs=0", "svi.epochs"),
+    ] {
+        let o = run_gs(&cfg, &dir.join("out8"), &["--set", set]);
+        fails_with(&o, &[field]);
+    }
+    let three = dir.join("three.json");
+    std::fs::write(&three, r#"{"verts": [[0,0,1],[4,0,1],[4,4,1],[0,4,1]]}"#).unwrap();
+    let o = maps().arg("check").arg(&three).output().unwrap();
+    fails_with(&o, &["three.json", "verts[0]", "2 numbers"]);
+}
+
+#[test]
+fn item_09_config_names_are_one_safe_path_component() {
+    let dir = tmp("item09");
+    let cfg = gs_config(&dir, 1, 2, |_| {});
+    for name in ["../../../x", "/tmp/abs", "", ".", "..", "a/b", "a b"] {
+        let o = gs()
+            .current_dir(&dir)
+            .args(["--quiet", "--config"])
+            .arg(&cfg)
+            .arg("--set")
+            .arg(format!("name={}", serde_json::Value::from(name)))
+            .output()
+            .unwrap();
+        fails_with(&o, &["field `name`"]);
+    }
+    assert!(!dir.join("results").exists(), "nothing written");
+    // explore and timing too.
+    let mut ec = tiny_explore();
+    ec.name = "../up".into();
+    assert!(ec.validate("x.json").unwrap_err().to_string().contains("field `name`"));
+}
+
+#[test]
+fn item_10_huge_counts_are_refused_before_allocating() {
+    let t = Instant::now();
+    let o = gs().args(["--runs", "4294967296", "--quiet"]).output().unwrap();
+    fails_with(&o, &["--runs", "100000"]);
+    let o = ex()
+        .args(["--count", "99999999999", "--quiet"])
+        .output()
+        .unwrap();
+    fails_with(&o, &["--count", "100000"]);
+    let o = maps()
+        .args(["generate", "--count", "99999999999", "--out"])
+        .arg(tmp("item10"))
+        .output()
+        .unwrap();
+    fails_with(&o, &["--count"]);
+    assert!(t.elapsed() < Duration::from_secs(20));
+}
+
+/// Run `cmd`, killing it after `secs`: a hang is a failure, not a stuck test.
+fn output_within(mut cmd: Command, secs: u64) -> Output {
+    let child = cmd
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let id = child.id();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || tx.send(child.wait_with_output().unwrap()).ok());
+    match rx.recv_timeout(Duration::from_secs(secs)) {
+        Ok(o) => o,
+        Err(_) => {
+            let _ = Command::new("kill").arg("-9").arg(id.to_string()).status();
+            panic!("the command did not finish within {secs} s");
+        }
+    }
+}
+
+#[test]
+fn item_11_runs_jsonl_on_a_device_is_refused() {
+    let dir = tmp("item11");
+    let cfg = gs_config(&dir, 1, 2, |_| {});
+    let out = dir.join("out");
+    assert!(run_gs(&cfg, &out, &[]).status.success());
+    for dev in ["/dev/zero", "/dev/full"] {
+        let runs = out.join("runs.jsonl");
+        let _ = std::fs::remove_file(&runs);
+        std::os::unix::fs::symlink(dev, &runs).unwrap();
+        let mut cmd = gs();
+        cmd.arg("--quiet")
+            .arg("--config")
+            .arg(&cfg)
+            .arg("--out")
+            .arg(&out);
+        let o = output_within(cmd, 30);
+        fails_with(&o, &["runs.jsonl", "not a regular file"]);
+    }
+}
+
+#[test]
+fn item_12_oversized_pgm_is_refused_from_its_header() {
+    let dir = tmp("item12");
+    std::fs::write(
+        dir.join("big.yaml"),
+        "image: big.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+    )
+    .unwrap();
+    // A 20000 x 20000 P5 image, sparse on disk.
+    let header = b"P5\n20000 20000\n255\n";
+    let f = std::fs::File::create(dir.join("big.pgm")).unwrap();
+    std::io::Write::write_all(&mut &f, header).unwrap();
+    f.set_len(header.len() as u64 + 20000 * 20000).unwrap();
+    let t = Instant::now();
+    let e = appraise_gridworld::load_ros_map(dir.join("big.yaml"), 25.0, 16_000_000).unwrap_err();
+    assert!(
+        matches!(e, appraise_gridworld::GridError::TooLarge { .. }),
+        "{e}"
+    );
+    assert!(e.to_string().contains("big.yaml"), "{e}");
+    assert!(t.elapsed() < Duration::from_secs(2), "{:?}", t.elapsed());
+}
+
+#[test]
+fn item_13_messages_name_the_config_scenario_map_and_file() {
+    let dir = tmp("item13");
+    // Radius 100: the explicit start is named, no "random draws".
+    let cfg = gs_config(&dir, 1, 2, |v| {
+        v["scenarios"][0]["robot_radius"] = 100.0.into();
+    });
+    let o = run_gs(&cfg, &dir.join("o1"), &[]);
+    fails_with(&o, &["tiny.json", "V_shape", "start"]);
+    assert!(!stderr(&o).contains("random draws"), "{}", stderr(&o));
+
+    // A zero-area plan in explore: the plan is named.
+    let flat = dir.join("plans");
+    std::fs::create_dir_all(&flat).unwrap();
+    std::fs::write(flat.join("flat.json"), r#"{"verts": [[0,0],[5,0],[5,0.01],[0,0.01]]}"#)
+        .unwrap();
+    let ecfg = dir.join("ex.json");
+    std::fs::write(&ecfg, serde_json::to_string(&tiny_explore()).unwrap()).unwrap();
+    let o = ex()
+        .args(["--quiet", "--config", ecfg.to_str().unwrap(), "--maps"])
+        .arg(&flat)
+        .arg("--out")
+        .arg(dir.join("o2"))
+        .output()
+        .unwrap();
+    fails_with(&o, &["flat", "start"]);
+
+    // I/O errors name the file.
+    let mut w = JsonlWriter::append(Path::new("/dev/full")).unwrap();
+    let e = w.write(&1).unwrap_err();
+    assert!(format!("{e:#}").contains("/dev/full"), "{e:#}");
+
+    // A missing ROS image names the YAML that points to it.
+    std::fs::write(
+        dir.join("m.yaml"),
+        "image: gone.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+    )
+    .unwrap();
+    let o = maps().arg("check").arg(dir.join("m.yaml")).output().unwrap();
+    fails_with(&o, &["m.yaml", "image", "gone.pgm"]);
+
+    // A top-level array; a 3-number start; a .pgm as a scenario map.
+    std::fs::write(dir.join("arr.json"), "[1, 2]").unwrap();
+    let o = run_gs(&dir.join("arr.json"), &dir.join("o3"), &[]);
+    fails_with(&o, &["arr.json", "JSON object", "array"]);
+    let c3 = gs_config(&dir, 1, 2, |v| {
+        v["scenarios"][0]["start"] = serde_json::json!([1.0, 2.0, 3.0]);
+    });
+    let o = run_gs(&c3, &dir.join("o3"), &[]);
+    fails_with(&o, &["scenarios[0].start", "2 numbers"]);
+    std::fs::write(dir.join("maps/img.pgm"), b"P5\n2 2\n255\n\xff\xff\xff\xff").unwrap();
+    let cp = gs_config(&dir, 1, 2, |v| {
+        v["scenarios"][0]["map"] = "maps/img.pgm".into();
+    });
+    let o = run_gs(&cp, &dir.join("o3"), &[]);
+    fails_with(&o, &["img.pgm", ".yaml"]);
+    assert!(!stderr(&o).contains("UTF-8"), "{}", stderr(&o));
+
+    // A duplicate plan name: no Rust debug text.
+    let dup = dir.join("dup");
+    std::fs::create_dir_all(dup.join("a")).unwrap();
+    std::fs::create_dir_all(dup.join("b")).unwrap();
+    for d in ["a", "b"] {
+        std::fs::copy(
+            repo().join("configs/goal_seeking/maps/U_shape.json"),
+            dup.join(d).join("p.json"),
+        )
+        .unwrap();
+    }
+    let o = ex()
+        .args(["--quiet", "--config", ecfg.to_str().unwrap(), "--maps"])
+        .arg(format!("{},{}", dup.join("a").display(), dup.join("b").display()))
+        .output()
+        .unwrap();
+    fails_with(&o, &["appears twice"]);
+    assert!(!stderr(&o).contains("File(") && !stderr(&o).contains("\"/"), "{}", stderr(&o));
+
+    // --seed -1 says what a seed is.
+    let o = gs().args(["--seed", "-1"]).output().unwrap();
+    let e = stderr(&o);
+    assert!(!o.status.success() && e.contains("not a seed"), "{e}");
+    assert!(!e.contains("unexpected argument"), "{e}");
+
+    // maps render refuses an extension it does not write.
+    let o = maps()
+        .arg("render")
+        .arg(repo().join("configs/goal_seeking/maps/U_shape.json"))
+        .arg("--out")
+        .arg(dir.join("x.bmp"))
+        .output()
+        .unwrap();
+    fails_with(&o, &["x.bmp", ".png or .svg"]);
+    assert!(!dir.join("x.bmp").exists());
+
+    // Coordinates of 1e300: no saturated integer.
+    std::fs::write(dir.join("huge.json"), r#"{"verts": [[0,0],[1e300,0],[1e300,1e300],[0,1e300]]}"#)
+        .unwrap();
+    let o = maps().arg("check").arg(dir.join("huge.json")).output().unwrap();
+    fails_with(&o, &["huge.json", "exceeds the limit"]);
+    assert!(!stderr(&o).contains("18446744073709551615"), "{}", stderr(&o));
+}
+
+#[test]
+fn item_14_every_shipped_map_passes_maps_check() {
+    let mut files = Vec::new();
+    // The goal-seeking environments (the HouseExpo plans under configs/exploration/maps are the
+    // data set's as published: one of them has a closet the robot cannot enter).
+    for d in ["configs/goal_seeking/maps"] {
+        let mut stack = vec![repo().join(d)];
+        while let Some(p) = stack.pop() {
+            for e in std::fs::read_dir(&p).unwrap() {
+                let f = e.unwrap().path();
+                if f.is_dir() {
+                    stack.push(f);
+                } else if matches!(f.extension().and_then(|e| e.to_str()), Some("yaml" | "yml"))
+                    || (f.extension().is_some_and(|e| e == "json")
+                        && std::fs::read_to_string(&f).unwrap().contains("\"verts\""))
+                {
+                    files.push(f);
+                }
+            }
+        }
+    }
+    assert!(files.len() >= 4, "{files:?}");
+    let o = maps().arg("check").args(&files).output().unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && !out.contains("PROBLEM"), "{out}{}", stderr(&o));
+}
