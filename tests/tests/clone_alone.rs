@@ -6,7 +6,14 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 /// Directories that are not part of a clone (build output, results, fuzzing state).
-const SKIP_DIRS: &[&str] = &["target", "results", ".git", "corpus", "artifacts", "coverage"];
+const SKIP_DIRS: &[&str] = &[
+    "target",
+    "results",
+    ".git",
+    "corpus",
+    "artifacts",
+    "coverage",
+];
 
 /// Extensions of the text files checked.
 const TEXT: &[&str] = &[
@@ -21,7 +28,10 @@ fn text_files(dir: &Path, out: &mut Vec<PathBuf>) {
             if !SKIP_DIRS.contains(&name.as_str()) && (!name.starts_with('.') || name == ".ci") {
                 text_files(&p, out);
             }
-        } else if p.extension().and_then(|e| e.to_str()).is_some_and(|e| TEXT.contains(&e))
+        } else if p
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| TEXT.contains(&e))
             || p.parent().is_some_and(|d| d.ends_with(".ci"))
         {
             out.push(p);
@@ -47,7 +57,10 @@ fn all_text_files() -> Vec<(PathBuf, String)> {
 fn outside_patterns() -> Vec<(String, &'static str)> {
     vec![
         (format!("..{}shared", '/'), "a sibling `shared` directory"),
-        (format!("{}work{}", '/', '/'), "an absolute path of the development machine"),
+        (
+            format!("{}work{}", '/', '/'),
+            "an absolute path of the development machine",
+        ),
         (format!("{}home{}", '/', '/'), "an absolute home directory"),
         (
             format!("{}-{}", "REFERENCE", "NOTES"),
@@ -65,18 +78,34 @@ fn item_00_no_file_refers_to_a_path_outside_the_repository() {
         for (i, line) in text.lines().enumerate() {
             for (pat, what) in outside_patterns() {
                 if line.contains(&pat) {
-                    bad.push(format!("{}:{}: {what}: {}", path.display(), i + 1, line.trim()));
+                    bad.push(format!(
+                        "{}:{}: {what}: {}",
+                        path.display(),
+                        i + 1,
+                        line.trim()
+                    ));
                 }
             }
         }
     }
-    assert!(bad.is_empty(), "files refer outside the repository:\n{}", bad.join("\n"));
+    assert!(
+        bad.is_empty(),
+        "files refer outside the repository:\n{}",
+        bad.join("\n")
+    );
 }
 
 /// Repository paths cited in `text`: tokens starting with a top-level directory of the
 /// repository and ending in a file extension.
 fn cited_paths(text: &str) -> Vec<String> {
-    const TOP: &[&str] = &["configs/", "docs/", "crates/", "scripts/", "tests/tests/", "fuzz/"];
+    const TOP: &[&str] = &[
+        "configs/",
+        "docs/",
+        "crates/",
+        "scripts/",
+        "tests/tests/",
+        "fuzz/",
+    ];
     const EXT: &[&str] = &[
         ".md", ".json", ".rs", ".toml", ".yaml", ".yml", ".sh", ".png", ".svg", ".pgm", ".csv",
     ];
@@ -132,14 +161,21 @@ fn item_00_every_cited_repository_file_exists() {
     }
     missing.sort();
     missing.dedup();
-    assert!(missing.is_empty(), "cited files that are not in the repository:\n{}", missing.join("\n"));
+    assert!(
+        missing.is_empty(),
+        "cited files that are not in the repository:\n{}",
+        missing.join("\n")
+    );
 }
 
 #[test]
 fn cited_paths_are_found_in_text() {
     assert_eq!(
         cited_paths("see `docs/reference-notes.md`, and configs/goal_seeking/maps/C_shape.json."),
-        ["docs/reference-notes.md", "configs/goal_seeking/maps/C_shape.json"]
+        [
+            "docs/reference-notes.md",
+            "configs/goal_seeking/maps/C_shape.json"
+        ]
     );
     assert!(cited_paths("results/goal-search/x.json docs/").is_empty());
 }

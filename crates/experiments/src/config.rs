@@ -128,7 +128,10 @@ pub const MAX_RUNS: usize = 100_000;
 /// not taken for a flag).
 pub fn parse_seed(s: &str) -> std::result::Result<u64, String> {
     s.trim().parse::<u64>().map_err(|_| {
-        format!("`{s}` is not a seed: expected a whole number in 0..={}", u64::MAX)
+        format!(
+            "`{s}` is not a seed: expected a whole number in 0..={}",
+            u64::MAX
+        )
     })
 }
 
@@ -329,9 +332,18 @@ pub fn check_scenario_on_map(
         spec.origin[1],
         spec.origin[1] + size[1]
     );
-    let at = |field: &str| format!("{source}: field `scenarios[{i}].{field}` (scenario {})", s.name);
+    let at = |field: &str| {
+        format!(
+            "{source}: field `scenarios[{i}].{field}` (scenario {})",
+            s.name
+        )
+    };
     if !spec.contains(s.start) {
-        bail!("{}: {:?} is outside the map: {extent}", at("start"), s.start);
+        bail!(
+            "{}: {:?} is outside the map: {extent}",
+            at("start"),
+            s.start
+        );
     }
     if appraise_gridworld::disc_collides(grid, s.start, r) {
         bail!(
@@ -366,8 +378,10 @@ pub fn check_scenario_on_map(
         }
     }
     if !reachable {
-        let (x, y) = spec.checked_cell(gx, gy).expect("inside the map");
-        let why = if grid.is_free(x, y) {
+        let free = spec
+            .checked_cell(gx, gy)
+            .is_some_and(|(x, y)| grid.is_free(x, y));
+        let why = if free {
             "it lies in a region the robot cannot reach from the start"
         } else {
             "it lies in a wall (or unknown space)"

@@ -749,7 +749,10 @@ pub fn run_study(cfg: &ExploreConfig, plans: &[PlanRef], opts: &RunOptions) -> R
         shard: opts.shard,
     };
     if opts.out.exists() && !opts.out.is_dir() {
-        bail!("--out {}: exists and is not a directory", opts.out.display());
+        bail!(
+            "--out {}: exists and is not a directory",
+            opts.out.display()
+        );
     }
     std::fs::create_dir_all(&opts.out)
         .with_context(|| format!("creating {}", opts.out.display()))?;
@@ -1010,7 +1013,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Summary, usize)> {
             && let Some(prev) = shards.insert(sh.k, d.clone())
         {
             bail!(
-                "{} and {}: both are shard {sh}: each shard can be merged once",
+                "{} and {}: both are shard {sh}: overlapping shards cannot be merged (each shard once)",
                 prev.display(),
                 d.display()
             );

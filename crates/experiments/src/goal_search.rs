@@ -152,7 +152,12 @@ pub fn table_md(cfg: &GoalSearchConfig, summary: &Summary) -> String {
         let spec = cfg.scenarios.iter().find(|c| c.name == s.name);
         let paper = spec
             .and_then(|c| c.paper.as_ref())
-            .map(|p| (fmt_dist(Some(p.mean), Some(p.min), Some(p.max)), "100 %".to_string()))
+            .map(|p| {
+                (
+                    fmt_dist(Some(p.mean), Some(p.min), Some(p.max)),
+                    "100 %".to_string(),
+                )
+            })
             .unwrap_or(("-".into(), "-".into()));
         t.push_str(&format!(
             "| {} | {} | {} | {:.0} % ({}/{}) | {} | {} |",
@@ -194,4 +199,3 @@ pub fn table_md(cfg: &GoalSearchConfig, summary: &Summary) -> String {
     ));
     t
 }
-

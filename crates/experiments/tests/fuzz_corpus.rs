@@ -25,7 +25,8 @@ fn seeds(kind: &str) -> Vec<Vec<u8>> {
         ],
         "plan" => vec![
             read("configs/goal_seeking/maps/U_shape.json"),
-            br#"{"verts": [[0,0],[2,0],[2,2],[0,2]], "room_category": {"a": [[0,0,1,1]]}}"#.to_vec(),
+            br#"{"verts": [[0,0],[2,0],[2,2],[0,2]], "room_category": {"a": [[0,0,1,1]]}}"#
+                .to_vec(),
         ],
         "ros" => {
             let mut v = b"image: m.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n\0P5\n4 3\n255\n".to_vec();
@@ -137,7 +138,7 @@ fn config(cases: u32) -> ProptestConfig {
 }
 
 proptest! {
-    #![proptest_config(config(150))]
+    #![proptest_config(config(400))]
 
     #[test]
     fn item_15_corpus_config_json(data in inputs("config")) {

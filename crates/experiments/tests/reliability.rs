@@ -34,7 +34,12 @@ fn stderr(o: &Output) -> String {
 
 /// The paper config cut down to V_shape, `runs` runs of `t_max` steps, with `edit` applied to
 /// the JSON, written beside a copy of the map.
-fn gs_config(dir: &Path, runs: usize, t_max: usize, edit: impl Fn(&mut serde_json::Value)) -> PathBuf {
+fn gs_config(
+    dir: &Path,
+    runs: usize,
+    t_max: usize,
+    edit: impl Fn(&mut serde_json::Value),
+) -> PathBuf {
     let text = std::fs::read_to_string(repo().join("configs/goal_seeking/paper.json")).unwrap();
     let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
     v["name"] = "tiny".into();
@@ -74,7 +79,12 @@ fn run_gs(cfg: &Path, out: &Path, extra: &[&str]) -> Output {
 
 fn fails_with(o: &Output, needles: &[&str]) {
     let e = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "expected an error, got {:?}: {e}", o.status);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "expected an error, got {:?}: {e}",
+        o.status
+    );
     for n in needles {
         assert!(e.contains(n), "stderr lacks {n:?}: {e}");
     }
@@ -202,7 +212,10 @@ fn item_03_only_a_cut_off_last_line_is_dropped() {
     let foreign = dir.join("foreign");
     std::fs::create_dir_all(&foreign).unwrap();
     std::fs::write(foreign.join("runs.jsonl"), "{\"mine\": 1}\n").unwrap();
-    fails_with(&run_gs(&cfg, &foreign, &[]), &["runs.jsonl", "no config.json"]);
+    fails_with(
+        &run_gs(&cfg, &foreign, &[]),
+        &["runs.jsonl", "no config.json"],
+    );
     assert_eq!(
         std::fs::read_to_string(foreign.join("runs.jsonl")).unwrap(),
         "{\"mine\": 1}\n"
@@ -243,7 +256,10 @@ fn item_04_merge_refuses_other_results_and_mixed_splits() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("another study"), "{e}");
-    assert_eq!(std::fs::read_to_string(theirs.join("runs.jsonl")).unwrap(), before);
+    assert_eq!(
+        std::fs::read_to_string(theirs.join("runs.jsonl")).unwrap(),
+        before
+    );
     // ... nor results without a manifest.
     let loose = dir.join("loose");
     std::fs::create_dir_all(&loose).unwrap();
@@ -304,7 +320,10 @@ fn item_06_explicit_start_in_a_wall_or_outside_is_an_error() {
         let o = run_gs(&cfg, &dir.join("out6"), &[]);
         fails_with(&o, &["tiny.json", "scenarios[0].start", "V_shape", why]);
     }
-    assert!(!dir.join("out6").exists(), "refused before the output is made");
+    assert!(
+        !dir.join("out6").exists(),
+        "refused before the output is made"
+    );
 }
 
 #[test]
@@ -372,13 +391,21 @@ fn item_09_config_names_are_one_safe_path_component() {
     // explore and timing too.
     let mut ec = tiny_explore();
     ec.name = "../up".into();
-    assert!(ec.validate("x.json").unwrap_err().to_string().contains("field `name`"));
+    assert!(
+        ec.validate("x.json")
+            .unwrap_err()
+            .to_string()
+            .contains("field `name`")
+    );
 }
 
 #[test]
 fn item_10_huge_counts_are_refused_before_allocating() {
     let t = Instant::now();
-    let o = gs().args(["--runs", "4294967296", "--quiet"]).output().unwrap();
+    let o = gs()
+        .args(["--runs", "4294967296", "--quiet"])
+        .output()
+        .unwrap();
     fails_with(&o, &["--runs", "100000"]);
     let o = ex()
         .args(["--count", "99999999999", "--quiet"])
@@ -471,8 +498,11 @@ fn item_13_messages_name_the_config_scenario_map_and_file() {
     // A zero-area plan in explore: the plan is named.
     let flat = dir.join("plans");
     std::fs::create_dir_all(&flat).unwrap();
-    std::fs::write(flat.join("flat.json"), r#"{"verts": [[0,0],[5,0],[5,0.01],[0,0.01]]}"#)
-        .unwrap();
+    std::fs::write(
+        flat.join("flat.json"),
+        r#"{"verts": [[0,0],[5,0],[5,0.01],[0,0.01]]}"#,
+    )
+    .unwrap();
     let ecfg = dir.join("ex.json");
     std::fs::write(&ecfg, serde_json::to_string(&tiny_explore()).unwrap()).unwrap();
     let o = ex()
@@ -495,7 +525,11 @@ fn item_13_messages_name_the_config_scenario_map_and_file() {
         "image: gone.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
     )
     .unwrap();
-    let o = maps().arg("check").arg(dir.join("m.yaml")).output().unwrap();
+    let o = maps()
+        .arg("check")
+        .arg(dir.join("m.yaml"))
+        .output()
+        .unwrap();
     fails_with(&o, &["m.yaml", "image", "gone.pgm"]);
 
     // A top-level array; a 3-number start; a .pgm as a scenario map.
@@ -528,11 +562,19 @@ fn item_13_messages_name_the_config_scenario_map_and_file() {
     }
     let o = ex()
         .args(["--quiet", "--config", ecfg.to_str().unwrap(), "--maps"])
-        .arg(format!("{},{}", dup.join("a").display(), dup.join("b").display()))
+        .arg(format!(
+            "{},{}",
+            dup.join("a").display(),
+            dup.join("b").display()
+        ))
         .output()
         .unwrap();
     fails_with(&o, &["appears twice"]);
-    assert!(!stderr(&o).contains("File(") && !stderr(&o).contains("\"/"), "{}", stderr(&o));
+    assert!(
+        !stderr(&o).contains("File(") && !stderr(&o).contains("\"/"),
+        "{}",
+        stderr(&o)
+    );
 
     // --seed -1 says what a seed is.
     let o = gs().args(["--seed", "-1"]).output().unwrap();
@@ -552,11 +594,22 @@ fn item_13_messages_name_the_config_scenario_map_and_file() {
     assert!(!dir.join("x.bmp").exists());
 
     // Coordinates of 1e300: no saturated integer.
-    std::fs::write(dir.join("huge.json"), r#"{"verts": [[0,0],[1e300,0],[1e300,1e300],[0,1e300]]}"#)
+    std::fs::write(
+        dir.join("huge.json"),
+        r#"{"verts": [[0,0],[1e300,0],[1e300,1e300],[0,1e300]]}"#,
+    )
+    .unwrap();
+    let o = maps()
+        .arg("check")
+        .arg(dir.join("huge.json"))
+        .output()
         .unwrap();
-    let o = maps().arg("check").arg(dir.join("huge.json")).output().unwrap();
     fails_with(&o, &["huge.json", "exceeds the limit"]);
-    assert!(!stderr(&o).contains("18446744073709551615"), "{}", stderr(&o));
+    assert!(
+        !stderr(&o).contains("18446744073709551615"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]
@@ -583,5 +636,9 @@ fn item_14_every_shipped_map_passes_maps_check() {
     assert!(files.len() >= 4, "{files:?}");
     let o = maps().arg("check").args(&files).output().unwrap();
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success() && !out.contains("PROBLEM"), "{out}{}", stderr(&o));
+    assert!(
+        o.status.success() && !out.contains("PROBLEM"),
+        "{out}{}",
+        stderr(&o)
+    );
 }

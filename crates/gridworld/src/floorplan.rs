@@ -92,16 +92,13 @@ fn num(source: &str, field: &str, v: &Value) -> Result<f64> {
 }
 
 fn point(source: &str, field: &str, v: &Value) -> Result<[f64; 2]> {
-    let a = v
-        .as_array()
-        .filter(|a| a.len() == 2)
-        .ok_or_else(|| {
-            field_err(
-                source,
-                field,
-                format!("expected a point [x, y] of 2 numbers, got {v}"),
-            )
-        })?;
+    let a = v.as_array().filter(|a| a.len() == 2).ok_or_else(|| {
+        field_err(
+            source,
+            field,
+            format!("expected a point [x, y] of 2 numbers, got {v}"),
+        )
+    })?;
     Ok([
         num(source, &format!("{field}[0]"), &a[0])?,
         num(source, &format!("{field}[1]"), &a[1])?,

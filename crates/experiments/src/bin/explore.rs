@@ -3,8 +3,8 @@
 
 use anyhow::{Context, Result, bail};
 use appraise_experiments::explore::{
-    ExploreConfig, MAX_PLANS, PlanRef, PlanSource, RunOptions, RunRecord, Shard, load_explore, load_plan,
-    merge, plan_list, run_study, table_md,
+    ExploreConfig, MAX_PLANS, PlanRef, PlanSource, RunOptions, RunRecord, Shard, load_explore,
+    load_plan, merge, plan_list, run_study, table_md,
 };
 use appraise_experiments::plot::PALETTE;
 use appraise_gridworld::{Rgb, Scene, render_png, render_svg};

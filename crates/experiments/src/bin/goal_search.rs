@@ -7,8 +7,8 @@ use appraise_experiments::config::{
 };
 use appraise_experiments::goal_search::{RunRecord, median_opt, summarise, table_md};
 use appraise_experiments::output::{
-    JsonlWriter, check_foreign_results, drop_cut_off_line, lock_dir, read_jsonl,
-    read_jsonl_file, write_atomic, write_json_atomic,
+    JsonlWriter, check_foreign_results, drop_cut_off_line, lock_dir, read_jsonl, read_jsonl_file,
+    write_atomic, write_json_atomic,
 };
 use appraise_experiments::progress;
 use appraise_gridworld::render::{Scene, render_png};
