@@ -32,7 +32,9 @@ fn text_files(dir: &Path, out: &mut Vec<PathBuf>) {
             .extension()
             .and_then(|e| e.to_str())
             .is_some_and(|e| TEXT.contains(&e))
-            || p.parent().is_some_and(|d| d.ends_with(".ci"))
+            || p.parent()
+                .and_then(|d| d.file_name())
+                .is_some_and(|n| n == ".ci")
         {
             out.push(p);
         }
