@@ -1,6 +1,6 @@
 //! Validated settings of the navigation application.
 
-use crate::perception::FrontierWay;
+use crate::perception::{BeamReading, FrontierWay};
 use appraise_affect::ControllerSpec;
 use appraise_gridworld::{FrontierSearch, WorldConfig};
 use appraise_idiom::AppraisalParams;
@@ -34,6 +34,25 @@ pub struct LidarSettings {
     pub p_hit: f64,
     /// `P_rand` (0.00001).
     pub p_rand: f64,
+    /// docs/reference-notes.md Corrections 2: information gain scores a reading under the
+    /// truncated-normal hit model alone (no `P_rand` floor), as the reference does; the
+    /// constraint readings keep the mixture. Default `false`.
+    #[serde(default)]
+    pub information_hit_only: bool,
+    /// docs/reference-notes.md Corrections 6: the distance to a sampled obstacle is measured to
+    /// where the beam enters the hit cell (as the reference), not to the cell's centre. Default
+    /// `false`.
+    #[serde(default)]
+    pub distance_to_cell_entry: bool,
+    /// docs/reference-notes.md Corrections 11: the probability with which a map sample finds a
+    /// known wall cell occupied (the reference stores walls as 100/101 = 0.990, so a sample
+    /// passes a known wall with probability 0.0099). Default 1.
+    #[serde(default = "one")]
+    pub wall_belief: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// The robot.
@@ -75,8 +94,20 @@ pub struct NavSettings {
     /// Beyond the paper: how the robot finds the way to the nearest frontier of its belief map
     /// for frontier backtracking (`backtracking_target: "frontier"`); default off (the perception
     /// knows of no such way, and frontier backtracking falls back to reappraised backtracking).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub frontier: Option<FrontierSettings>,
+    /// docs/reference-notes.md Corrections 12: progress's memory holds the current state and the
+    /// `L − 1` before it (the reference's AKS-era code; `λ = Λ_p,min` on the current state), so
+    /// progress is active from the first decision. Default `false`: the last `L` states before
+    /// the current one.
+    #[serde(default)]
+    pub progress_memory_includes_current: bool,
+    /// docs/reference-notes.md Corrections 5: the reference's slice of past states starts at a
+    /// negative index at decisions `t = 3` and `t = 4` and comes out empty, so progress is 1
+    /// there; with this option progress remembers nothing at those two decisions. Default
+    /// `false`.
+    #[serde(default)]
+    pub progress_reference_slice: bool,
 }
 
 /// The frontier search of [`NavSettings::frontier`] (beyond the paper).
@@ -147,6 +178,9 @@ impl NavSettings {
                 sigma_hit: 0.1,
                 p_hit: 0.99999,
                 p_rand: 0.00001,
+                information_hit_only: false,
+                distance_to_cell_entry: false,
+                wall_belief: 1.0,
             },
             robot: RobotSettings {
                 radius: 0.35,
@@ -158,6 +192,8 @@ impl NavSettings {
             explore_done_fraction: 0.95,
             substeps: 50,
             frontier: None,
+            progress_memory_includes_current: false,
+            progress_reference_slice: false,
         }
     }
 
@@ -198,6 +234,9 @@ impl NavSettings {
         }
         if !(0.0..=1.0).contains(&self.lidar.p_rand) {
             return Err(err("lidar.p_rand", "a probability: must be in [0, 1]"));
+        }
+        if !(self.lidar.wall_belief > 0.0 && self.lidar.wall_belief <= 1.0) {
+            return Err(err("lidar.wall_belief", "must be in (0, 1]"));
         }
         positive("robot.radius", self.robot.radius)?;
         positive("robot.p_z_c_scale", self.robot.p_z_c_scale)?;
@@ -282,6 +321,15 @@ impl NavSettings {
             fallback_clearance: self.robot.radius,
             spacing: f.spacing,
         })
+    }
+
+    /// The reference-code readings of the lidar ([`LidarSettings`], Corrections 2, 6 and 11).
+    pub fn beam_reading(&self) -> BeamReading {
+        BeamReading {
+            information_hit_only: self.lidar.information_hit_only,
+            distance_to_cell_entry: self.lidar.distance_to_cell_entry,
+            wall_belief: self.lidar.wall_belief,
+        }
     }
 
     /// Number of lidar beams.
