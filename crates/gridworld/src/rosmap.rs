@@ -376,7 +376,13 @@ pub fn load_ros_map(
     }
     let src = yaml_path.display().to_string();
     // Errors about the image name the YAML that points to it.
-    let image_err = |e: GridError| field_err(&src, "image", e.to_string());
+    let image_err = |e: GridError| match e {
+        GridError::ImageDecode { path, reason } => GridError::ImageDecode {
+            path,
+            reason: format!("{reason} (the `image` of {src})"),
+        },
+        other => field_err(&src, "image", other.to_string()),
+    };
     // The dimensions first (from the header), so an oversized image is refused unread.
     let (img_w, img_h) = image_dims(&meta.image).map_err(image_err)?;
     // Source images may be finer than the target; allow them to be somewhat larger.
