@@ -24,6 +24,8 @@
 
 pub mod config;
 pub mod explore;
+pub mod fuzzing;
+pub mod goal_search;
 pub mod output;
 pub mod plot;
 pub mod progress;
