@@ -4,17 +4,103 @@
 use crate::config::{BacktrackingTarget, ConfigError, PathConsumption, ResponseConfig};
 use crate::evaluator::{Evaluation, MechanismEvaluator};
 use crate::proposal::{
-    Algorithm, CA, ProposalContext, ProposedMechanism, Role, backtracking_name, propose,
+    Algorithm, MechanismProposal, PaperProposal, ProposalContext, ProposedMechanism, Role,
+    backtracking_name, propose,
 };
 use crate::record::{DecisionRecord, ImpasseRecord, MechanismRecord, Timings};
-use crate::response::{Expected, Verdict, passes_constraints, respond_a1, respond_a2, respond_a3};
+use crate::response::{
+    Expected, Verdict, passes_constraints, respond_a1_by, respond_a2_by, respond_a3_by,
+};
 use crate::tree::{NodeId, StateTree};
-use appraise_idiom::{AttentionMechanism, IsoGaussian, name_stream, stream_rng};
+use appraise_idiom::{IsoGaussian, name_stream, stream_rng};
 use nalgebra::SVector;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
+
+/// Why a decision could not be made: the evaluator or the proposal broke its contract.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum DecisionError {
+    /// The evaluator returned an evaluation under another name than the mechanism's.
+    #[error("the evaluator was asked for mechanism `{asked}` but returned an evaluation named `{returned}`")]
+    MisnamedEvaluation {
+        /// The mechanism evaluated.
+        asked: String,
+        /// The name on the evaluation.
+        returned: String,
+    },
+    /// The evaluator cannot evaluate a proposed mechanism ([`MechanismEvaluator::check`]).
+    #[error("mechanism `{mechanism}` cannot be evaluated: {reason}")]
+    Unevaluable {
+        /// The mechanism.
+        mechanism: String,
+        /// Why.
+        reason: String,
+    },
+    /// A proposal lacks a mechanism of a role its algorithm needs.
+    #[error("the proposal of {algorithm} has no {role} mechanism")]
+    MissingRole {
+        /// The algorithm.
+        algorithm: Algorithm,
+        /// The role, in words.
+        role: &'static str,
+    },
+    /// Two proposed mechanisms share a name.
+    #[error("the proposal of {algorithm} names two mechanisms `{name}`")]
+    DuplicateName {
+        /// The algorithm.
+        algorithm: Algorithm,
+        /// The name.
+        name: String,
+    },
+}
+
+/// The mechanism names of one algorithm's proposal by role, in proposal order.
+struct RoleNames {
+    ca: String,
+    goal: Vec<String>,
+    explore: Vec<String>,
+}
+
+impl RoleNames {
+    fn of<const DS: usize>(
+        algorithm: Algorithm,
+        proposals: &[ProposedMechanism<DS>],
+    ) -> Result<Self, DecisionError> {
+        for (i, p) in proposals.iter().enumerate() {
+            if proposals[..i].iter().any(|q| q.name() == p.name()) {
+                return Err(DecisionError::DuplicateName {
+                    algorithm,
+                    name: p.name().to_string(),
+                });
+            }
+        }
+        let of = |role: fn(&Role) -> bool| -> Vec<String> {
+            proposals
+                .iter()
+                .filter(|p| role(&p.role))
+                .map(|p| p.name().to_string())
+                .collect()
+        };
+        let ca = of(|r| *r == Role::ConstraintAvoidance);
+        let explore = of(|r| *r == Role::Explore);
+        let missing = |role| DecisionError::MissingRole { algorithm, role };
+        let ca = match algorithm {
+            Algorithm::Aks => String::new(),
+            _ => ca.into_iter().next().ok_or(missing("constraint-avoidance"))?,
+        };
+        if matches!(algorithm, Algorithm::A2 | Algorithm::A3) && explore.is_empty() {
+            return Err(missing("explore"));
+        }
+        Ok(Self {
+            ca,
+            goal: of(|r| *r == Role::Goal),
+            explore,
+        })
+    }
+}
 
 /// What one decision is conditioned on.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -39,7 +125,8 @@ pub struct Decision<const DS: usize, const DA: usize> {
 }
 
 impl<const DS: usize, const DA: usize> Decision<DS, DA> {
-    /// The evaluation of the chosen mechanism.
+    /// The evaluation of the chosen mechanism (always there: a controller checks that every
+    /// evaluation carries its mechanism's name, [`DecisionError::MisnamedEvaluation`]).
     pub fn chosen(&self) -> &Evaluation<DS, DA> {
         self.evaluations
             .iter()
@@ -54,11 +141,26 @@ pub trait Controller<const DS: usize, const DA: usize>: Send {
     fn name(&self) -> &'static str;
 
     /// Make one decision: propose, evaluate (with `evaluator`) and respond.
+    ///
+    /// # Panics
+    ///
+    /// When [`try_decide`](Self::try_decide) fails.
     fn decide(
         &mut self,
         input: &DecisionInput<DS>,
         evaluator: &dyn MechanismEvaluator<DS, DA>,
     ) -> Decision<DS, DA>;
+
+    /// [`decide`](Self::decide), with a broken evaluator or proposal (an evaluation under
+    /// another name, an unevaluable mechanism, a role missing) reported as an error. The default
+    /// calls `decide`.
+    fn try_decide(
+        &mut self,
+        input: &DecisionInput<DS>,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+    ) -> Result<Decision<DS, DA>, DecisionError> {
+        Ok(self.decide(input, evaluator))
+    }
 }
 
 /// Which controller to run, as configuration (externally tagged:
@@ -109,11 +211,14 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
     /// this decision, in parallel (rayon), each with its own random stream
     /// `stream_rng(seed, name_stream(name))`, so the results depend on neither the thread count
     /// nor the order. Returns the wall time.
+    ///
+    /// Every mechanism is first [checked](MechanismEvaluator::check), and every evaluation must
+    /// carry its mechanism's name: otherwise an error, and nothing is cached.
     pub fn evaluate(
         &mut self,
         evaluator: &dyn MechanismEvaluator<DS, DA>,
         proposals: Vec<ProposedMechanism<DS>>,
-    ) -> Duration {
+    ) -> Result<Duration, DecisionError> {
         let start = Instant::now();
         let mut todo: Vec<ProposedMechanism<DS>> = Vec::new();
         for p in proposals {
@@ -121,19 +226,37 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
                 todo.push(p);
             }
         }
+        for p in &todo {
+            evaluator
+                .check(p.mechanism.as_ref())
+                .map_err(|reason| DecisionError::Unevaluable {
+                    mechanism: p.name().to_string(),
+                    reason,
+                })?;
+        }
         let seed = self.seed;
         let results: Vec<Evaluation<DS, DA>> = todo
             .par_iter()
             .map(|p| {
                 let mut rng = stream_rng(seed, name_stream(p.name()));
-                evaluator.evaluate(&p.mechanism, &mut rng)
+                evaluator.evaluate(p.mechanism.as_ref(), &mut rng)
             })
             .collect();
+        if let Some((p, e)) = todo
+            .iter()
+            .zip(&results)
+            .find(|(p, e)| e.mechanism != p.name())
+        {
+            return Err(DecisionError::MisnamedEvaluation {
+                asked: p.name().to_string(),
+                returned: e.mechanism.clone(),
+            });
+        }
         for (p, e) in todo.into_iter().zip(results) {
             self.index.insert(p.name().to_string(), self.entries.len());
             self.entries.push((p, e));
         }
-        start.elapsed()
+        Ok(start.elapsed())
     }
 
     /// The expected appraisals by name.
@@ -160,7 +283,11 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
     /// which A2 would explore and A3 would open a new branch, so a state promising it is one
     /// "in which new information can be obtained".
     pub fn obtainable_information(&self, config: &ResponseConfig) -> f64 {
-        let Some((_, ca)) = self.get(CA) else {
+        let Some((_, ca)) = self
+            .entries
+            .iter()
+            .find(|(p, _)| p.role == Role::ConstraintAvoidance)
+        else {
             return 0.0;
         };
         self.entries
@@ -185,7 +312,7 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
             .iter()
             .map(|(p, e)| MechanismRecord {
                 name: p.name().to_string(),
-                kind: p.mechanism.kind(),
+                kind: p.kind,
                 role: p.role,
                 proposed_by: p.proposed_by,
                 target: p
@@ -276,16 +403,27 @@ impl Recorder {
 /// 3. Proposal, evaluation and response of the algorithm; a reflective response (A1 → A2,
 ///    A2 → A3) runs the next algorithm within the same decision, reusing the evaluations made so
 ///    far ([`EvaluationCache`]).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct AffectiveController<const DS: usize> {
     config: ResponseConfig,
     tree: StateTree<DS>,
     next: Option<Algorithm>,
     step: usize,
+    proposal: Arc<dyn MechanismProposal<DS>>,
+}
+
+/// Equal when configuration, tree and position in Figure 4 are (the proposals are not compared).
+impl<const DS: usize> PartialEq for AffectiveController<DS> {
+    fn eq(&self, other: &Self) -> bool {
+        self.config == other.config
+            && self.tree == other.tree
+            && self.next == other.next
+            && self.step == other.step
+    }
 }
 
 impl<const DS: usize> AffectiveController<DS> {
-    /// A controller with `config` (validated).
+    /// A controller with `config` (validated) and the paper's proposal ([`PaperProposal`]).
     pub fn new(config: ResponseConfig) -> Result<Self, ConfigError> {
         config.validate()?;
         Ok(Self {
@@ -293,7 +431,15 @@ impl<const DS: usize> AffectiveController<DS> {
             config,
             next: None,
             step: 0,
+            proposal: Arc::new(PaperProposal::default()),
         })
+    }
+
+    /// The controller with another deliberate attention proposal: the extension point through
+    /// which a user adds mechanisms to the roles A1-A3 use, or replaces the paper's set.
+    pub fn with_proposal(mut self, proposal: impl MechanismProposal<DS> + 'static) -> Self {
+        self.proposal = Arc::new(proposal);
+        self
     }
 
     /// The response thresholds.
@@ -312,11 +458,26 @@ impl<const DS: usize> AffectiveController<DS> {
     }
 
     /// Make one decision with any evaluator (the [`Controller`] method, generic).
+    ///
+    /// # Panics
+    ///
+    /// When [`try_decide_with`](Self::try_decide_with) fails.
     pub fn decide_with<const DA: usize>(
         &mut self,
         input: &DecisionInput<DS>,
         evaluator: &dyn MechanismEvaluator<DS, DA>,
     ) -> Decision<DS, DA> {
+        self.try_decide_with(input, evaluator)
+            .unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// [`decide_with`](Self::decide_with), reporting a broken evaluator or proposal as an error
+    /// ([`DecisionError`]).
+    pub fn try_decide_with<const DA: usize>(
+        &mut self,
+        input: &DecisionInput<DS>,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+    ) -> Result<Decision<DS, DA>, DecisionError> {
         let mut rec = Recorder::new();
         let step = self.step;
         self.step += 1;
@@ -337,7 +498,11 @@ impl<const DS: usize> AffectiveController<DS> {
             // for: what it sees then says nothing about that state.
             self.tree.cursor().filter(|&c| {
                 self.config.sighted_backtracking.is_none_or(|sight| {
-                    (self.tree.node(c).state.mean - input.state.mean).norm() <= sight.step
+                    input
+                        .state
+                        .space
+                        .distance(&self.tree.node(c).state.mean, &input.state.mean)
+                        <= sight.step
                 })
             })
         } else {
@@ -364,33 +529,48 @@ impl<const DS: usize> AffectiveController<DS> {
                 .iter()
                 .map(|&n| (n, self.backtracking_target(n, &input.state.mean, evaluator)))
                 .collect();
-            let proposals = propose(
+            let bt_goal_coordinates: Vec<SVector<f64, DS>> = bt_states
+                .iter()
+                .map(|(_, d)| evaluator.goal_coordinates(&d.mean))
+                .collect();
+            let proposals = self.proposal.propose(
                 algorithm,
                 &ProposalContext {
                     state: &input.state,
                     goal,
                     backtracking: &bt_states,
                     seed: input.seed,
+                    goal_coordinates: Some(evaluator.goal_coordinates(&input.state.mean)),
+                    backtracking_goal_coordinates: &bt_goal_coordinates,
                 },
             );
+            let roles = RoleNames::of(algorithm, &proposals)?;
             rec.timings.proposal_seconds += t.elapsed().as_secs_f64();
 
             // Deliberate attention evaluation.
             rec.timings.evaluation_wall_seconds +=
-                cache.evaluate(evaluator, proposals).as_secs_f64();
+                cache.evaluate(evaluator, proposals)?.as_secs_f64();
 
             // Affective response.
             let t = Instant::now();
             let ex = cache.expected();
+            let goal_names: Vec<&str> = roles.goal.iter().map(String::as_str).collect();
+            let explore_names: Vec<&str> = roles.explore.iter().map(String::as_str).collect();
             let response = match algorithm {
-                Algorithm::A1 => respond_a1(&self.config, &ex),
-                Algorithm::A2 => respond_a2(&self.config, &ex, goal.is_some()),
+                Algorithm::A1 => respond_a1_by(&self.config, &ex, &roles.ca, &goal_names),
+                Algorithm::A2 => respond_a2_by(
+                    &self.config,
+                    &ex,
+                    &roles.ca,
+                    &explore_names,
+                    goal.and(goal_names.first().copied()),
+                ),
                 Algorithm::A3 => {
                     let names: Vec<String> = bt_states
                         .iter()
                         .map(|(n, _)| backtracking_name(*n))
                         .collect();
-                    respond_a3(&self.config, &ex, &names)
+                    respond_a3_by(&self.config, &ex, &roles.ca, &explore_names, &names)
                 }
                 Algorithm::Aks => unreachable!("the affective controller never runs AKS"),
             };
@@ -458,7 +638,7 @@ impl<const DS: usize> AffectiveController<DS> {
                 self.record_promise(n, &cache);
             }
             let path = self.tree.path().to_vec();
-            return rec.finish(step, cache, chosen, fallback, next, new_branch, path);
+            return Ok(rec.finish(step, cache, chosen, fallback, next, new_branch, path));
         }
     }
 }
@@ -526,9 +706,13 @@ impl<const DS: usize> AffectiveController<DS> {
             return;
         };
         let path = self.tree.path();
+        let space = path
+            .first()
+            .map(|&n| self.tree.node(n).state.space)
+            .unwrap_or_default();
         let farthest = (1..path.len()).rev().find(|&j| {
             let m = self.tree.node(path[j]).state.mean;
-            (m - here).norm() <= sight.range && evaluator.way_is_clear(here, &m)
+            space.distance(&m, here) <= sight.range && evaluator.way_is_clear(here, &m)
         });
         if let Some(j) = farthest {
             self.tree.skip_path_to(j);
@@ -545,10 +729,9 @@ impl<const DS: usize> AffectiveController<DS> {
     ) -> IsoGaussian<DS> {
         let mut state = self.tree.node(n).state;
         if let Some(sight) = self.config.sighted_backtracking {
-            let d = state.mean - here;
-            let len = d.norm();
+            let len = state.space.distance(&state.mean, here);
             if len > sight.step && evaluator.way_is_clear(here, &state.mean) {
-                state.mean = here + d * (sight.step / len);
+                state.mean = state.space.step_towards(here, &state.mean, sight.step / len);
             }
         }
         state
@@ -566,6 +749,14 @@ impl<const DS: usize, const DA: usize> Controller<DS, DA> for AffectiveControlle
         evaluator: &dyn MechanismEvaluator<DS, DA>,
     ) -> Decision<DS, DA> {
         self.decide_with(input, evaluator)
+    }
+
+    fn try_decide(
+        &mut self,
+        input: &DecisionInput<DS>,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+    ) -> Result<Decision<DS, DA>, DecisionError> {
+        self.try_decide_with(input, evaluator)
     }
 }
 
@@ -594,6 +785,15 @@ impl<const DS: usize, const DA: usize> Controller<DS, DA> for AksController {
         input: &DecisionInput<DS>,
         evaluator: &dyn MechanismEvaluator<DS, DA>,
     ) -> Decision<DS, DA> {
+        self.try_decide(input, evaluator)
+            .unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    fn try_decide(
+        &mut self,
+        input: &DecisionInput<DS>,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+    ) -> Result<Decision<DS, DA>, DecisionError> {
         let mut rec = Recorder::new();
         let step = self.step;
         self.step += 1;
@@ -606,13 +806,15 @@ impl<const DS: usize, const DA: usize> Controller<DS, DA> for AksController {
                 goal: None,
                 backtracking: &[],
                 seed: input.seed,
+                goal_coordinates: None,
+                backtracking_goal_coordinates: &[],
             },
         );
         rec.timings.proposal_seconds = t.elapsed().as_secs_f64();
         let mut cache = EvaluationCache::<DS, DA>::new(input.seed);
-        rec.timings.evaluation_wall_seconds = cache.evaluate(evaluator, proposals).as_secs_f64();
+        rec.timings.evaluation_wall_seconds = cache.evaluate(evaluator, proposals)?.as_secs_f64();
         let chosen = crate::proposal::AKS.to_string();
-        rec.finish(
+        Ok(rec.finish(
             step,
             cache,
             chosen,
@@ -620,6 +822,6 @@ impl<const DS: usize, const DA: usize> Controller<DS, DA> for AksController {
             Algorithm::Aks,
             false,
             Vec::new(),
-        )
+        ))
     }
 }

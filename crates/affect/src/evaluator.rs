@@ -45,6 +45,21 @@ pub trait MechanismEvaluator<const DS: usize, const DA: usize>: Sync {
         let _ = (state, rng);
         0.0
     }
+
+    /// The goal coordinates `g(state)` ([`PlanningModel::goal_coordinates`]): the baseline of
+    /// targets on goal coordinates and, for backtracking towards goal coordinates, the visited
+    /// states'. The default is the state itself.
+    fn goal_coordinates(&self, state: &SVector<f64, DS>) -> SVector<f64, DS> {
+        *state
+    }
+
+    /// Whether `mechanism` can be evaluated (e.g. every user appraisal it reads exists,
+    /// [`DecisionModel::check`]); the controller asks before evaluating and reports a failure as
+    /// an error. The default accepts every mechanism.
+    fn check(&self, mechanism: &dyn AttentionMechanism<DS>) -> Result<(), String> {
+        let _ = mechanism;
+        Ok(())
+    }
 }
 
 /// How many times the usual `information_gain_subsampling` contexts
@@ -100,6 +115,14 @@ where
 
     fn way_is_clear(&self, from: &SVector<f64, DS>, to: &SVector<f64, DS>) -> bool {
         self.decision.perception.way_is_clear(from, to)
+    }
+
+    fn goal_coordinates(&self, state: &SVector<f64, DS>) -> SVector<f64, DS> {
+        self.decision.planning.goal_coordinates(state)
+    }
+
+    fn check(&self, mechanism: &dyn AttentionMechanism<DS>) -> Result<(), String> {
+        self.decision.check(mechanism).map_err(|e| e.to_string())
     }
 
     fn information_at(&self, state: &SVector<f64, DS>, rng: &mut DecisionRng) -> f64 {

@@ -24,6 +24,8 @@
 //! | Figure 4 transitions | [`AffectiveController`], [`Role::next_algorithm`] |
 //! | state tree, `ℙ_BT`, `set_path_to_backtrack()`, `create_new_state_branch()` | [`StateTree`] |
 //! | the AKS idiom (Eq. 2) | [`AksController`] |
+//! | (beyond the paper) proposal as an extension point | [`MechanismProposal`], [`PaperProposal`], [`AffectiveController::with_proposal`] |
+//! | (beyond the paper) the generic agent loop | [`agent`]: [`Environment`], [`run_agent`] |
 //!
 //! ## Example
 //!
@@ -112,6 +114,7 @@
 //! * **Action**: the first step of the chosen plan; a zero action if the plan is empty.
 #![deny(missing_docs)]
 
+pub mod agent;
 mod config;
 mod controller;
 mod evaluator;
@@ -120,25 +123,44 @@ mod record;
 mod response;
 mod tree;
 
+pub use agent::{
+    AgentConfig, AgentError, AgentOutcome, AgentStep, Environment, StepResult, run_agent,
+};
 pub use config::{
     BacktrackingTarget, ConfigError, PathConsumption, ResponseConfig, SightedBacktracking,
 };
 pub use controller::{
-    AffectiveController, AksController, Controller, ControllerSpec, Decision, DecisionInput,
-    EvaluationCache,
+    AffectiveController, AksController, Controller, ControllerSpec, Decision, DecisionError,
+    DecisionInput, EvaluationCache,
 };
 pub use evaluator::{
     Evaluation, MechanismEvaluator, REAPPRAISAL_CONTEXTS, Script, ScriptedEvaluator, SviEvaluator,
 };
 pub use proposal::{
-    AKS, Algorithm, CA, E, EP, ProposalContext, ProposedMechanism, Role, SR, SRE, SRP,
-    backtracking_name, decision_target, propose,
+    AKS, Algorithm, CA, E, EP, MechanismProposal, PaperProposal, ProposalContext,
+    ProposedMechanism, Role, SR, SRE, SRP, backtracking_name, decision_target, propose,
 };
 pub use record::{DecisionRecord, ImpasseRecord, MechanismRecord, Timings};
 pub use response::{
-    Expected, Impasse, Response, Verdict, passes_constraints, respond_a1, respond_a2, respond_a3,
+    Expected, Impasse, Response, Verdict, passes_constraints, respond_a1, respond_a1_by,
+    respond_a2, respond_a2_by, respond_a3, respond_a3_by,
 };
 pub use tree::{Branch, BranchId, NodeId, StateTree, TreeNode};
+
+/// What a downstream application needs, in one `use`: the idiom's prelude (traits, nalgebra,
+/// rand), the inference configuration and the controllers with the agent loop.
+pub mod prelude {
+    pub use crate::agent::{
+        AgentConfig, AgentError, AgentOutcome, AgentStep, Environment, StepResult, run_agent,
+    };
+    pub use crate::{
+        AffectiveController, Algorithm, Controller, ControllerSpec, Decision, DecisionError,
+        DecisionInput, MechanismEvaluator, MechanismProposal, PaperProposal, ProposalContext,
+        ProposedMechanism, ResponseConfig, Role, SviEvaluator,
+    };
+    pub use appraise_idiom::prelude::*;
+    pub use appraise_svi::{Evaluation, SviConfig};
+}
 
 #[cfg(test)]
 mod tests;

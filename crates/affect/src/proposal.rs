@@ -2,9 +2,12 @@
 
 use crate::tree::NodeId;
 use appraise_idiom::{
-    IsoGaussian, MechanismKind, StandardMechanism, Target, name_stream, standard_normal, stream_rng,
+    AttentionMechanism, IsoGaussian, MechanismKind, StandardMechanism, Target, name_stream,
+    standard_normal, stream_rng,
 };
+use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// The part of the controller that runs: the three affective responses of Appendix A, or the AKS
 /// idiom's single fixed mechanism.
@@ -69,21 +72,97 @@ impl Role {
     }
 }
 
-/// A mechanism proposed for evaluation.
-#[derive(Clone, Debug, PartialEq)]
+/// A mechanism proposed for evaluation: one of the paper's or any [`AttentionMechanism`] of the
+/// user's (a [`CustomMechanism`](appraise_idiom::CustomMechanism) or an own type).
+#[derive(Clone, Debug)]
 pub struct ProposedMechanism<const DS: usize> {
-    /// What it is for.
+    /// What it is for: A1-A3 read the mechanisms of each role (goal seeking, exploring,
+    /// constraint avoiding, backtracking) by role, not by name.
     pub role: Role,
     /// The algorithm that proposed it.
     pub proposed_by: Algorithm,
     /// The mechanism, with a name unique within the decision.
-    pub mechanism: StandardMechanism<DS>,
+    pub mechanism: Arc<dyn AttentionMechanism<DS>>,
+    /// Which of the paper's mechanisms it is (`None` for a user's mechanism).
+    pub kind: Option<MechanismKind>,
+}
+
+impl<const DS: usize> PartialEq for ProposedMechanism<DS> {
+    fn eq(&self, other: &Self) -> bool {
+        self.role == other.role
+            && self.proposed_by == other.proposed_by
+            && self.kind == other.kind
+            && self.name() == other.name()
+            && self.mechanism.intermediate() == other.mechanism.intermediate()
+            && self.mechanism.last() == other.mechanism.last()
+            && self.mechanism.target() == other.mechanism.target()
+    }
 }
 
 impl<const DS: usize> ProposedMechanism<DS> {
+    /// One of the paper's mechanisms.
+    pub fn standard(role: Role, proposed_by: Algorithm, mechanism: StandardMechanism<DS>) -> Self {
+        Self {
+            role,
+            proposed_by,
+            kind: Some(mechanism.kind()),
+            mechanism: Arc::new(mechanism),
+        }
+    }
+
+    /// A user's mechanism.
+    pub fn custom(
+        role: Role,
+        proposed_by: Algorithm,
+        mechanism: impl AttentionMechanism<DS> + 'static,
+    ) -> Self {
+        Self {
+            role,
+            proposed_by,
+            kind: None,
+            mechanism: Arc::new(mechanism),
+        }
+    }
+
     /// Its name.
     pub fn name(&self) -> &str {
-        appraise_idiom::AttentionMechanism::name(&self.mechanism)
+        self.mechanism.name()
+    }
+}
+
+/// Deliberate attention proposal as an extension point: which mechanisms each algorithm
+/// evaluates. [`PaperProposal`] is the paper's set (the default of [`AffectiveController`]);
+/// a user's proposal may extend it (call [`PaperProposal::propose`] and push mechanisms of its
+/// own with the role they play) or replace it. A1 reads the [`Role::Goal`] mechanisms (the first
+/// one is the reference "SR" of its desirability rule), A2 and A3 the [`Role::Explore`] ones, A2
+/// its first [`Role::Goal`] one (the SR rule), A3 the [`Role::Backtrack`] ones; every algorithm
+/// needs one [`Role::ConstraintAvoidance`] mechanism, and A2 and A3 at least one explorer.
+///
+/// [`AffectiveController`]: crate::AffectiveController
+pub trait MechanismProposal<const DS: usize>: Send + Sync + std::fmt::Debug {
+    /// The mechanisms `algorithm` evaluates under `ctx`, names unique within the list.
+    fn propose(&self, algorithm: Algorithm, ctx: &ProposalContext<'_, DS>)
+    -> Vec<ProposedMechanism<DS>>;
+}
+
+/// The paper's proposal ([`propose`]), optionally with the goal and the backtracking targets on
+/// the planning model's goal coordinates ([`Target::on_goal_coordinates`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PaperProposal {
+    /// The goal `p(Z_s^*)` is over the goal coordinates `y = g(z_s)` (default `false`: the state).
+    pub goal_on_goal_coordinates: bool,
+    /// Backtracking targets are over the goal coordinates of the visited states (default
+    /// `false`: the visited states themselves).
+    pub backtracking_on_goal_coordinates: bool,
+}
+
+impl<const DS: usize> MechanismProposal<DS> for PaperProposal {
+    fn propose(
+        &self,
+        algorithm: Algorithm,
+        ctx: &ProposalContext<'_, DS>,
+    ) -> Vec<ProposedMechanism<DS>> {
+        propose_with(algorithm, ctx, self)
     }
 }
 
@@ -119,6 +198,25 @@ pub struct ProposalContext<'a, const DS: usize> {
     pub backtracking: &'a [(NodeId, IsoGaussian<DS>)],
     /// The decision seed (the targets' KL baselines draw from it).
     pub seed: u64,
+    /// The goal coordinates `g(μ)` of the current state's mean (the baseline of targets on goal
+    /// coordinates; `None` when unknown, then such targets use `μ` itself).
+    pub goal_coordinates: Option<SVector<f64, DS>>,
+    /// The goal coordinates of the means of [`backtracking`](Self::backtracking), in the same
+    /// order (empty when unknown, then the means themselves are used).
+    pub backtracking_goal_coordinates: &'a [SVector<f64, DS>],
+}
+
+impl<const DS: usize> ProposalContext<'_, DS> {
+    /// A target towards `distribution`: on the state ([`decision_target`]) or on the goal
+    /// coordinates ([`Target::on_goal_coordinates`] from [`ProposalContext::goal_coordinates`]).
+    pub fn target(&self, distribution: IsoGaussian<DS>, on_goal_coordinates: bool, key: &str) -> Target<DS> {
+        if on_goal_coordinates {
+            let y = self.goal_coordinates.unwrap_or(self.state.mean);
+            Target::on_goal_coordinates(distribution, &y)
+        } else {
+            decision_target(distribution, self.state, self.seed, key)
+        }
+    }
 }
 
 /// A target for `distribution` with its KL baseline against the current state, computed once per
@@ -146,14 +244,18 @@ pub fn propose<const DS: usize>(
     algorithm: Algorithm,
     ctx: &ProposalContext<'_, DS>,
 ) -> Vec<ProposedMechanism<DS>> {
-    let item = |role, mechanism| ProposedMechanism {
-        role,
-        proposed_by: algorithm,
-        mechanism,
-    };
+    propose_with(algorithm, ctx, &PaperProposal::default())
+}
+
+fn propose_with<const DS: usize>(
+    algorithm: Algorithm,
+    ctx: &ProposalContext<'_, DS>,
+    on: &PaperProposal,
+) -> Vec<ProposedMechanism<DS>> {
+    let item = |role, mechanism| ProposedMechanism::standard(role, algorithm, mechanism);
     let goal_target = || {
         ctx.goal
-            .map(|g| decision_target(*g, ctx.state, ctx.seed, "target goal"))
+            .map(|g| ctx.target(*g, on.goal_on_goal_coordinates, "target goal"))
     };
     let ca = || {
         item(
@@ -192,9 +294,23 @@ pub fn propose<const DS: usize>(
         Algorithm::A3 => {
             out.push(ca());
             out.extend(explore());
-            for &(node, dist) in ctx.backtracking {
+            for (k, &(node, mut dist)) in ctx.backtracking.iter().enumerate() {
                 let name = backtracking_name(node);
-                let t = decision_target(dist, ctx.state, ctx.seed, &format!("target {name}"));
+                if on.backtracking_on_goal_coordinates {
+                    // Towards the visited state's goal coordinates, with the goal's spread.
+                    if let Some(&y) = ctx.backtracking_goal_coordinates.get(k) {
+                        dist.mean = y;
+                    }
+                    if let Some(g) = ctx.goal {
+                        dist.sd = g.sd;
+                        dist.space = g.space;
+                    }
+                }
+                let t = ctx.target(
+                    dist,
+                    on.backtracking_on_goal_coordinates,
+                    &format!("target {name}"),
+                );
                 out.push(item(
                     Role::Backtrack(node),
                     StandardMechanism::state_reach(t).named(name),

@@ -12,8 +12,9 @@ use serde::{Deserialize, Serialize};
 pub struct MechanismRecord {
     /// Its name (unique within the decision).
     pub name: String,
-    /// Which of the paper's mechanisms it is.
-    pub kind: MechanismKind,
+    /// Which of the paper's mechanisms it is (`None`, serialised `null`, for a user's
+    /// mechanism).
+    pub kind: Option<MechanismKind>,
     /// What it was proposed for.
     pub role: Role,
     /// The algorithm that proposed it first.

@@ -80,10 +80,10 @@ impl Response {
             impasses: Vec::new(),
         }
     }
-    fn fallback() -> Self {
+    fn fallback_to(ca: &str) -> Self {
         Self {
             verdict: Verdict::Effectuate {
-                mechanism: CA.to_string(),
+                mechanism: ca.to_string(),
                 fallback: true,
             },
             impasses: Vec::new(),
@@ -127,25 +127,34 @@ fn by_descending<'n>(
 /// desirable first, that are at least as desirable as SR and pass the
 /// [constraint rule](passes_constraints); else CA.
 pub fn respond_a1(config: &ResponseConfig, ex: &Expected) -> Response {
-    let dams: Vec<&str> = [SR, SRP, SRE]
+    let goal: Vec<&str> = [SR, SRP, SRE]
         .into_iter()
         .filter(|n| ex.contains_key(*n))
         .collect();
+    respond_a1_by(config, ex, CA, &goal)
+}
+
+/// Algorithm A1 over the mechanisms of each role ([`respond_a1`] with the paper's names):
+/// `ca` the constraint-avoidance mechanism, `goal` the goal-seeking ones in proposal order, the
+/// first being the reference SR of the desirability rule.
+pub fn respond_a1_by(config: &ResponseConfig, ex: &Expected, ca: &str, goal: &[&str]) -> Response {
+    let dams = goal;
     if !dams.iter().any(|n| get(ex, n).progress > config.p_z_p_lim) {
         return Response {
             verdict: Verdict::Reflect(Algorithm::A2),
             impasses: vec![Impasse::NoChange],
         };
     }
-    let ca = get(ex, CA);
-    let sr_desirability = get(ex, SR).desirability;
-    for name in by_descending(ex, &dams, |a| a.desirability) {
+    let ca_name = ca;
+    let ca = get(ex, ca_name);
+    let sr_desirability = get(ex, dams[0]).desirability;
+    for name in by_descending(ex, dams, |a| a.desirability) {
         let a = get(ex, name);
         if a.desirability >= sr_desirability && passes_constraints(config, a, ca) {
             return Response::take(name);
         }
     }
-    Response::fallback()
+    Response::fallback_to(ca_name)
 }
 
 /// Algorithm A2 (explore) over the evaluations of CA, E, EP (and SR when `goal_known`).
@@ -156,10 +165,24 @@ pub fn respond_a1(config: &ResponseConfig, ex: &Expected) -> Response {
 /// `(1 − P_z_i_Δ)` of its information gain and progress above `P_z_p_lim`; the first that passes
 /// the [constraint rule](passes_constraints) is taken; else CA.
 pub fn respond_a2(config: &ResponseConfig, ex: &Expected, goal_known: bool) -> Response {
-    let order = by_descending(ex, &[E, EP], |a| a.information_gain);
+    let goal: &[&str] = if goal_known { &[SR] } else { &[] };
+    respond_a2_by(config, ex, CA, &[E, EP], goal.first().copied())
+}
+
+/// Algorithm A2 over the mechanisms of each role ([`respond_a2`] with the paper's names): `ca`,
+/// the explorers `explore` (at least one) in proposal order, and the goal-seeking `sr` of the SR
+/// rule when a goal is known.
+pub fn respond_a2_by(
+    config: &ResponseConfig,
+    ex: &Expected,
+    ca: &str,
+    explore: &[&str],
+    sr: Option<&str>,
+) -> Response {
+    let order = by_descending(ex, explore, |a| a.information_gain);
     let best = get(ex, order[0]);
     let mut impasses = Vec::new();
-    if ![E, EP]
+    if !explore
         .iter()
         .any(|n| get(ex, n).progress > config.p_z_p_lim)
     {
@@ -174,16 +197,18 @@ pub fn respond_a2(config: &ResponseConfig, ex: &Expected, goal_known: bool) -> R
             impasses,
         };
     }
-    let ca = get(ex, CA);
-    let sr = goal_known.then(|| get(ex, SR));
+    let ca_name = ca;
+    let ca = get(ex, ca_name);
+    let sr_name = sr;
+    let sr = sr_name.map(|n| get(ex, n));
     for name in order {
         let cand = get(ex, name);
-        let chosen = match sr {
-            Some(sr)
+        let chosen = match (sr_name, sr) {
+            (Some(sr_name), Some(sr))
                 if sr.information_gain >= cand.information_gain * (1.0 - config.p_z_i_delta)
                     && sr.progress > config.p_z_p_lim =>
             {
-                SR
+                sr_name
             }
             _ => name,
         };
@@ -191,7 +216,7 @@ pub fn respond_a2(config: &ResponseConfig, ex: &Expected, goal_known: bool) -> R
             return Response::take(chosen);
         }
     }
-    Response::fallback()
+    Response::fallback_to(ca_name)
 }
 
 /// Algorithm A3 (backtracking) over the evaluations of CA, E, EP and SR towards the next path
@@ -202,14 +227,28 @@ pub fn respond_a2(config: &ResponseConfig, ex: &Expected, goal_known: bool) -> R
 /// [constraint rule](passes_constraints) (else CA). Otherwise the farthest path state whose SR
 /// has desirability above `P_min_backtracking` and passes the constraint rule; else CA.
 pub fn respond_a3(config: &ResponseConfig, ex: &Expected, backtracking: &[String]) -> Response {
-    let best_name = by_descending(ex, &[E, EP], |a| a.information_gain)[0];
+    respond_a3_by(config, ex, CA, &[E, EP], backtracking)
+}
+
+/// Algorithm A3 over the mechanisms of each role ([`respond_a3`] with the paper's names): `ca`,
+/// the explorers `explore` (at least one) in proposal order and the backtracking ones, nearest
+/// path state first.
+pub fn respond_a3_by(
+    config: &ResponseConfig,
+    ex: &Expected,
+    ca: &str,
+    explore: &[&str],
+    backtracking: &[String],
+) -> Response {
+    let best_name = by_descending(ex, explore, |a| a.information_gain)[0];
     let best = get(ex, best_name);
-    let ca = get(ex, CA);
+    let ca_name = ca;
+    let ca = get(ex, ca_name);
     if best.information_gain > config.p_z_i_lim && best.progress > config.p_z_p_lim {
         let ok = passes_constraints(config, best, ca);
         return Response {
             verdict: Verdict::NewBranch {
-                mechanism: if ok { best_name } else { CA }.to_string(),
+                mechanism: if ok { best_name } else { ca_name }.to_string(),
                 fallback: !ok,
             },
             impasses: Vec::new(),
@@ -227,5 +266,5 @@ pub fn respond_a3(config: &ResponseConfig, ex: &Expected, backtracking: &[String
             };
         }
     }
-    Response::fallback()
+    Response::fallback_to(ca_name)
 }

@@ -321,7 +321,8 @@ impl<const DS: usize> StateTree<DS> {
 
     /// Beyond the paper: shorten the backtracking path by cutting out its loops. Starting from
     /// the cursor, the path jumps to the farthest later path state whose mean lies within
-    /// `radius` of the state it jumps from (Euclidean distance of the state means), so detours
+    /// `radius` of the state it jumps from (the distance of the state means in their
+    /// [`StateSpace`](appraise_idiom::StateSpace), Euclidean for the paper's robot), so detours
     /// the robot made and came back from are skipped and the path keeps its final state. A
     /// `radius` of 0 leaves the path as it is. Returns the number of states removed.
     pub fn shortcut_path(&mut self, radius: f64) -> usize {
@@ -331,13 +332,14 @@ impl<const DS: usize> StateTree<DS> {
         }
         let before = self.path.len();
         let mean = |n: NodeId| self.nodes[n].state.mean;
+        let space = self.nodes[c].state.space;
         let mut out = Vec::with_capacity(before);
         let mut from = mean(c);
         let mut i = 0;
         while i < before {
             let next = (i..before)
                 .rev()
-                .find(|&j| (mean(self.path[j]) - from).norm() <= radius)
+                .find(|&j| space.distance(&mean(self.path[j]), &from) <= radius)
                 .unwrap_or(i);
             out.push(self.path[next]);
             from = mean(self.path[next]);

@@ -39,6 +39,11 @@ pub struct Target<const DS: usize> {
     pub distribution: IsoGaussian<DS>,
     /// The KL point estimate of the current state against `p(Z_s^*)`, computed once per decision.
     pub baseline: f64,
+    /// Whether `distribution` is over the planning model's goal coordinates
+    /// `y = g(z_s)` ([`PlanningModel::goal_coordinates`]) rather than the state itself (default
+    /// `false`, the paper's). See [`Target::on_goal_coordinates`].
+    #[serde(default)]
+    pub on_goal_coordinates: bool,
 }
 
 impl<const DS: usize> Target<DS> {
@@ -57,6 +62,7 @@ impl<const DS: usize> Target<DS> {
         Self {
             distribution,
             baseline: b.max(Self::MIN_BASELINE),
+            on_goal_coordinates: false,
         }
     }
 
@@ -65,7 +71,51 @@ impl<const DS: usize> Target<DS> {
         Self {
             distribution,
             baseline: baseline.max(Self::MIN_BASELINE),
+            on_goal_coordinates: false,
         }
+    }
+
+    /// A target `p(Y^*)` on the goal coordinates `y = g(z_s)` (beyond the paper): a goal that
+    /// constrains part of the state, or a function of it. Its KL point estimate at a predicted
+    /// state is [`goal_kl_point_estimate`] (that of a prediction as sharp as the target itself),
+    /// and the baseline is that estimate at `current`, the goal coordinates of the current state.
+    pub fn on_goal_coordinates(distribution: IsoGaussian<DS>, current: &SVector<f64, DS>) -> Self {
+        Self {
+            distribution,
+            baseline: goal_kl_point_estimate(&distribution, current).max(Self::MIN_BASELINE),
+            on_goal_coordinates: true,
+        }
+    }
+}
+
+/// The KL point estimate on goal coordinates: `D_{Y^*}(ŷ) = KL(N(ŷ, σ² I) ‖ p(Y^*)) = |u|²/(2σ²)`
+/// with `u` the standardised difference of `ŷ` from the target's mean in its [`StateSpace`]
+/// (`σ` the target's spread): the paper's estimate for a predicted distribution as sharp as the
+/// target, which needs no density of the prediction on the goal coordinates.
+///
+/// [`StateSpace`]: crate::StateSpace
+#[inline]
+pub fn goal_kl_point_estimate<S: Scalar, const DS: usize>(
+    distribution: &IsoGaussian<DS>,
+    y: &SVector<S, DS>,
+) -> S {
+    distribution.squared_standard_distance(y) * S::from(0.5)
+}
+
+/// Desirability `z_d` (Eq. 5, without gating) of a target on the goal coordinates, at goal
+/// coordinates `y = g(ẑ^τ)`: `0` if `k > baseline`, else `exp(−σ_d · k / baseline)` with
+/// `k = ` [`goal_kl_point_estimate`].
+#[inline]
+pub fn goal_desirability<S: Scalar, const DS: usize>(
+    params: &AppraisalParams,
+    y: &SVector<S, DS>,
+    target: &Target<DS>,
+) -> S {
+    let k = goal_kl_point_estimate(&target.distribution, y);
+    if k.value() > target.baseline {
+        S::zero()
+    } else {
+        (-k * S::from(params.desirability_scale_factor / target.baseline)).exp()
     }
 }
 

@@ -2,7 +2,7 @@
 //! by an attention mechanism.
 
 use crate::appraisal::{
-    Appraisals, Target, constraint, desirability, gate_open, information_gain, progress, safe_ln,
+    Appraisals, Target, constraint, desirability, gate_open, goal_desirability, information_gain, progress, safe_ln,
 };
 use crate::mechanism::{AttentionMechanism, Phi};
 use crate::model::{PerceptionModel, PlanningModel};
@@ -81,6 +81,10 @@ where
             return v;
         }
         let v = match self.target {
+            Some(t) if t.on_goal_coordinates => {
+                let y = self.model.planning.goal_coordinates(&self.z);
+                goal_desirability(self.model.params, &y, t)
+            }
             Some(t) => desirability(self.model.params, &self.z, self.log_p_tau, t),
             None => S::zero(),
         };
@@ -119,6 +123,13 @@ where
             Phi::InformationGain => self.information_gain(rng, ctx),
             Phi::Desirability => self.desirability(),
             Phi::Constant(c) => S::from(*c),
+            Phi::User(name) => self
+                .model
+                .planning
+                .user_appraisal(name, &self.z)
+                .unwrap_or_else(|| {
+                    panic!("unknown user appraisal `{name}` (DecisionModel::check reports it)")
+                }),
             Phi::And(v) => {
                 let mut acc = S::one();
                 for p in v {
@@ -145,6 +156,16 @@ where
     }
 }
 
+/// A mechanism reads a user appraisal ([`Phi::User`]) the planning model does not know.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("mechanism `{mechanism}` reads the user appraisal `{appraisal}`, which the planning model does not provide (PlanningModel::user_appraisal)")]
+pub struct UnknownAppraisal {
+    /// The mechanism's name.
+    pub mechanism: String,
+    /// The unknown appraisal's name.
+    pub appraisal: String,
+}
+
 /// One rollout appraised at its last step `τ = T` (posterior evaluation).
 #[derive(Clone, Debug, PartialEq)]
 pub struct AppraisedTrajectory<const DS: usize> {
@@ -159,6 +180,28 @@ where
     M: PlanningModel<DS, DA>,
     P: PerceptionModel<DS>,
 {
+    /// Check that `mechanism` can be evaluated on this model: every [`Phi::User`] appraisal its
+    /// formulas read is one the planning model knows ([`PlanningModel::user_appraisal`] answers
+    /// at the current state). Evaluating a mechanism that fails the check panics.
+    pub fn check(&self, mechanism: &dyn AttentionMechanism<DS>) -> Result<(), UnknownAppraisal> {
+        let at = self.planning.current_state().mean;
+        let mut missing = None;
+        for phi in [mechanism.intermediate(), mechanism.last()] {
+            phi.visit_user(&mut |name| {
+                if missing.is_none() && self.planning.user_appraisal::<f64>(name, &at).is_none() {
+                    missing = Some(name.to_string());
+                }
+            });
+        }
+        match missing {
+            None => Ok(()),
+            Some(appraisal) => Err(UnknownAppraisal {
+                mechanism: mechanism.name().to_string(),
+                appraisal,
+            }),
+        }
+    }
+
     /// `Σ_{τ=t+1}^{T} log P(x_A^τ = 1)` for one rollout: the model's attention term of the ELBO.
     ///
     /// `start` is a sample of `z_s^t`, `z_a[k]` the motor action taken at `t+k`, `eps[k]` the
@@ -253,6 +296,7 @@ where
                 .constraint_subsampling
                 .max(self.params.information_gain_subsampling),
         );
+        let space = self.planning.current_state().space;
         let mut prev: SVector<S, DS> = start.map(S::from);
         let mut p_ac = S::one();
         let horizon = z_a.len();
@@ -263,7 +307,11 @@ where
             let parts = self.params.constraint_midpoints + 1;
             for j in 1..parts {
                 let f = S::from(j as f64 / parts as f64);
-                let mid = prev + (z - prev) * f;
+                let mid = if space.is_euclidean() {
+                    prev + (z - prev) * f
+                } else {
+                    space.wrap(&(prev + space.difference(&z, &prev) * f))
+                };
                 p_c = and(
                     p_c,
                     constraint(self.params, self.perception, &mid, rng, &mut ctx),

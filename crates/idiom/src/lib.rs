@@ -28,6 +28,9 @@
 //! | gating (Eq. 5-7) | [`gate_open`], [`Phi::Gated`] |
 //! | `Φ(τ)`, Table 2, Eq. 2 | [`Phi`], [`AttentionMechanism`], [`StandardMechanism`], [`MechanismKind`] |
 //! | `Σ_τ log P(x_A^τ = 1)` of a rollout | [`DecisionModel::log_attention`] |
+//! | (beyond the paper) state spaces: per-coordinate units, angle wrapping | [`StateSpace`], [`IsoGaussian::space`] |
+//! | (beyond the paper) goals on goal coordinates `y = g(z_s)` | [`PlanningModel::goal_coordinates`], [`Target::on_goal_coordinates`], [`goal_desirability`] |
+//! | (beyond the paper) user appraisals in `Φ` | [`Phi::User`], [`PlanningModel::user_appraisal`] |
 //!
 //! ```
 //! use appraise_idiom::{
@@ -78,16 +81,37 @@ pub mod toy;
 
 pub use appraisal::{
     Appraisals, MIN_LOG_PROB, Target, accumulated_constraints, constraint, desirability, gate_open,
-    information_gain, kl_point_estimate, progress, safe_ln, standard_normal, target_for,
+    goal_desirability, goal_kl_point_estimate, information_gain, kl_point_estimate, progress,
+    safe_ln, standard_normal, target_for,
 };
 pub use appraise_logic::{Grad, GradExt, Scalar};
-pub use decision::{AppraisedTrajectory, DecisionModel};
+pub use decision::{AppraisedTrajectory, DecisionModel, UnknownAppraisal};
 pub use mechanism::{AttentionMechanism, CustomMechanism, MechanismKind, Phi, StandardMechanism};
 pub use model::{PerceptionModel, PlanningModel};
 pub use models::GaussianPointModel;
 pub use params::{AppraisalParams, ConstraintMode, ParamError, default_gate_tolerance};
 pub use rng::{DecisionRng, derive_seed, mix64, name_stream, sample_distinct_indices, stream_rng};
-pub use state::IsoGaussian;
+pub use state::{IsoGaussian, StateSpace};
+
+/// The linear-algebra crate of every signature here (re-exported so a downstream crate need not
+/// match its version by hand).
+pub use nalgebra;
+/// The random-number crate of every signature here (re-exported for the same reason).
+pub use rand;
+
+/// What a downstream crate implementing the idiom traits needs, in one `use`:
+/// `use appraise_idiom::prelude::*;` (the affective controller's crate has a larger prelude).
+pub mod prelude {
+    pub use crate::sensors::{LogisticIndicator, RangeLikelihood};
+    pub use crate::{
+        AppraisalParams, Appraisals, AttentionMechanism, CustomMechanism, DecisionModel,
+        DecisionRng, Grad, GradExt, IsoGaussian, MechanismKind, PerceptionModel, Phi,
+        PlanningModel, Scalar, StandardMechanism, StateSpace, Target, derive_seed, name_stream,
+        stream_rng,
+    };
+    pub use nalgebra::{self, SVector, Vector1, Vector2, Vector3};
+    pub use rand::{self, Rng, RngExt, SeedableRng};
+}
 
 #[cfg(test)]
 mod tests;

@@ -23,6 +23,10 @@ pub enum Phi {
     Desirability,
     /// A constant probability.
     Constant(f64),
+    /// A user appraisal `P(z_name = 1)`, provided by the planning model
+    /// ([`PlanningModel::user_appraisal`](crate::PlanningModel::user_appraisal)); not gated
+    /// (wrap it in [`Phi::Gated`] to gate it).
+    User(String),
     /// Approximate AND of all operands.
     And(Vec<Phi>),
     /// Approximate OR of all operands.
@@ -37,6 +41,21 @@ impl Phi {
     /// `Φ` gated as in Table 2.
     pub fn gated(inner: Phi) -> Phi {
         Phi::Gated(Box::new(inner))
+    }
+
+    /// A user appraisal leaf.
+    pub fn user(name: impl Into<String>) -> Phi {
+        Phi::User(name.into())
+    }
+
+    /// Call `f` with the name of every [`Phi::User`] leaf.
+    pub fn visit_user(&self, f: &mut impl FnMut(&str)) {
+        match self {
+            Phi::User(name) => f(name),
+            Phi::And(v) | Phi::Or(v) => v.iter().for_each(|p| p.visit_user(f)),
+            Phi::Not(p) | Phi::Gated(p) => p.visit_user(f),
+            _ => {}
+        }
     }
 
     /// Whether the formula reads desirability (so needs a target).

@@ -18,7 +18,27 @@ pub trait PlanningModel<const DS: usize, const DA: usize>: Sync {
     /// The distribution the idiom assigns to a remembered (past) state at `state`; progress
     /// compares predicted states against these. Default: same spread as the current state.
     fn remembered_state(&self, state: &SVector<f64, DS>) -> IsoGaussian<DS> {
-        IsoGaussian::new(*state, self.current_state().sd)
+        let current = self.current_state();
+        IsoGaussian::new(*state, current.sd).in_space(current.space)
+    }
+
+    /// `y = g(z_s)`: the goal coordinates of a state, which a target "on the goal coordinates"
+    /// ([`Target::on_goal_coordinates`](crate::Target::on_goal_coordinates)) constrains; a
+    /// function of the state, not only a sub-vector (the end-effector position of an arm). There
+    /// are as many goal coordinates as state coordinates: set unused ones to 0 and give them
+    /// weight 0 in the goal's [`StateSpace`](crate::StateSpace). Default: the state itself.
+    fn goal_coordinates<S: Scalar>(&self, z: &SVector<S, DS>) -> SVector<S, DS> {
+        *z
+    }
+
+    /// A user appraisal `P(z_name = 1)` at predicted state `z`, in `[0, 1]` and differentiable:
+    /// what [`Phi::User`](crate::Phi::User) reads (for example a heading-alignment term next to
+    /// the paper's appraisals). `None` when the model has no appraisal of that name (the
+    /// default); [`DecisionModel::check`](crate::DecisionModel::check) reports it as an error
+    /// before inference.
+    fn user_appraisal<S: Scalar>(&self, name: &str, z: &SVector<S, DS>) -> Option<S> {
+        let _ = (name, z);
+        None
     }
 
     /// `log p(z_a^τ)` of a motor action in the unit cube. Default: uniform prior, log density 0.
