@@ -1079,6 +1079,8 @@ mod controller {
                         goal,
                         backtracking,
                         seed: 1,
+                        goal_coordinates: None,
+                        backtracking_goal_coordinates: &[],
                     },
                 )
                 .iter()
@@ -1129,7 +1131,6 @@ mod controller {
             ]
         );
         // The backtracking target is the past state's distribution.
-        use appraise_idiom::AttentionMechanism;
         let p = propose(
             Algorithm::A3,
             &ProposalContext {
@@ -1137,6 +1138,8 @@ mod controller {
                 goal: None,
                 backtracking: &bt,
                 seed: 1,
+                goal_coordinates: None,
+                backtracking_goal_coordinates: &[],
             },
         );
         assert_eq!(p[3].mechanism.target().unwrap().distribution, state(4.0));
@@ -1165,25 +1168,27 @@ mod controller {
             goal: None,
             backtracking: &[],
             seed: 5,
+            goal_coordinates: None,
+            backtracking_goal_coordinates: &[],
         };
         let mut forward = EvaluationCache::<2, 2>::new(5);
-        forward.evaluate(&RngEcho, propose(Algorithm::A2, &ctx));
+        forward.evaluate(&RngEcho, propose(Algorithm::A2, &ctx)).unwrap();
         let mut backward = EvaluationCache::<2, 2>::new(5);
         let mut reversed = propose(Algorithm::A2, &ctx);
         reversed.reverse();
-        backward.evaluate(&RngEcho, reversed);
+        backward.evaluate(&RngEcho, reversed).unwrap();
         assert_eq!(forward.expected(), backward.expected());
         let ex = forward.expected();
         assert_ne!(ex[E].information_gain, ex[EP].information_gain);
         // A different decision seed gives different streams.
         let mut other = EvaluationCache::<2, 2>::new(6);
-        other.evaluate(&RngEcho, propose(Algorithm::A2, &ctx));
+        other.evaluate(&RngEcho, propose(Algorithm::A2, &ctx)).unwrap();
         assert_ne!(other.expected()[E], ex[E]);
         // Already evaluated names are not evaluated again.
         let e = ScriptedEvaluator::<2, 2>::new();
         let mut cache = EvaluationCache::<2, 2>::new(5);
-        cache.evaluate(&e, propose(Algorithm::A2, &ctx));
-        cache.evaluate(&e, propose(Algorithm::A3, &ctx));
+        cache.evaluate(&e, propose(Algorithm::A2, &ctx)).unwrap();
+        cache.evaluate(&e, propose(Algorithm::A3, &ctx)).unwrap();
         assert_eq!(e.calls().len(), 3);
     }
 
@@ -1196,11 +1201,12 @@ mod controller {
             goal: Some(&g),
             backtracking: &[],
             seed: 9,
+            goal_coordinates: None,
+            backtracking_goal_coordinates: &[],
         };
         let a = propose(Algorithm::A1, &ctx);
         let b = propose(Algorithm::A1, &ctx);
         assert_eq!(a, b);
-        use appraise_idiom::AttentionMechanism;
         let baselines: Vec<f64> = a[1..]
             .iter()
             .map(|p| p.mechanism.target().unwrap().baseline)

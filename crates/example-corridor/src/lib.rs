@@ -18,6 +18,8 @@
 //!    a formula [`Phi`], next to the paper's [`StandardMechanism`](appraise_idiom::StandardMechanism)s.
 //! 4. **Inference and control**: [`appraise_svi::Svi`] fits the posterior over motor actions for
 //!    a mechanism; [`appraise_affect::AffectiveController`] runs Algorithms A1-A3 over them.
+//! 5. **The loop** ([`Corridor`]): implement [`Environment`] and let [`run_agent`] observe,
+//!    remember, decide and act ([`drive`]).
 //!
 //! ```
 //! use appraise_example_corridor::{Cart, RangeSensors, keep_clear_and_progress};
@@ -37,11 +39,12 @@
 //! ```
 #![deny(missing_docs)]
 
-use appraise_affect::{Controller, Decision, DecisionInput, SviEvaluator};
+use appraise_affect::agent::{AgentConfig, Environment, StepResult, run_agent};
+use appraise_affect::{Controller, Decision};
 use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
 use appraise_idiom::{
-    AppraisalParams, CustomMechanism, DecisionModel, DecisionRng, IsoGaussian, PerceptionModel,
-    Phi, PlanningModel, Scalar, derive_seed,
+    AppraisalParams, CustomMechanism, DecisionRng, IsoGaussian, PerceptionModel, Phi,
+    PlanningModel, Scalar,
 };
 use appraise_svi::SviConfig;
 use nalgebra::SVector;
@@ -232,9 +235,54 @@ pub fn keep_clear_and_progress() -> CustomMechanism<1> {
     }
 }
 
-/// Drive a cart from `start` for at most `steps` decisions with `controller` in a corridor from 0
-/// to `length` metres whose part beyond 4 m of the cart is unknown; stop within 0.3 m of `goal`.
-/// `observe` sees each position and decision. Returns the positions visited.
+/// The corridor as an [`Environment`] of the generic agent loop: a cart at `x` in a corridor
+/// from 0 to `length` metres whose part beyond 4 m of the cart is unknown; the goal zone is
+/// within 0.3 m of `goal`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Corridor {
+    /// The cart's position.
+    pub x: f64,
+    /// The corridor's length.
+    pub length: f64,
+    /// The goal, if any.
+    pub goal: Option<f64>,
+}
+
+impl Environment<1, 1> for Corridor {
+    type Planning = Cart;
+    type Perception<'a> = RangeSensors;
+
+    fn planning(&self) -> Cart {
+        Cart::new(self.x)
+    }
+
+    fn perception(&self) -> RangeSensors {
+        RangeSensors::new(0.0, self.length, (self.x + 4.0 < self.length).then_some(self.x + 4.0))
+    }
+
+    fn goal(&self) -> Option<IsoGaussian<1>> {
+        self.goal.map(|g| IsoGaussian::new(SVector::<f64, 1>::new(g), 0.2))
+    }
+
+    fn reached_goal(&self) -> bool {
+        self.goal.is_some_and(|g| (self.x - g).abs() < 0.3)
+    }
+
+    fn step(&mut self, action: &SVector<f64, 1>) -> StepResult {
+        self.x = (self.x + action.x).clamp(0.0, self.length);
+        let reached = self.reached_goal();
+        StepResult {
+            collided: false,
+            reached_goal: reached,
+            done: reached,
+        }
+    }
+}
+
+/// Drive a cart from `start` for at most `steps` decisions with `controller` in a
+/// [`Corridor`] with the paper's appraisal and SVI parameters, through the generic agent loop
+/// ([`run_agent`]); stop within 0.3 m of `goal`. `observe` sees each position and decision.
+/// Returns the positions visited.
 pub fn drive(
     controller: &mut dyn Controller<1, 1>,
     start: f64,
@@ -244,39 +292,21 @@ pub fn drive(
     seed: u64,
     mut observe: impl FnMut(f64, &Decision<1, 1>),
 ) -> Vec<f64> {
-    let params = AppraisalParams::paper_goal_seeking();
-    let svi = SviConfig::paper();
-    let mut x = start;
-    let mut visited = vec![x];
-    for t in 0..steps {
-        let cart = Cart::new(x);
-        let rail = RangeSensors::new(0.0, length, (x + 4.0 < length).then_some(x + 4.0));
-        let past: Vec<IsoGaussian<1>> = visited[..visited.len() - 1]
-            .iter()
-            .rev()
-            .take(params.l)
-            .map(|p| cart.remembered_state(&SVector::<f64, 1>::new(*p)))
-            .collect();
-        let decision = DecisionModel {
-            planning: &cart,
-            perception: &rail,
-            params: &params,
-            past_states: &past,
-        };
-        let evaluator =
-            SviEvaluator::new(&decision, svi.clone()).expect("the paper's SVI config is valid");
-        let input = DecisionInput {
-            state: cart.current_state(),
-            goal: goal.map(|g| IsoGaussian::new(SVector::<f64, 1>::new(g), 0.2)),
-            seed: derive_seed(seed, t as u64),
-        };
-        let d = controller.decide(&input, &evaluator);
-        x = (x + d.action.x).clamp(0.0, length);
-        visited.push(x);
-        observe(x, &d);
-        if goal.is_some_and(|g| (x - g).abs() < 0.3) {
-            break;
-        }
-    }
+    let config = AgentConfig {
+        params: AppraisalParams::paper_goal_seeking(),
+        svi: SviConfig::paper(),
+        max_steps: steps,
+    };
+    let mut corridor = Corridor {
+        x: start,
+        length,
+        goal,
+    };
+    let mut visited = vec![start];
+    run_agent(&mut corridor, controller, &config, seed, |c, s| {
+        visited.push(c.x);
+        observe(c.x, s.decision);
+    })
+    .expect("the paper's SVI config is valid and the controller's proposal complete");
     visited
 }

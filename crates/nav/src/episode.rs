@@ -2,14 +2,13 @@
 
 use crate::perception::LidarPerception;
 use crate::settings::NavSettings;
-use appraise_affect::{Controller, Decision, DecisionInput, DecisionRecord, SviEvaluator};
+use appraise_affect::agent::{self, AgentConfig, Environment, StepResult, run_agent};
+use appraise_affect::{Controller, Decision, DecisionRecord};
 use appraise_gridworld::World;
-use appraise_idiom::{
-    DecisionModel, GaussianPointModel, IsoGaussian, PerceptionModel, PlanningModel, derive_seed,
-};
+use appraise_idiom::{GaussianPointModel, IsoGaussian, PerceptionModel};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// What happened in one step, handed to the episode observer (with the full decision, for
 /// pictures and logs).
@@ -92,7 +91,8 @@ pub fn decide(
 }
 
 /// [`decide`] with the lidar perception model passed through `wrap` first (e.g. to instrument
-/// it); `wrap` returns the perception model the decision uses.
+/// it); `wrap` returns the perception model the decision uses. The decision itself is the
+/// generic agent loop's ([`appraise_affect::agent::decide`]).
 pub fn decide_with_perception<'w, P, W>(
     world: &'w World,
     settings: &NavSettings,
@@ -105,52 +105,99 @@ where
     P: PerceptionModel<2>,
     W: FnOnce(LidarPerception<'w>) -> P,
 {
-    let position = world.position();
-    let model = planning_model(settings, position);
-    let lidar = LidarPerception::new(
+    let model = planning_model(settings, world.position());
+    let perception = wrap(lidar(world, settings));
+    let history: Vec<Vector2<f64>> = history.iter().map(|p| Vector2::new(p[0], p[1])).collect();
+    agent::decide(
+        controller,
+        &model,
+        &perception,
+        goal(world, settings),
+        &history,
+        &settings.appraisal,
+        &settings.svi,
+        seed,
+    )
+    .expect("settings validated")
+}
+
+fn lidar<'w>(world: &'w World, settings: &NavSettings) -> LidarPerception<'w> {
+    LidarPerception::new(
         world.belief(),
         settings.beams(),
         settings.range_likelihood(),
         settings.indicator(),
-    );
-    let perception = wrap(lidar);
-    let past = past_states(settings, &model, history);
-    let decision_model = DecisionModel {
-        planning: &model,
-        perception: &perception,
-        params: &settings.appraisal,
-        past_states: &past,
-    };
-    let evaluator =
-        SviEvaluator::new(&decision_model, settings.svi.clone()).expect("settings validated");
-    let goal = world
+    )
+}
+
+fn goal(world: &World, settings: &NavSettings) -> Option<IsoGaussian<2>> {
+    world
         .goal()
-        .map(|g| IsoGaussian::new(Vector2::new(g[0], g[1]), settings.goal_radius / 3.0));
-    let input = DecisionInput {
-        state: model.current_state(),
-        goal,
-        seed,
-    };
-    controller.decide(&input, &evaluator)
+        .map(|g| IsoGaussian::new(Vector2::new(g[0], g[1]), settings.goal_radius / 3.0))
 }
 
 /// The remembered past states of progress: the last `L` positions of `history` (oldest first),
-/// most recent first, as the planning model's remembered-state distributions.
+/// most recent first, as the planning model's remembered-state distributions
+/// ([`appraise_affect::agent::past_states`]).
 pub fn past_states(
     settings: &NavSettings,
     model: &GaussianPointModel<2>,
     history: &[[f64; 2]],
 ) -> Vec<IsoGaussian<2>> {
-    history
-        .iter()
-        .rev()
-        .take(settings.appraisal.l)
-        .map(|p| model.remembered_state(&Vector2::new(p[0], p[1])))
-        .collect()
+    let history: Vec<Vector2<f64>> = history.iter().map(|p| Vector2::new(p[0], p[1])).collect();
+    agent::past_states(model, &history, settings.appraisal.l)
+}
+
+/// The navigation robot in its world, as an [`Environment`] of the generic agent loop.
+pub struct NavEnvironment<'w, 's> {
+    /// The world (the simulator).
+    pub world: &'w mut World,
+    /// The settings.
+    pub settings: &'s NavSettings,
+}
+
+impl Environment<2, 2> for NavEnvironment<'_, '_> {
+    type Planning = GaussianPointModel<2>;
+    type Perception<'a>
+        = LidarPerception<'a>
+    where
+        Self: 'a;
+
+    fn planning(&self) -> GaussianPointModel<2> {
+        planning_model(self.settings, self.world.position())
+    }
+
+    fn perception(&self) -> LidarPerception<'_> {
+        lidar(self.world, self.settings)
+    }
+
+    fn goal(&self) -> Option<IsoGaussian<2>> {
+        goal(self.world, self.settings)
+    }
+
+    fn reached_goal(&self) -> bool {
+        self.world.reached_goal()
+    }
+
+    /// Exploration (no goal) is complete.
+    fn is_done(&self) -> bool {
+        self.world.goal().is_none()
+            && self.world.explored_fraction() > self.settings.explore_done_fraction
+    }
+
+    fn step(&mut self, action: &Vector2<f64>) -> StepResult {
+        let out = self.world.step([action.x, action.y]);
+        StepResult {
+            collided: out.collided,
+            reached_goal: out.reached_goal,
+            done: out.done,
+        }
+    }
 }
 
 /// Run an episode in `world` (already reset) until it is done (goal reached, exploration
-/// complete or `t_max` decisions), calling `observe` after every step.
+/// complete or `t_max` decisions), calling `observe` after every step: the generic agent loop
+/// ([`run_agent`]) on a [`NavEnvironment`].
 ///
 /// Every random choice derives from `seed` (decision `t` uses `derive_seed(seed, t)`), so the
 /// episode is reproducible on any number of threads.
@@ -161,52 +208,37 @@ pub fn run_episode(
     seed: u64,
     mut observe: impl FnMut(&StepReport<'_>),
 ) -> EpisodeOutcome {
-    let t0 = Instant::now();
-    let mut history: Vec<[f64; 2]> = Vec::new();
+    let config = AgentConfig {
+        params: settings.appraisal.clone(),
+        svi: settings.svi.clone(),
+        max_steps: settings.t_max,
+    };
     let mut trajectory = Vec::new();
-    let mut reached = world.reached_goal();
-    let mut step = 0;
-    while !reached && step < settings.t_max {
-        if world.goal().is_none() && world.explored_fraction() > settings.explore_done_fraction {
-            break;
-        }
-        let position = world.position();
-        let t = Instant::now();
-        let decision = decide(
-            world,
-            settings,
-            controller,
-            &history,
-            derive_seed(seed, step as u64),
-        );
-        let decision_time = t.elapsed();
-        history.push(position);
-        let out = world.step([decision.action.x, decision.action.y]);
-        let (collided, done) = (out.collided, out.done);
-        reached = out.reached_goal;
-        trajectory.push(summary(&decision.record, world, collided, decision_time));
+    let mut env = NavEnvironment { world, settings };
+    let out = run_agent(&mut env, controller, &config, seed, |env, s| {
+        let world: &World = env.world;
+        let collided = s.result.collided;
+        trajectory.push(summary(&s.decision.record, world, collided, s.decision_time));
         observe(&StepReport {
-            step,
-            position,
-            decision: &decision,
+            step: s.step,
+            position: [s.state.x, s.state.y],
+            decision: s.decision,
             world,
             collided,
-            decision_time,
+            decision_time: s.decision_time,
         });
-        step += 1;
-        if done {
-            break;
-        }
-    }
+    })
+    .expect("settings validated");
+    let world = env.world;
     EpisodeOutcome {
         start: world.start(),
-        reached_goal: reached,
-        steps: step,
+        reached_goal: out.reached_goal,
+        steps: out.steps,
         travelled: world.total_travelled(),
         collisions: world.collisions(),
         explored: world.explored_fraction(),
         trajectory,
-        wall_time_s: t0.elapsed().as_secs_f64(),
+        wall_time_s: out.wall_time.as_secs_f64(),
     }
 }
 

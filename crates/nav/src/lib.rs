@@ -37,8 +37,8 @@ mod perception;
 mod settings;
 
 pub use episode::{
-    EpisodeOutcome, StepReport, StepSummary, decide, decide_with_perception, past_states,
-    planning_model, run_episode,
+    EpisodeOutcome, NavEnvironment, StepReport, StepSummary, decide, decide_with_perception,
+    past_states, planning_model, run_episode,
 };
 pub use perception::LidarPerception;
 pub use settings::{LidarSettings, NavSettings, PlanningSettings, RobotSettings, SettingsError};
