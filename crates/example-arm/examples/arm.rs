@@ -2,11 +2,11 @@
 //! milliseconds per decision; with `--picture FILE` also a PNG of the first runs in joint space
 //! and in the workspace.
 //!
-//! Run: `cargo run --release -p appraise-example-arm --example arm -- [--seeds 20] [--picture crates/example-arm/arm.png]`
+//! Run: `cargo run --release -p appraise-example-arm --example arm -- [--seeds 20] [--max-steps N]
+//! [--seed-list 3,7] [--verbose] [--picture crates/example-arm/arm.png]`
 
-use appraise_example_arm::{ArmRun, Layout, run_observed};
+use appraise_example_arm::{ArmRun, Layout, MAX_STEPS, run_observed};
 
-const MAX_STEPS: usize = 150;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -23,12 +23,30 @@ fn main() {
             std::process::exit(2);
         }
     };
+    let max_steps: usize = match value("--max-steps").map(|s| s.parse()) {
+        None => MAX_STEPS,
+        Some(Ok(n)) => n,
+        Some(Err(e)) => {
+            eprintln!("--max-steps: {e}");
+            std::process::exit(2);
+        }
+    };
+    let list: Option<Vec<u64>> = match value("--seed-list")
+        .map(|s| s.split(',').map(|x| x.trim().parse::<u64>()).collect::<Result<Vec<_>, _>>())
+    {
+        None => None,
+        Some(Ok(v)) => Some(v),
+        Some(Err(e)) => {
+            eprintln!("--seed-list: {e}");
+            std::process::exit(2);
+        }
+    };
     let picture = value("--picture");
     let verbose = args.iter().any(|a| a == "--verbose");
     let layout = Layout::default();
     let mut runs = Vec::new();
-    for seed in 0..seeds {
-        let r = match run_observed(layout, seed, MAX_STEPS, |w, s| {
+    for seed in list.unwrap_or_else(|| (0..seeds).collect()) {
+        let r = match run_observed(layout, seed, max_steps, |w, s| {
             if verbose {
                 let r = &s.decision.record;
                 let ex: Vec<String> = r

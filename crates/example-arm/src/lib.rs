@@ -35,6 +35,8 @@
 use appraise_affect::prelude::*;
 use appraise_idiom::sample_distinct_indices;
 
+/// The decision budget of a run in the example and the 20-seed test.
+pub const MAX_STEPS: usize = 400;
 /// The largest joint step per decision, radians.
 pub const MAX_STEP: f64 = 0.3;
 /// The spread `s_0 = s_m` of the current state and of the motion, radians.

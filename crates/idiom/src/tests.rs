@@ -241,3 +241,176 @@ fn constraint_midpoints_catch_a_step_across_a_thin_wall() {
     assert!(caught[0] >= 18, "{caught:?}");
     assert_eq!(caught[1], 20, "{caught:?}");
 }
+
+/// Issue 14, item 1: a state space with units and wrapping.
+mod state_space {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn the_euclidean_space_keeps_the_old_arithmetic_bit_for_bit() {
+        let g = IsoGaussian::new(Vector2::new(0.3, -1.2), 0.2 / 3.0);
+        let z = Vector2::new(0.7, -0.4);
+        let (inv, sd) = (1.0 / (g.sd * g.sd), g.sd);
+        let sq = (z[0] - g.mean[0]) * (z[0] - g.mean[0]) + (z[1] - g.mean[1]) * (z[1] - g.mean[1]);
+        let old = -0.5 * 2.0 * (2.0 * PI * sd * sd).ln() - sq * (0.5 * inv);
+        assert_eq!(g.log_prob(&z).to_bits(), old.to_bits());
+        let eps = Vector2::new(0.3, -2.0);
+        assert_eq!(g.reparameterise(&eps), g.mean + eps * g.sd);
+        let s = StateSpace::<2>::euclidean();
+        assert_eq!(s.distance(&z, &g.mean), (z - g.mean).norm());
+    }
+
+    #[test]
+    fn angles_wrap_and_units_scale() {
+        let s = StateSpace::<2>::euclidean().with_angle(1);
+        // θ = π − 0.1 and −π + 0.1 are 0.2 apart, not 2π − 0.2.
+        let a = Vector2::new(0.0, PI - 0.1);
+        let b = Vector2::new(0.0, -PI + 0.1);
+        assert!((s.distance(&a, &b) - 0.2).abs() < 1e-12);
+        assert!((StateSpace::<2>::euclidean().distance(&a, &b) - (2.0 * PI - 0.2)).abs() < 1e-12);
+        // Heading in units of 0.5 rad: a difference of 0.5 rad counts as 1.
+        let u = StateSpace::<2>::euclidean().with_unit(1, 0.5);
+        assert!((u.distance(&Vector2::new(0.0, 0.5), &Vector2::zeros()) - 1.0).abs() < 1e-12);
+        // The density on the wrapped space: the same at the mean and a full turn away.
+        let g = IsoGaussian::new(Vector2::new(0.0, PI - 0.05), 0.1).in_space(s);
+        let across = g.log_prob(&Vector2::new(0.0, -PI + 0.05));
+        let near = g.log_prob(&Vector2::new(0.0, PI - 0.15));
+        assert!((across - near).abs() < 1e-9, "{across} vs {near}");
+        // Stepping towards a state across the wrap goes the short way.
+        let mid = s.step_towards(&a, &b, 0.5);
+        assert!(mid[1].abs() > PI - 1e-9, "{mid:?}");
+    }
+
+    #[test]
+    fn gradients_through_the_wrap_match_finite_differences() {
+        let g = IsoGaussian::new(Vector2::new(0.2, PI - 0.05), 0.1)
+            .in_space(StateSpace::euclidean().with_angle(1).with_unit(0, 2.0));
+        let at = Vector2::new(0.5, -PI + 0.02);
+        let z = Vector2::new(Grad::<2>::variable(at[0], 0), Grad::<2>::variable(at[1], 1));
+        let grad = g.log_prob(&z).gradient();
+        for i in 0..2 {
+            let h = 1e-6;
+            let mut p = at;
+            p[i] += h;
+            let mut m = at;
+            m[i] -= h;
+            let fd = (g.log_prob(&p) - g.log_prob(&m)) / (2.0 * h);
+            assert!((fd - grad[i]).abs() < 1e-4 * fd.abs().max(1.0), "{i}: {fd} vs {}", grad[i]);
+        }
+    }
+
+    #[test]
+    fn remembered_states_keep_the_space_so_progress_wraps() {
+        let params = AppraisalParams::paper_goal_seeking();
+        let space = StateSpace::<1>::euclidean().with_angle(0);
+        let here = nalgebra::Vector1::new(PI - 0.01);
+        let lp = IsoGaussian::new(here, 0.02).in_space(space).log_prob(&here);
+        // A remembered state just across the wrap is as near as one just before it.
+        let across = [IsoGaussian::new(nalgebra::Vector1::new(-PI + 0.01), 0.02).in_space(space)];
+        let before = [IsoGaussian::new(nalgebra::Vector1::new(PI - 0.03), 0.02).in_space(space)];
+        let pa = progress(&params, &here, lp, &across);
+        let pb = progress(&params, &here, lp, &before);
+        assert!((pa - pb).abs() < 1e-9 && pa < 0.9, "{pa} {pb}");
+    }
+}
+
+/// Issue 14, items 2 and 5: goals on goal coordinates, user appraisals in Φ.
+mod downstream {
+    use super::*;
+    use nalgebra::SVector;
+
+    /// A 2-D state (x, y) whose goal coordinates are (x + y, 0): a function of the state, not a
+    /// sub-vector; a user appraisal "east" = σ(4 x).
+    #[derive(Clone, Copy, Debug)]
+    struct Projected(GaussianPointModel<2>);
+
+    impl PlanningModel<2, 2> for Projected {
+        fn current_state(&self) -> IsoGaussian<2> {
+            self.0.current_state()
+        }
+        fn transform<S: Scalar>(&self, z_a: &SVector<S, 2>) -> SVector<S, 2> {
+            self.0.transform(z_a)
+        }
+        fn transition<S: Scalar>(&self, p: &SVector<S, 2>, z_a: &SVector<S, 2>, e: &SVector<f64, 2>) -> SVector<S, 2> {
+            self.0.transition(p, z_a, e)
+        }
+        fn transition_log_prob<S: Scalar>(&self, z: &SVector<S, 2>, p: &SVector<S, 2>, z_a: &SVector<S, 2>) -> S {
+            self.0.transition_log_prob(z, p, z_a)
+        }
+        fn goal_coordinates<S: Scalar>(&self, z: &SVector<S, 2>) -> SVector<S, 2> {
+            SVector::<S, 2>::new(z[0] + z[1], S::zero())
+        }
+        fn user_appraisal<S: Scalar>(&self, name: &str, z: &SVector<S, 2>) -> Option<S> {
+            (name == "east").then(|| appraise_logic::sigmoid(z[0] * S::from(4.0)))
+        }
+    }
+
+    fn robot() -> Projected {
+        Projected(GaussianPointModel::from_three_sigma(Vector2::zeros(), 0.2, 0.2, Vector2::new(2.0, 2.0)))
+    }
+
+    fn free_world() -> SegmentWorld {
+        SegmentWorld::paper_like(vec![])
+    }
+
+    #[test]
+    fn a_goal_on_goal_coordinates_ignores_what_it_does_not_constrain() {
+        let params = AppraisalParams::paper_goal_seeking();
+        let (m, w) = (robot(), free_world());
+        let decision = DecisionModel { planning: &m, perception: &w, params: &params, past_states: &[] };
+        // Goal: x + y = 2, goal coordinate 1 ignored.
+        let space = StateSpace::euclidean().ignoring(1);
+        let goal = IsoGaussian::new(Vector2::new(2.0, 0.0), 0.1).in_space(space);
+        let target = Target::on_goal_coordinates(goal, &m.goal_coordinates(&Vector2::zeros()));
+        assert!((target.baseline - 0.5 * 4.0 / 0.01).abs() < 1e-9);
+        let sr = StandardMechanism::state_reach(target);
+        let eps = [Vector2::zeros(), Vector2::zeros()];
+        let mut rng = stream_rng(1, 1);
+        // Two plans ending at x + y = 2 with different splits: equally desirable.
+        let d = |za: [f64; 2], rng: &mut DecisionRng| {
+            let plan = [Vector2::new(za[0], za[1]); 2];
+            decision.appraise(&sr, &Vector2::zeros(), &plan, &eps, rng).appraisals.desirability
+        };
+        let a = d([1.0, 0.5], &mut rng); // (1, 0) per step
+        let b = d([0.75, 0.75], &mut rng); // (0.5, 0.5) per step
+        assert!(a > 0.99 && (a - b).abs() < 1e-12, "{a} {b}");
+        // Halfway is less desirable.
+        assert!(d([0.75, 0.5], &mut rng) < a);
+    }
+
+    #[test]
+    fn user_appraisals_enter_phi_and_unknown_ones_are_an_error() {
+        let params = AppraisalParams::paper_goal_seeking();
+        let (m, w) = (robot(), free_world());
+        let decision = DecisionModel { planning: &m, perception: &w, params: &params, past_states: &[] };
+        let east = CustomMechanism::<2> {
+            name: "EAST".into(),
+            intermediate: Phi::AccumulatedConstraints,
+            last: Phi::gated(Phi::And(vec![Phi::user("east"), Phi::Constraint])),
+            target: None,
+        };
+        assert_eq!(decision.check(&east), Ok(()));
+        let eps = [Vector2::zeros(), Vector2::zeros()];
+        let mut rng = stream_rng(2, 2);
+        let go = |x: f64, rng: &mut DecisionRng| {
+            let plan = [Vector2::new(x, 0.5); 2];
+            decision.log_attention::<f64>(&east, &Vector2::zeros(), &plan, &eps, rng)
+        };
+        // East scores higher than west, by the user appraisal alone.
+        assert!(go(0.75, &mut rng) > go(0.25, &mut rng) + 1.0);
+        let unknown = CustomMechanism::<2> { last: Phi::user("north"), ..east };
+        let err = decision.check(&unknown).unwrap_err();
+        assert_eq!(err.appraisal, "north");
+        assert!(err.to_string().contains("EAST") && err.to_string().contains("north"));
+    }
+
+    #[test]
+    fn the_prelude_is_enough_for_a_downstream_crate() {
+        use crate::prelude::*;
+        let v: Vector2<f64> = crate::nalgebra::Vector2::new(1.0, 2.0);
+        let mut rng: DecisionRng = SeedableRng::seed_from_u64(3);
+        let x: f64 = RngExt::random(&mut rng);
+        assert!((0.0..1.0).contains(&x) && v.x == 1.0);
+    }
+}
