@@ -52,12 +52,15 @@ fn framework_crates_depend_only_on_lower_layers() {
             );
         }
     }
-    // The downstream example uses the framework, never the grid world.
-    assert!(
-        !appraise_deps("crates/example-corridor")
-            .iter()
-            .any(|d| d == "appraise-gridworld" || d == "appraise-nav")
-    );
+    // The downstream examples use the framework, never the grid world.
+    for example in ["crates/example-corridor", "crates/example-arm"] {
+        assert!(
+            !appraise_deps(example)
+                .iter()
+                .any(|d| d == "appraise-gridworld" || d == "appraise-nav"),
+            "{example} must use the framework crates only"
+        );
+    }
 }
 
 fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {

@@ -24,7 +24,9 @@ use std::time::{Duration, Instant};
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum DecisionError {
     /// The evaluator returned an evaluation under another name than the mechanism's.
-    #[error("the evaluator was asked for mechanism `{asked}` but returned an evaluation named `{returned}`")]
+    #[error(
+        "the evaluator was asked for mechanism `{asked}` but returned an evaluation named `{returned}`"
+    )]
     MisnamedEvaluation {
         /// The mechanism evaluated.
         asked: String,
@@ -89,7 +91,10 @@ impl RoleNames {
         let missing = |role| DecisionError::MissingRole { algorithm, role };
         let ca = match algorithm {
             Algorithm::Aks => String::new(),
-            _ => ca.into_iter().next().ok_or(missing("constraint-avoidance"))?,
+            _ => ca
+                .into_iter()
+                .next()
+                .ok_or(missing("constraint-avoidance"))?,
         };
         if matches!(algorithm, Algorithm::A2 | Algorithm::A3) && explore.is_empty() {
             return Err(missing("explore"));
@@ -731,7 +736,9 @@ impl<const DS: usize> AffectiveController<DS> {
         if let Some(sight) = self.config.sighted_backtracking {
             let len = state.space.distance(&state.mean, here);
             if len > sight.step && evaluator.way_is_clear(here, &state.mean) {
-                state.mean = state.space.step_towards(here, &state.mean, sight.step / len);
+                state.mean = state
+                    .space
+                    .step_towards(here, &state.mean, sight.step / len);
             }
         }
         state

@@ -141,8 +141,11 @@ impl<const DS: usize> ProposedMechanism<DS> {
 /// [`AffectiveController`]: crate::AffectiveController
 pub trait MechanismProposal<const DS: usize>: Send + Sync + std::fmt::Debug {
     /// The mechanisms `algorithm` evaluates under `ctx`, names unique within the list.
-    fn propose(&self, algorithm: Algorithm, ctx: &ProposalContext<'_, DS>)
-    -> Vec<ProposedMechanism<DS>>;
+    fn propose(
+        &self,
+        algorithm: Algorithm,
+        ctx: &ProposalContext<'_, DS>,
+    ) -> Vec<ProposedMechanism<DS>>;
 }
 
 /// The paper's proposal ([`propose`]), optionally with the goal and the backtracking targets on
@@ -209,7 +212,12 @@ pub struct ProposalContext<'a, const DS: usize> {
 impl<const DS: usize> ProposalContext<'_, DS> {
     /// A target towards `distribution`: on the state ([`decision_target`]) or on the goal
     /// coordinates ([`Target::on_goal_coordinates`] from [`ProposalContext::goal_coordinates`]).
-    pub fn target(&self, distribution: IsoGaussian<DS>, on_goal_coordinates: bool, key: &str) -> Target<DS> {
+    pub fn target(
+        &self,
+        distribution: IsoGaussian<DS>,
+        on_goal_coordinates: bool,
+        key: &str,
+    ) -> Target<DS> {
         if on_goal_coordinates {
             let y = self.goal_coordinates.unwrap_or(self.state.mean);
             Target::on_goal_coordinates(distribution, &y)

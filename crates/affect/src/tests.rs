@@ -1172,7 +1172,9 @@ mod controller {
             backtracking_goal_coordinates: &[],
         };
         let mut forward = EvaluationCache::<2, 2>::new(5);
-        forward.evaluate(&RngEcho, propose(Algorithm::A2, &ctx)).unwrap();
+        forward
+            .evaluate(&RngEcho, propose(Algorithm::A2, &ctx))
+            .unwrap();
         let mut backward = EvaluationCache::<2, 2>::new(5);
         let mut reversed = propose(Algorithm::A2, &ctx);
         reversed.reverse();
@@ -1182,7 +1184,9 @@ mod controller {
         assert_ne!(ex[E].information_gain, ex[EP].information_gain);
         // A different decision seed gives different streams.
         let mut other = EvaluationCache::<2, 2>::new(6);
-        other.evaluate(&RngEcho, propose(Algorithm::A2, &ctx)).unwrap();
+        other
+            .evaluate(&RngEcho, propose(Algorithm::A2, &ctx))
+            .unwrap();
         assert_ne!(other.expected()[E], ex[E]);
         // Already evaluated names are not evaluated again.
         let e = ScriptedEvaluator::<2, 2>::new();
@@ -1616,7 +1620,10 @@ mod downstream {
     fn a_users_mechanism_takes_part_in_a1_by_its_role() {
         let e = a1_script();
         let mut paper = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
-        assert_eq!(paper.decide_with(&input(0.0, Some(5.0)), &e).record.chosen, SR);
+        assert_eq!(
+            paper.decide_with(&input(0.0, Some(5.0)), &e).record.chosen,
+            SR
+        );
         let mut ours = AffectiveController::<2>::new(ResponseConfig::paper())
             .unwrap()
             .with_proposal(WithAlign);
@@ -1626,7 +1633,10 @@ mod downstream {
         assert_eq!(d.record.next_algorithm, Algorithm::A1); // a goal role
         let rec = d.record.mechanism("ALIGN").unwrap();
         assert_eq!(rec.kind, None);
-        assert_eq!(d.record.mechanism(SR).unwrap().kind, Some(appraise_idiom::MechanismKind::StateReach));
+        assert_eq!(
+            d.record.mechanism(SR).unwrap().kind,
+            Some(appraise_idiom::MechanismKind::StateReach)
+        );
     }
 
     /// A replaced set without constraint avoidance.
@@ -1647,7 +1657,9 @@ mod downstream {
         let mut c = AffectiveController::<2>::new(ResponseConfig::paper())
             .unwrap()
             .with_proposal(NoCa);
-        let err = c.try_decide_with(&input(0.0, Some(5.0)), &a1_script()).unwrap_err();
+        let err = c
+            .try_decide_with(&input(0.0, Some(5.0)), &a1_script())
+            .unwrap_err();
         assert_eq!(
             err,
             DecisionError::MissingRole {
@@ -1660,7 +1672,11 @@ mod downstream {
     /// Answers every mechanism with the evaluation of "SR".
     struct Misnaming(ScriptedEvaluator<2, 2>);
     impl MechanismEvaluator<2, 2> for Misnaming {
-        fn evaluate(&self, m: &dyn AttentionMechanism<2>, rng: &mut DecisionRng) -> Evaluation<2, 2> {
+        fn evaluate(
+            &self,
+            m: &dyn AttentionMechanism<2>,
+            rng: &mut DecisionRng,
+        ) -> Evaluation<2, 2> {
             let mut e = self.0.evaluate(m, rng);
             if m.name() == SRE {
                 e.mechanism = SR.into();
@@ -1691,13 +1707,21 @@ mod downstream {
     /// Refuses mechanisms reading user appraisals.
     struct NoUserAppraisals(ScriptedEvaluator<2, 2>);
     impl MechanismEvaluator<2, 2> for NoUserAppraisals {
-        fn evaluate(&self, m: &dyn AttentionMechanism<2>, rng: &mut DecisionRng) -> Evaluation<2, 2> {
+        fn evaluate(
+            &self,
+            m: &dyn AttentionMechanism<2>,
+            rng: &mut DecisionRng,
+        ) -> Evaluation<2, 2> {
             self.0.evaluate(m, rng)
         }
         fn check(&self, m: &dyn AttentionMechanism<2>) -> Result<(), String> {
             let mut user = false;
             m.last().visit_user(&mut |_| user = true);
-            if user { Err("no user appraisals here".into()) } else { Ok(()) }
+            if user {
+                Err("no user appraisals here".into())
+            } else {
+                Ok(())
+            }
         }
     }
 
@@ -1709,13 +1733,20 @@ mod downstream {
         let err = c
             .try_decide_with(&input(0.0, Some(5.0)), &NoUserAppraisals(a1_script()))
             .unwrap_err();
-        assert!(matches!(err, DecisionError::Unevaluable { ref mechanism, .. } if mechanism == "ALIGN"), "{err}");
+        assert!(
+            matches!(err, DecisionError::Unevaluable { ref mechanism, .. } if mechanism == "ALIGN"),
+            "{err}"
+        );
     }
 
     /// Goal coordinates: the first coordinate doubled.
     struct Doubling(ScriptedEvaluator<2, 2>);
     impl MechanismEvaluator<2, 2> for Doubling {
-        fn evaluate(&self, m: &dyn AttentionMechanism<2>, rng: &mut DecisionRng) -> Evaluation<2, 2> {
+        fn evaluate(
+            &self,
+            m: &dyn AttentionMechanism<2>,
+            rng: &mut DecisionRng,
+        ) -> Evaluation<2, 2> {
             self.0.evaluate(m, rng)
         }
         fn goal_coordinates(&self, s: &SVector<f64, 2>) -> SVector<f64, 2> {
@@ -1780,7 +1811,10 @@ mod downstream {
         let angles = StateSpace::euclidean().with_angle(0);
         let at = |x: f64| IsoGaussian::new(Vector2::new(x, 0.0), 0.1).in_space(angles);
         let mut config = ResponseConfig::paper();
-        config.sighted_backtracking = Some(SightedBacktracking { range: 1.0, step: 0.2 });
+        config.sighted_backtracking = Some(SightedBacktracking {
+            range: 1.0,
+            step: 0.2,
+        });
         let mut c = AffectiveController::<2>::new(config).unwrap();
         let mut e = ScriptedEvaluator::<2, 2>::new()
             .with(CA, ap(1.0, 0.0, 0.0, 0.0), Vector2::new(0.0, 0.0))
@@ -1788,16 +1822,33 @@ mod downstream {
             .with(EP, ap(1.0, 0.0, 0.9, 0.1), Vector2::new(0.1, 0.0));
         e.clear_to = vec![(-4.0, 4.0)];
         let go = |c: &mut AffectiveController<2>, e: &ScriptedEvaluator<2, 2>, x: f64| {
-            c.decide_with(&DecisionInput { state: at(x), goal: None, seed: 1 }, e)
+            c.decide_with(
+                &DecisionInput {
+                    state: at(x),
+                    goal: None,
+                    seed: 1,
+                },
+                e,
+            )
         };
         go(&mut c, &e, -PI + 0.45);
         go(&mut c, &e, PI - 0.05);
         // Nothing informative any more: A2 → A3, SR towards the backtracking states.
         e.set(E, ap(1.0, 0.0, 0.0, 0.0), vec![Vector2::zeros()]);
         e.set(EP, ap(1.0, 0.0, 0.0, 0.0), vec![Vector2::zeros()]);
-        e.set("SR[bt 0]", ap(1.0, 0.9, 0.0, 0.0), vec![Vector2::new(0.2, 0.0)]);
+        e.set(
+            "SR[bt 0]",
+            ap(1.0, 0.9, 0.0, 0.0),
+            vec![Vector2::new(0.2, 0.0)],
+        );
         let d = go(&mut c, &e, PI - 0.05);
-        let t = d.record.mechanism("SR[bt 0]").expect("backtracking towards the start").target.clone().unwrap();
+        let t = d
+            .record
+            .mechanism("SR[bt 0]")
+            .expect("backtracking towards the start")
+            .target
+            .clone()
+            .unwrap();
         // A step of 0.2 the short way, across the wrap: from π − 0.05 to −π + 0.15.
         assert!((t[0] - (-PI + 0.15)).abs() < 1e-9, "{t:?}");
     }

@@ -7,7 +7,6 @@
 
 use appraise_example_arm::{ArmRun, Layout, MAX_STEPS, run_observed};
 
-
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let value = |flag: &str| {
@@ -31,9 +30,11 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let list: Option<Vec<u64>> = match value("--seed-list")
-        .map(|s| s.split(',').map(|x| x.trim().parse::<u64>()).collect::<Result<Vec<_>, _>>())
-    {
+    let list: Option<Vec<u64>> = match value("--seed-list").map(|s| {
+        s.split(',')
+            .map(|x| x.trim().parse::<u64>())
+            .collect::<Result<Vec<_>, _>>()
+    }) {
         None => None,
         Some(Ok(v)) => Some(v),
         Some(Err(e)) => {
@@ -56,7 +57,11 @@ fn main() {
                         let e = &m.expected;
                         format!(
                             "{}(c{:.2} d{:.2} p{:.2} i{:.3})",
-                            m.name, e.accumulated_constraints, e.desirability, e.progress, e.information_gain
+                            m.name,
+                            e.accumulated_constraints,
+                            e.desirability,
+                            e.progress,
+                            e.information_gain
                         )
                     })
                     .collect();
@@ -151,7 +156,8 @@ impl Canvas {
     }
     fn save(&self, path: &str) -> Result<(), String> {
         let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
-        let mut enc = png::Encoder::new(std::io::BufWriter::new(file), self.w as u32, self.h as u32);
+        let mut enc =
+            png::Encoder::new(std::io::BufWriter::new(file), self.w as u32, self.h as u32);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         let mut wr = enc.write_header().map_err(|e| e.to_string())?;
@@ -160,7 +166,12 @@ impl Canvas {
     }
 }
 
-const COLOURS: [[u8; 3]; 4] = [[31, 119, 180], [214, 39, 40], [44, 160, 44], [148, 103, 189]];
+const COLOURS: [[u8; 3]; 4] = [
+    [31, 119, 180],
+    [214, 39, 40],
+    [44, 160, 44],
+    [148, 103, 189],
+];
 
 /// Left: joint space `(θ1, θ2) ∈ [−π, π)²` with the configurations in collision shaded; right:
 /// the workspace with the obstacle, the goal and the end-effector paths.
@@ -169,7 +180,12 @@ fn render(layout: &Layout, runs: &[ArmRun]) -> Canvas {
     let s = 400usize;
     let mut c = Canvas::new(2 * s + 20, s);
     // Joint space.
-    let to_j = |t: [f64; 2]| ((t[0] + PI) / (2.0 * PI) * s as f64, (PI - t[1]) / (2.0 * PI) * s as f64);
+    let to_j = |t: [f64; 2]| {
+        (
+            (t[0] + PI) / (2.0 * PI) * s as f64,
+            (PI - t[1]) / (2.0 * PI) * s as f64,
+        )
+    };
     for py in 0..s {
         for px in 0..s {
             let t1 = -PI + (px as f64 + 0.5) / s as f64 * 2.0 * PI;
@@ -215,7 +231,11 @@ fn render(layout: &Layout, runs: &[ArmRun]) -> Canvas {
             if (a.0 - b.0).abs() < s as f64 / 2.0 && (a.1 - b.1).abs() < s as f64 / 2.0 {
                 c.line(a, b, col);
             }
-            let ee = |t: [f64; 2]| layout.forward(&appraise_affect::prelude::Vector2::from(t)).1;
+            let ee = |t: [f64; 2]| {
+                layout
+                    .forward(&appraise_affect::prelude::Vector2::from(t))
+                    .1
+            };
             c.line(to_w(ee(w[0])), to_w(ee(w[1])), col);
         }
         if let Some(last) = r.configurations.last() {

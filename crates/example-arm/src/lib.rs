@@ -143,7 +143,9 @@ fn segment_distance(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
 
 /// `x` wrapped into `[−π, π)`.
 pub fn wrap(x: f64) -> f64 {
-    StateSpace::<1>::euclidean().with_angle(0).wrap_coordinate(0, x)
+    StateSpace::<1>::euclidean()
+        .with_angle(0)
+        .wrap_coordinate(0, x)
 }
 
 /// Whether the straight joint-space path from the start to the goal's elbow-down configuration
@@ -251,8 +253,7 @@ impl BeliefMap {
         let ix = ((p[0] - self.origin[0]) / self.cell).floor();
         let iy = ((p[1] - self.origin[1]) / self.cell).floor();
         let n = self.size as f64;
-        (ix >= 0.0 && iy >= 0.0 && ix < n && iy < n)
-            .then(|| iy as usize * self.size + ix as usize)
+        (ix >= 0.0 && iy >= 0.0 && ix < n && iy < n).then(|| iy as usize * self.size + ix as usize)
     }
 
     fn center(&self, i: usize) -> [f64; 2] {
@@ -264,7 +265,13 @@ impl BeliefMap {
     }
 
     /// Visit the cells along a ray (each once, in order) until `visit` returns `false`.
-    fn march(&self, from: [f64; 2], dir: [f64; 2], range: f64, mut visit: impl FnMut(usize) -> bool) {
+    fn march(
+        &self,
+        from: [f64; 2],
+        dir: [f64; 2],
+        range: f64,
+        mut visit: impl FnMut(usize) -> bool,
+    ) {
         let step = 0.25 * self.cell;
         let mut last = None;
         let mut t = 0.0;
@@ -283,7 +290,8 @@ impl BeliefMap {
 
     /// The fraction of cells known (belief 0 or 1).
     pub fn known_fraction(&self) -> f64 {
-        self.cells.iter().filter(|&&p| p == 0.0 || p == 1.0).count() as f64 / self.cells.len() as f64
+        self.cells.iter().filter(|&&p| p == 0.0 || p == 1.0).count() as f64
+            / self.cells.len() as f64
     }
 }
 
@@ -329,7 +337,9 @@ impl<'m> ArmPerception<'m> {
             layout,
             map,
             points: vec![0.0, 0.25, 0.5, 0.75, 1.0],
-            directions: (0..12).map(|k| k as f64 * std::f64::consts::TAU / 12.0).collect(),
+            directions: (0..12)
+                .map(|k| k as f64 * std::f64::consts::TAU / 12.0)
+                .collect(),
             likelihood: RangeLikelihood {
                 range: 1.0,
                 sigma_hit: 0.03,
@@ -359,18 +369,31 @@ impl<'m> ArmPerception<'m> {
         self.layout.forearm_point(z, self.points[point as usize])
     }
 
-    fn distance<S: Scalar>(&self, ctx: &ArmContext, memory: &Option<[f64; 2]>, z: &SVector<S, 2>) -> S {
+    fn distance<S: Scalar>(
+        &self,
+        ctx: &ArmContext,
+        memory: &Option<[f64; 2]>,
+        z: &SVector<S, 2>,
+    ) -> S {
         match (ctx, memory) {
             (ArmContext::ElbowLimit, _) => {
                 let lim = S::from(self.layout.elbow_limit);
-                let margin = if z[1].value() >= 0.0 { lim - z[1] } else { lim + z[1] };
+                let margin = if z[1].value() >= 0.0 {
+                    lim - z[1]
+                } else {
+                    lim + z[1]
+                };
                 margin * S::from(self.limit_scale)
             }
             (ArmContext::Beam { point, .. }, Some(h)) => {
                 let o = self.origin(*point, z);
                 let (dx, dy) = (o[0] - S::from(h[0]), o[1] - S::from(h[1]));
                 let d2 = dx * dx + dy * dy;
-                if d2.value() > 1e-18 { d2.sqrt() } else { S::zero() }
+                if d2.value() > 1e-18 {
+                    d2.sqrt()
+                } else {
+                    S::zero()
+                }
             }
             (ArmContext::Beam { .. }, None) => S::from(self.likelihood.range),
         }
@@ -405,14 +428,15 @@ impl PerceptionModel<2> for ArmPerception<'_> {
         let from = self.origin(point, z);
         let a = self.directions[direction as usize];
         let mut hit = None;
-        self.map.march(from, [a.cos(), a.sin()], self.likelihood.range, |i| {
-            let p = self.map.cells[i];
-            if p > 0.0 && (p >= 1.0 || rng.random::<f32>() < p) {
-                hit = Some(self.map.center(i));
-                return false;
-            }
-            true
-        });
+        self.map
+            .march(from, [a.cos(), a.sin()], self.likelihood.range, |i| {
+                let p = self.map.cells[i];
+                if p > 0.0 && (p >= 1.0 || rng.random::<f32>() < p) {
+                    hit = Some(self.map.center(i));
+                    return false;
+                }
+                true
+            });
         hit
     }
 
@@ -575,7 +599,10 @@ impl Environment<2, 2> for ArmWorld {
     /// The end-effector goal, on the goal coordinates (the proposal must say so:
     /// [`controller`] does).
     fn goal(&self) -> Option<IsoGaussian<2>> {
-        Some(IsoGaussian::new(Vector2::from(self.layout.goal), self.layout.goal_radius / 3.0))
+        Some(IsoGaussian::new(
+            Vector2::from(self.layout.goal),
+            self.layout.goal_radius / 3.0,
+        ))
     }
 
     fn reached_goal(&self) -> bool {
@@ -667,11 +694,17 @@ pub fn run_observed(
     let mut ctrl = controller();
     let mut configurations = vec![world.theta];
     let mut decision_seconds = 0.0;
-    let out = run_agent(&mut world, &mut ctrl, &agent_config(max_steps), seed, |w, s| {
-        configurations.push(w.theta);
-        decision_seconds += s.decision_time.as_secs_f64();
-        observe(w, s);
-    })?;
+    let out = run_agent(
+        &mut world,
+        &mut ctrl,
+        &agent_config(max_steps),
+        seed,
+        |w, s| {
+            configurations.push(w.theta);
+            decision_seconds += s.decision_time.as_secs_f64();
+            observe(w, s);
+        },
+    )?;
     Ok(ArmRun {
         seed,
         reached_goal: out.reached_goal,

@@ -24,10 +24,21 @@ fn joint_angles_wrap_in_the_model() {
     let mut m = w.planning();
     m.theta = [std::f64::consts::PI - 0.05, 0.0];
     // A step of +0.2 rad across π lands at −π + 0.15.
-    let z = m.transition(&Vector2::from(m.theta), &Vector2::new(0.5 + 0.1 / MAX_STEP, 0.5), &Vector2::zeros());
-    assert!((z[0] - (-std::f64::consts::PI + 0.15)).abs() < 1e-12, "{z:?}");
+    let z = m.transition(
+        &Vector2::from(m.theta),
+        &Vector2::new(0.5 + 0.1 / MAX_STEP, 0.5),
+        &Vector2::zeros(),
+    );
+    assert!(
+        (z[0] - (-std::f64::consts::PI + 0.15)).abs() < 1e-12,
+        "{z:?}"
+    );
     // Its density is that of the unwrapped step.
-    let lp = m.transition_log_prob(&z, &Vector2::from(m.theta), &Vector2::new(0.5 + 0.1 / MAX_STEP, 0.5));
+    let lp = m.transition_log_prob(
+        &z,
+        &Vector2::from(m.theta),
+        &Vector2::new(0.5 + 0.1 / MAX_STEP, 0.5),
+    );
     let at_mean = m.transition_log_prob(&z, &z, &Vector2::new(0.5, 0.5));
     assert!((lp - at_mean).abs() < 1e-9);
 }
@@ -56,7 +67,10 @@ fn the_agent_loop_is_reproducible_on_any_number_of_threads() {
     let (one, two) = (run_with(1), run_with(2));
     assert_eq!(one.configurations, two.configurations);
     assert_eq!(one.decisions, 6);
-    assert!(one.configurations.windows(2).any(|w| w[0] != w[1]), "the arm moves");
+    assert!(
+        one.configurations.windows(2).any(|w| w[0] != w[1]),
+        "the arm moves"
+    );
 }
 
 fn rayon_pool(threads: usize) -> rayon::ThreadPool {

@@ -257,11 +257,16 @@ impl Environment<1, 1> for Corridor {
     }
 
     fn perception(&self) -> RangeSensors {
-        RangeSensors::new(0.0, self.length, (self.x + 4.0 < self.length).then_some(self.x + 4.0))
+        RangeSensors::new(
+            0.0,
+            self.length,
+            (self.x + 4.0 < self.length).then_some(self.x + 4.0),
+        )
     }
 
     fn goal(&self) -> Option<IsoGaussian<1>> {
-        self.goal.map(|g| IsoGaussian::new(SVector::<f64, 1>::new(g), 0.2))
+        self.goal
+            .map(|g| IsoGaussian::new(SVector::<f64, 1>::new(g), 0.2))
     }
 
     fn reached_goal(&self) -> bool {

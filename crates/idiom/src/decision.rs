@@ -2,7 +2,8 @@
 //! by an attention mechanism.
 
 use crate::appraisal::{
-    Appraisals, Target, constraint, desirability, gate_open, goal_desirability, information_gain, progress, safe_ln,
+    Appraisals, Target, constraint, desirability, gate_open, goal_desirability, information_gain,
+    progress, safe_ln,
 };
 use crate::mechanism::{AttentionMechanism, Phi};
 use crate::model::{PerceptionModel, PlanningModel};
@@ -158,7 +159,9 @@ where
 
 /// A mechanism reads a user appraisal ([`Phi::User`]) the planning model does not know.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("mechanism `{mechanism}` reads the user appraisal `{appraisal}`, which the planning model does not provide (PlanningModel::user_appraisal)")]
+#[error(
+    "mechanism `{mechanism}` reads the user appraisal `{appraisal}`, which the planning model does not provide (PlanningModel::user_appraisal)"
+)]
 pub struct UnknownAppraisal {
     /// The mechanism's name.
     pub mechanism: String,

@@ -115,7 +115,12 @@ impl<const D: usize> StateSpace<D> {
 
     /// The state a fraction `f` of the way from `from` to `to` (along the wrapped difference);
     /// on the Euclidean space exactly `from + (to − from) · f`.
-    pub fn step_towards(&self, from: &SVector<f64, D>, to: &SVector<f64, D>, f: f64) -> SVector<f64, D> {
+    pub fn step_towards(
+        &self,
+        from: &SVector<f64, D>,
+        to: &SVector<f64, D>,
+        f: f64,
+    ) -> SVector<f64, D> {
         if self.is_euclidean() {
             from + (to - from) * f
         } else {
@@ -164,10 +169,17 @@ impl<const D: usize> IsoGaussian<D> {
     pub fn log_prob<S: Scalar>(&self, z: &SVector<S, D>) -> S {
         if !self.space.is_euclidean() {
             let k = self.space.dimension() as f64;
-            let log_w: f64 = self.space.weights.iter().filter(|&&w| w > 0.0).map(|w| w.ln()).sum();
+            let log_w: f64 = self
+                .space
+                .weights
+                .iter()
+                .filter(|&&w| w > 0.0)
+                .map(|w| w.ln())
+                .sum();
             let sq = self.space.squared_distance_to(z, &self.mean);
-            return S::from(-0.5 * k * (2.0 * std::f64::consts::PI * self.sd * self.sd).ln() + log_w)
-                - sq * S::from(0.5 / (self.sd * self.sd));
+            return S::from(
+                -0.5 * k * (2.0 * std::f64::consts::PI * self.sd * self.sd).ln() + log_w,
+            ) - sq * S::from(0.5 / (self.sd * self.sd));
         }
         let inv = 1.0 / (self.sd * self.sd);
         let mut sq = S::zero();

@@ -296,7 +296,11 @@ mod state_space {
             let mut m = at;
             m[i] -= h;
             let fd = (g.log_prob(&p) - g.log_prob(&m)) / (2.0 * h);
-            assert!((fd - grad[i]).abs() < 1e-4 * fd.abs().max(1.0), "{i}: {fd} vs {}", grad[i]);
+            assert!(
+                (fd - grad[i]).abs() < 1e-4 * fd.abs().max(1.0),
+                "{i}: {fd} vs {}",
+                grad[i]
+            );
         }
     }
 
@@ -332,10 +336,20 @@ mod downstream {
         fn transform<S: Scalar>(&self, z_a: &SVector<S, 2>) -> SVector<S, 2> {
             self.0.transform(z_a)
         }
-        fn transition<S: Scalar>(&self, p: &SVector<S, 2>, z_a: &SVector<S, 2>, e: &SVector<f64, 2>) -> SVector<S, 2> {
+        fn transition<S: Scalar>(
+            &self,
+            p: &SVector<S, 2>,
+            z_a: &SVector<S, 2>,
+            e: &SVector<f64, 2>,
+        ) -> SVector<S, 2> {
             self.0.transition(p, z_a, e)
         }
-        fn transition_log_prob<S: Scalar>(&self, z: &SVector<S, 2>, p: &SVector<S, 2>, z_a: &SVector<S, 2>) -> S {
+        fn transition_log_prob<S: Scalar>(
+            &self,
+            z: &SVector<S, 2>,
+            p: &SVector<S, 2>,
+            z_a: &SVector<S, 2>,
+        ) -> S {
             self.0.transition_log_prob(z, p, z_a)
         }
         fn goal_coordinates<S: Scalar>(&self, z: &SVector<S, 2>) -> SVector<S, 2> {
@@ -347,7 +361,12 @@ mod downstream {
     }
 
     fn robot() -> Projected {
-        Projected(GaussianPointModel::from_three_sigma(Vector2::zeros(), 0.2, 0.2, Vector2::new(2.0, 2.0)))
+        Projected(GaussianPointModel::from_three_sigma(
+            Vector2::zeros(),
+            0.2,
+            0.2,
+            Vector2::new(2.0, 2.0),
+        ))
     }
 
     fn free_world() -> SegmentWorld {
@@ -358,7 +377,12 @@ mod downstream {
     fn a_goal_on_goal_coordinates_ignores_what_it_does_not_constrain() {
         let params = AppraisalParams::paper_goal_seeking();
         let (m, w) = (robot(), free_world());
-        let decision = DecisionModel { planning: &m, perception: &w, params: &params, past_states: &[] };
+        let decision = DecisionModel {
+            planning: &m,
+            perception: &w,
+            params: &params,
+            past_states: &[],
+        };
         // Goal: x + y = 2, goal coordinate 1 ignored.
         let space = StateSpace::euclidean().ignoring(1);
         let goal = IsoGaussian::new(Vector2::new(2.0, 0.0), 0.1).in_space(space);
@@ -370,7 +394,10 @@ mod downstream {
         // Two plans ending at x + y = 2 with different splits: equally desirable.
         let d = |za: [f64; 2], rng: &mut DecisionRng| {
             let plan = [Vector2::new(za[0], za[1]); 2];
-            decision.appraise(&sr, &Vector2::zeros(), &plan, &eps, rng).appraisals.desirability
+            decision
+                .appraise(&sr, &Vector2::zeros(), &plan, &eps, rng)
+                .appraisals
+                .desirability
         };
         let a = d([1.0, 0.5], &mut rng); // (1, 0) per step
         let b = d([0.75, 0.75], &mut rng); // (0.5, 0.5) per step
@@ -383,7 +410,12 @@ mod downstream {
     fn user_appraisals_enter_phi_and_unknown_ones_are_an_error() {
         let params = AppraisalParams::paper_goal_seeking();
         let (m, w) = (robot(), free_world());
-        let decision = DecisionModel { planning: &m, perception: &w, params: &params, past_states: &[] };
+        let decision = DecisionModel {
+            planning: &m,
+            perception: &w,
+            params: &params,
+            past_states: &[],
+        };
         let east = CustomMechanism::<2> {
             name: "EAST".into(),
             intermediate: Phi::AccumulatedConstraints,
@@ -399,7 +431,10 @@ mod downstream {
         };
         // East scores higher than west, by the user appraisal alone.
         assert!(go(0.75, &mut rng) > go(0.25, &mut rng) + 1.0);
-        let unknown = CustomMechanism::<2> { last: Phi::user("north"), ..east };
+        let unknown = CustomMechanism::<2> {
+            last: Phi::user("north"),
+            ..east
+        };
         let err = decision.check(&unknown).unwrap_err();
         assert_eq!(err.appraisal, "north");
         assert!(err.to_string().contains("EAST") && err.to_string().contains("north"));

@@ -218,7 +218,12 @@ pub fn run_episode(
     let out = run_agent(&mut env, controller, &config, seed, |env, s| {
         let world: &World = env.world;
         let collided = s.result.collided;
-        trajectory.push(summary(&s.decision.record, world, collided, s.decision_time));
+        trajectory.push(summary(
+            &s.decision.record,
+            world,
+            collided,
+            s.decision_time,
+        ));
         observe(&StepReport {
             step: s.step,
             position: [s.state.x, s.state.y],
