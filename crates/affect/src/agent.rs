@@ -34,6 +34,17 @@ pub trait Environment<const DS: usize, const DA: usize> {
     /// `p(Z_s^*)`, the goal, if one is given.
     fn goal(&self) -> Option<IsoGaussian<DS>>;
 
+    /// The remembered past states of a decision from the states decisions were made at
+    /// (`history`, oldest first). Default: [`past_states`], the last `l`.
+    fn past_states(
+        &self,
+        planning: &Self::Planning,
+        history: &[SVector<f64, DS>],
+        l: usize,
+    ) -> Vec<IsoGaussian<DS>> {
+        past_states(planning, history, l)
+    }
+
     /// Whether the goal is reached (checked before the first decision; default `false`).
     fn reached_goal(&self) -> bool {
         false
@@ -144,11 +155,32 @@ where
     P: PerceptionModel<DS>,
 {
     let past = past_states(planning, history, params.l);
+    decide_with_past(
+        controller, planning, perception, goal, &past, params, svi, seed,
+    )
+}
+
+/// [`decide`] with the remembered past states given (most recent first).
+#[allow(clippy::too_many_arguments)]
+pub fn decide_with_past<M, P, const DS: usize, const DA: usize>(
+    controller: &mut dyn Controller<DS, DA>,
+    planning: &M,
+    perception: &P,
+    goal: Option<IsoGaussian<DS>>,
+    past: &[IsoGaussian<DS>],
+    params: &AppraisalParams,
+    svi: &SviConfig,
+    seed: u64,
+) -> Result<Decision<DS, DA>, AgentError>
+where
+    M: PlanningModel<DS, DA>,
+    P: PerceptionModel<DS>,
+{
     let decision_model = DecisionModel {
         planning,
         perception,
         params,
-        past_states: &past,
+        past_states: past,
     };
     let evaluator = SviEvaluator::new(&decision_model, svi.clone())?;
     let input = DecisionInput {
@@ -188,12 +220,13 @@ where
         let state = planning.current_state().mean;
         let decision = {
             let perception = env.perception();
-            decide(
+            let past = env.past_states(&planning, &history, config.params.l);
+            decide_with_past(
                 controller,
                 &planning,
                 &perception,
                 env.goal(),
-                &history,
+                &past,
                 &config.params,
                 &config.svi,
                 derive_seed(seed, step as u64),

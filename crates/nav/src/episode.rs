@@ -105,15 +105,16 @@ where
     P: PerceptionModel<2>,
     W: FnOnce(LidarPerception<'w>) -> P,
 {
-    let model = planning_model(settings, world.position());
+    let position = world.position();
+    let model = planning_model(settings, position);
     let perception = wrap(lidar(world, settings));
-    let history: Vec<Vector2<f64>> = history.iter().map(|p| Vector2::new(p[0], p[1])).collect();
-    agent::decide(
+    let past = progress_memory(settings, &model, history, position);
+    agent::decide_with_past(
         controller,
         &model,
         &perception,
         goal(world, settings),
-        &history,
+        &past,
         &settings.appraisal,
         &settings.svi,
         seed,
@@ -128,12 +129,36 @@ fn lidar<'w>(world: &'w World, settings: &NavSettings) -> LidarPerception<'w> {
         settings.range_likelihood(),
         settings.indicator(),
     )
+    .with_frontier(settings.frontier_search())
+    .with_reading(settings.beam_reading())
 }
 
 fn goal(world: &World, settings: &NavSettings) -> Option<IsoGaussian<2>> {
     world
         .goal()
         .map(|g| IsoGaussian::new(Vector2::new(g[0], g[1]), settings.goal_radius / 3.0))
+}
+
+/// The states progress compares against at `position`: [`past_states`] of `history`, with the
+/// current position as the most recent one under
+/// [`NavSettings::progress_memory_includes_current`] (reference-notes.md Corrections 12), and
+/// none at decisions 3 and 4 under [`NavSettings::progress_reference_slice`] (Corrections 5).
+pub fn progress_memory(
+    settings: &NavSettings,
+    model: &GaussianPointModel<2>,
+    history: &[[f64; 2]],
+    position: [f64; 2],
+) -> Vec<IsoGaussian<2>> {
+    if settings.progress_reference_slice && matches!(history.len(), 3 | 4) {
+        return Vec::new();
+    }
+    if settings.progress_memory_includes_current {
+        let mut with_current = history.to_vec();
+        with_current.push(position);
+        past_states(settings, model, &with_current)
+    } else {
+        past_states(settings, model, history)
+    }
 }
 
 /// The remembered past states of progress: the last `L` positions of `history` (oldest first),
@@ -173,6 +198,17 @@ impl Environment<2, 2> for NavEnvironment<'_, '_> {
 
     fn goal(&self) -> Option<IsoGaussian<2>> {
         goal(self.world, self.settings)
+    }
+
+    /// [`progress_memory`] (the reference readings of the settings included).
+    fn past_states(
+        &self,
+        planning: &GaussianPointModel<2>,
+        history: &[Vector2<f64>],
+        _l: usize,
+    ) -> Vec<IsoGaussian<2>> {
+        let history: Vec<[f64; 2]> = history.iter().map(|p| [p.x, p.y]).collect();
+        progress_memory(self.settings, planning, &history, self.world.position())
     }
 
     fn reached_goal(&self) -> bool {

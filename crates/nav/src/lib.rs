@@ -38,7 +38,9 @@ mod settings;
 
 pub use episode::{
     EpisodeOutcome, NavEnvironment, StepReport, StepSummary, decide, decide_with_perception,
-    past_states, planning_model, run_episode,
+    past_states, planning_model, progress_memory, run_episode,
 };
-pub use perception::LidarPerception;
-pub use settings::{LidarSettings, NavSettings, PlanningSettings, RobotSettings, SettingsError};
+pub use perception::{BeamReading, FrontierWay, LidarPerception};
+pub use settings::{
+    FrontierSettings, LidarSettings, NavSettings, PlanningSettings, RobotSettings, SettingsError,
+};
