@@ -59,6 +59,21 @@ pub trait MechanismEvaluator<const DS: usize, const DA: usize>: Sync {
         0.0
     }
 
+    /// The goal coordinates `g(state)` ([`PlanningModel::goal_coordinates`]): the baseline of
+    /// targets on goal coordinates and, for backtracking towards goal coordinates, the visited
+    /// states'. The default is the state itself.
+    fn goal_coordinates(&self, state: &SVector<f64, DS>) -> SVector<f64, DS> {
+        *state
+    }
+
+    /// Whether `mechanism` can be evaluated (e.g. every user appraisal it reads exists,
+    /// [`DecisionModel::check`]); the controller asks before evaluating and reports a failure as
+    /// an error. The default accepts every mechanism.
+    fn check(&self, mechanism: &dyn AttentionMechanism<DS>) -> Result<(), String> {
+        let _ = mechanism;
+        Ok(())
+    }
+
     /// The way from `from` to the nearest place where the memory offers information
     /// ([`PerceptionModel::way_to_information`]); used only by frontier backtracking
     /// ([`BacktrackingTarget::Frontier`](crate::BacktrackingTarget::Frontier)). The default
@@ -132,6 +147,14 @@ where
 
     fn way_is_clear(&self, from: &SVector<f64, DS>, to: &SVector<f64, DS>) -> bool {
         self.decision.perception.way_is_clear(from, to)
+    }
+
+    fn goal_coordinates(&self, state: &SVector<f64, DS>) -> SVector<f64, DS> {
+        self.decision.planning.goal_coordinates(state)
+    }
+
+    fn check(&self, mechanism: &dyn AttentionMechanism<DS>) -> Result<(), String> {
+        self.decision.check(mechanism).map_err(|e| e.to_string())
     }
 
     fn way_to_information(&self, from: &SVector<f64, DS>) -> Option<Vec<SVector<f64, DS>>> {

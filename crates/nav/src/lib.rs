@@ -37,8 +37,8 @@ mod perception;
 mod settings;
 
 pub use episode::{
-    EpisodeOutcome, StepReport, StepSummary, decide, decide_with_perception, past_states,
-    planning_model, progress_memory, run_episode,
+    EpisodeOutcome, NavEnvironment, StepReport, StepSummary, decide, decide_with_perception,
+    past_states, planning_model, progress_memory, run_episode,
 };
 pub use perception::{BeamReading, FrontierWay, LidarPerception};
 pub use settings::{
