@@ -99,6 +99,24 @@ pub struct ExploreConfig {
     pub plans: PlanSource,
     /// The methods (table columns), in order.
     pub methods: Vec<MethodConfig>,
+    /// Runs per (plan, method), each with its own episode seed (default 1). With `repeats` > 1
+    /// the plan list holds every plan `repeats` times, as `ID#K` (K = 0 .. repeats-1), and each
+    /// repeat counts as one row of the summary: a many-seed study of few plans.
+    #[serde(default = "one")]
+    pub repeats: usize,
+    /// One start for every plan and repeat (metres in the plans' frame; it must be
+    /// collision-free for the largest robot radius on every plan). Default: a start drawn per
+    /// plan (and per repeat) from the plan id.
+    #[serde(default)]
+    pub start: Option<[f64; 2]>,
+    /// Runs whose final explored fraction is at most this (in 0 ..= 1) count as stuck, e.g. the
+    /// start room's share of a plan: `summary.json` then reports `stuck` per method.
+    #[serde(default)]
+    pub stuck_explored: Option<f64>,
+}
+
+fn one() -> usize {
+    1
 }
 
 impl ExploreConfig {
@@ -133,6 +151,30 @@ impl ExploreConfig {
         }
         if self.methods.is_empty() {
             bail!("{source}: field `methods`: at least one method is needed");
+        }
+        if self.repeats == 0 || self.repeats > MAX_PLANS {
+            bail!(
+                "{source}: field `repeats`: must be in 1..={MAX_PLANS}, got {}",
+                self.repeats
+            );
+        }
+        if let PlanSource::Generate { count, .. } = &self.plans
+            && count.saturating_mul(self.repeats) > MAX_PLANS
+        {
+            bail!(
+                "{source}: fields `plans.generate.count` x `repeats`: {count} x {} runs per method is more than {MAX_PLANS}",
+                self.repeats
+            );
+        }
+        if let Some(st) = self.start
+            && !st.iter().all(|v| v.is_finite())
+        {
+            bail!("{source}: field `start`: must be two finite numbers (metres), got {st:?}");
+        }
+        if let Some(f) = self.stuck_explored
+            && !(0.0..=1.0).contains(&f)
+        {
+            bail!("{source}: field `stuck_explored`: must be a fraction in 0 ..= 1, got {f}");
         }
         for (i, m) in self.methods.iter().enumerate() {
             if m.name.trim().is_empty() || self.methods[..i].iter().any(|o| o.name == m.name) {
@@ -239,7 +281,7 @@ fn is_map_file(p: &Path) -> bool {
 /// The plan list of a configuration (ids must be unique). `files` entries are files or
 /// directories (their `.json`, `.yaml` and `.yml` files, sorted by name), relative to `base`.
 pub fn plan_list(cfg: &ExploreConfig, base: &Path) -> Result<Vec<PlanRef>> {
-    let out: Vec<PlanRef> = match &cfg.plans {
+    let mut out: Vec<PlanRef> = match &cfg.plans {
         PlanSource::Generate { count, seed, .. } => (0..*count)
             .map(|i| PlanRef {
                 id: format!("gen-{i:04}"),
@@ -286,6 +328,24 @@ pub fn plan_list(cfg: &ExploreConfig, base: &Path) -> Result<Vec<PlanRef>> {
                 .collect()
         }
     };
+    if cfg.repeats > 1 {
+        if out.len().saturating_mul(cfg.repeats) > MAX_PLANS {
+            bail!(
+                "{} plans x `repeats` {} runs per method is more than {MAX_PLANS}",
+                out.len(),
+                cfg.repeats
+            );
+        }
+        out = out
+            .iter()
+            .flat_map(|p| {
+                (0..cfg.repeats).map(move |k| PlanRef {
+                    id: format!("{}#{k}", p.id),
+                    source: p.source.clone(),
+                })
+            })
+            .collect();
+    }
     let mut seen = BTreeMap::new();
     for p in &out {
         if let Some(prev) = seen.insert(p.id.clone(), p) {
@@ -466,9 +526,32 @@ pub fn run_seed(cfg: &ExploreConfig, plan: &str, method: &str) -> u64 {
     )
 }
 
-/// The start shared by every method on `plan`: a collision-free position for the largest robot
-/// radius, drawn from the plan id.
+/// The start shared by every method on `plan`: the configured `start` (checked to be inside the
+/// plan and collision-free for the largest robot radius), or else a collision-free position for
+/// the largest robot radius drawn from the plan id.
 pub fn shared_start(cfg: &ExploreConfig, plan: &LoadedPlan) -> Result<[f64; 2]> {
+    if let Some(st) = cfg.start {
+        let r = cfg.max_radius();
+        let spec = plan.grid.spec;
+        if !spec.contains(st) {
+            let size = spec.size_m();
+            bail!(
+                "field `start`: {st:?} is outside plan {} (it spans x {:.2} .. {:.2}, y {:.2} .. {:.2} m)",
+                plan.id,
+                spec.origin[0],
+                spec.origin[0] + size[0],
+                spec.origin[1],
+                spec.origin[1] + size[1]
+            );
+        }
+        if appraise_gridworld::disc_collides(&plan.grid, st, r) {
+            bail!(
+                "field `start`: {st:?} is not collision-free on plan {} for the largest robot radius {r} m (it overlaps a wall, unknown space or the map's edge)",
+                plan.id
+            );
+        }
+        return Ok(st);
+    }
     let mut wc = cfg.methods[0].settings.world_config();
     wc.robot_radius = cfg.max_radius();
     let seed = derive_seed(cfg.seed, name_stream(&plan.id));
@@ -545,6 +628,13 @@ pub struct MethodSummary {
     /// Median decision wall time over all decisions, ms (a measurement: varies run to run;
     /// null without decisions).
     pub decision_ms_median: Option<f64>,
+    /// Standard error of `mean_explored`, percent points (null with fewer than 2 plans).
+    #[serde(default)]
+    pub std_error_explored: Option<f64>,
+    /// Runs whose final explored fraction is at most the configuration's `stuck_explored`
+    /// (null if it sets none).
+    #[serde(default)]
+    pub stuck: Option<usize>,
 }
 
 /// `summary.json`.
@@ -584,6 +674,7 @@ pub fn summarise(cfg: &ExploreConfig, plans: &[String], records: &[RunRecord]) -
                 .iter()
                 .flat_map(|r| r.decision_ms.iter().copied())
                 .collect();
+            let explored: Vec<f64> = runs.iter().map(|r| 100.0 * r.final_explored()).collect();
             MethodSummary {
                 name: m.name.clone(),
                 maps: n,
@@ -601,6 +692,10 @@ pub fn summarise(cfg: &ExploreConfig, plans: &[String], records: &[RunRecord]) -
                     0.0
                 },
                 decision_ms_median: (!ms.is_empty()).then(|| median(&ms)),
+                std_error_explored: std_error(&explored),
+                stuck: cfg
+                    .stuck_explored
+                    .map(|f| runs.iter().filter(|r| r.final_explored() <= f).count()),
             }
         })
         .collect();
@@ -609,6 +704,17 @@ pub fn summarise(cfg: &ExploreConfig, plans: &[String], records: &[RunRecord]) -
         plans: plans.len(),
         methods,
     }
+}
+
+/// Standard error of the mean of `v` (sample standard deviation / sqrt n); None below 2 values.
+fn std_error(v: &[f64]) -> Option<f64> {
+    let n = v.len();
+    if n < 2 {
+        return None;
+    }
+    let mean = v.iter().sum::<f64>() / n as f64;
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    Some((var / n as f64).sqrt())
 }
 
 fn pct(v: f64) -> String {
@@ -651,7 +757,7 @@ pub fn table_md(cfg: &ExploreConfig, s: &Summary) -> String {
         Box<dyn Fn(&MethodSummary) -> String>,
         Box<dyn Fn(&PaperTable3) -> String>,
     );
-    let rows: Vec<Row> = vec![
+    let mut rows: Vec<Row> = vec![
         (
             "Floor plans",
             Box::new(|m| m.maps.to_string()),
@@ -666,6 +772,15 @@ pub fn table_md(cfg: &ExploreConfig, s: &Summary) -> String {
             "Mean explored",
             Box::new(|m| m.mean_explored.map(pct).unwrap_or_else(|| "-".into())),
             Box::new(|p| pct(p.mean_explored)),
+        ),
+        (
+            "Standard error of mean explored",
+            Box::new(|m| {
+                m.std_error_explored
+                    .map(|v| format!("{v:.1}"))
+                    .unwrap_or_else(|| "-".into())
+            }),
+            Box::new(|_| "-".into()),
         ),
         (
             "Mean explored of unfinished",
@@ -700,6 +815,16 @@ pub fn table_md(cfg: &ExploreConfig, s: &Summary) -> String {
             Box::new(|_| "1.7-5.3 s".into()),
         ),
     ];
+    let stuck_label = cfg
+        .stuck_explored
+        .map(|f| format!("Stuck (explored <= {:.1} %)", 100.0 * f));
+    if let Some(label) = &stuck_label {
+        rows.push((
+            label.as_str(),
+            Box::new(|m| m.stuck.map(|n| n.to_string()).unwrap_or_else(|| "-".into())),
+            Box::new(|_| "-".into()),
+        ));
+    }
     for (label, ours, theirs) in &rows {
         t.push_str(&format!("| {label} |"));
         for m in &s.methods {
@@ -791,6 +916,19 @@ pub fn run_study(cfg: &ExploreConfig, plans: &[PlanRef], opts: &RunOptions) -> R
                 r.plan,
                 r.method
             );
+        }
+    }
+    // A configured start must suit every plan: check it before anything is written.
+    if cfg.start.is_some() {
+        let mut checked = BTreeSet::new();
+        for p in plans {
+            let base = match (cfg.repeats > 1, p.id.rsplit_once('#')) {
+                (true, Some((b, _))) => b,
+                _ => p.id.as_str(),
+            };
+            if checked.insert(base.to_string()) {
+                shared_start(cfg, &load_plan(cfg, p)?)?;
+            }
         }
     }
     // Everything checked: now write.

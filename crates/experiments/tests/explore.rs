@@ -238,3 +238,83 @@ fn binary_runs_and_reports_bad_input() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no such file"));
 }
+
+#[test]
+fn repeats_share_a_fixed_start_with_their_own_seeds_and_count_stuck_runs() {
+    let mut cfg = tiny();
+    cfg.plans = PlanSource::Generate {
+        count: 1,
+        seed: 11,
+        options: None,
+    };
+    cfg.methods.truncate(1);
+    let dir = tempfile::tempdir().unwrap();
+    let plans = plan_list(&cfg, Path::new(".")).unwrap();
+    let first = run_study(&cfg, &plans, &opts(&dir.path().join("one"), 1, None)).unwrap();
+    let start = first.records[0].start;
+
+    cfg.repeats = 3;
+    cfg.start = Some(start);
+    cfg.stuck_explored = Some(1.0);
+    cfg.validate("test").unwrap();
+    let plans = plan_list(&cfg, Path::new(".")).unwrap();
+    let ids: Vec<&str> = plans.iter().map(|p| p.id.as_str()).collect();
+    assert_eq!(ids, ["gen-0000#0", "gen-0000#1", "gen-0000#2"]);
+    let rep = run_study(&cfg, &plans, &opts(&dir.path().join("rep"), 2, None)).unwrap();
+    assert_eq!(rep.records.len(), 3);
+    assert!(rep.records.iter().all(|r| r.start == start));
+    let mut seeds: Vec<u64> = rep.records.iter().map(|r| r.seed).collect();
+    seeds.dedup();
+    assert_eq!(seeds.len(), 3, "each repeat has its own episode seed");
+    let m = &rep.summary.methods[0];
+    assert_eq!((m.maps, m.stuck), (3, Some(3)));
+    assert!(m.std_error_explored.is_some());
+    let table = std::fs::read_to_string(dir.path().join("rep/table.md")).unwrap();
+    assert!(table.contains("Stuck (explored <= 100.0 %)"), "{table}");
+
+    // No run explores nothing: none is stuck at 0.
+    cfg.stuck_explored = Some(0.0);
+    let s = appraise_experiments::explore::summarise(
+        &cfg,
+        &plans.iter().map(|p| p.id.clone()).collect::<Vec<_>>(),
+        &rep.records,
+    );
+    assert_eq!(s.methods[0].stuck, Some(0));
+}
+
+#[test]
+fn bad_repeats_starts_and_stuck_fractions_are_refused_by_field() {
+    let cfg = tiny();
+    for (edit, field) in [
+        (
+            Box::new(|c: &mut ExploreConfig| c.repeats = 0) as Box<dyn Fn(&mut ExploreConfig)>,
+            "`repeats`",
+        ),
+        (
+            Box::new(|c| c.stuck_explored = Some(1.5)),
+            "`stuck_explored`",
+        ),
+        (Box::new(|c| c.start = Some([f64::NAN, 1.0])), "`start`"),
+    ] {
+        let mut c = cfg.clone();
+        edit(&mut c);
+        let e = c.validate("cfg.json").unwrap_err().to_string();
+        assert!(e.contains("cfg.json") && e.contains(field), "{e}");
+    }
+    // A start outside the plan is refused before any run, naming the field and the plan.
+    let mut c = cfg.clone();
+    c.start = Some([-50.0, -50.0]);
+    let plans = plan_list(&c, Path::new(".")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let e = run_study(&c, &plans, &opts(dir.path(), 1, None))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("field `start`") && e.contains("outside plan gen-0000"),
+        "{e}"
+    );
+    assert!(
+        !dir.path().join("manifest.json").exists(),
+        "nothing is written before the start is checked"
+    );
+}
