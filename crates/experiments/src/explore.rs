@@ -729,13 +729,26 @@ fn pct(v: f64) -> String {
 /// paper's).
 pub fn table_md(cfg: &ExploreConfig, s: &Summary) -> String {
     let mut t = format!("# explore: {}\n\n", cfg.name);
+    let runs = s.methods.first().map(|m| m.maps).unwrap_or(0);
+    let what = match &cfg.plans {
+        PlanSource::Generate { .. } => "generated floor plans",
+        PlanSource::Files(_) => "floor-plan files",
+    };
+    let ours = if cfg.repeats > 1 {
+        format!(
+            "{runs} runs ({} seeds on each of {} {what}; every run counts as a plan below)",
+            cfg.repeats,
+            s.plans / cfg.repeats
+        )
+    } else {
+        format!("{runs} plans ({what})")
+    };
+    let start = match cfg.start {
+        Some(st) => format!(", start ({:.2}, {:.2}) m", st[0], st[1]),
+        None => String::new(),
+    };
     t.push_str(&format!(
-        "Table 3 layout. Ours: {} plans ({}), t_max per method as configured; paper: HouseExpo subset of 784 plans.\n\n",
-        s.methods.first().map(|m| m.maps).unwrap_or(0),
-        match &cfg.plans {
-            PlanSource::Generate { .. } => "generated floor plans",
-            PlanSource::Files(_) => "floor-plan files",
-        }
+        "Table 3 layout. Ours: {ours}{start}, t_max per method as configured; paper: HouseExpo subset of 784 plans.\n\n"
     ));
     t.push_str("| |");
     for m in &s.methods {

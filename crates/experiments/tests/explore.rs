@@ -318,3 +318,46 @@ fn bad_repeats_starts_and_stuck_fractions_are_refused_by_field() {
         "nothing is written before the start is checked"
     );
 }
+
+#[test]
+fn binary_renders_repeats_with_an_overlay_and_names_a_bad_overlay() {
+    let exe = env!("CARGO_BIN_EXE_explore");
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = tiny();
+    cfg.repeats = 2;
+    cfg.methods.truncate(2);
+    let cfg_path = dir.path().join("tiny.json");
+    std::fs::write(&cfg_path, serde_json::to_string_pretty(&cfg).unwrap()).unwrap();
+    let run = |overlay: &Path, out: &Path| {
+        Command::new(exe)
+            .args(["--config", cfg_path.to_str().unwrap(), "--count", "1"])
+            .args(["--quiet", "--render", "--overlay", overlay.to_str().unwrap()])
+            .args(["--out", out.to_str().unwrap()])
+            .output()
+            .unwrap()
+    };
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "decision,x,y\n0,1,2\n").unwrap();
+    let o = run(&bad, &dir.path().join("none"));
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("bad.csv") && e.contains("`x_m`"), "{e}");
+    assert!(!dir.path().join("none").exists(), "nothing run with a bad overlay");
+
+    let good = dir.path().join("good.csv");
+    std::fs::write(&good, "decision,x_m,y_m\n0,1.0,1.0\n1,1.5,1.2\n").unwrap();
+    let out = dir.path().join("out");
+    let o = run(&good, &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut pictures: Vec<String> = std::fs::read_dir(out.join("trajectories"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    pictures.sort();
+    let names: Vec<String> = cfg
+        .methods
+        .iter()
+        .map(|m| format!("gen-0000-{}.png", m.name.replace(' ', "_")))
+        .collect();
+    assert_eq!(pictures, names, "one picture per plan and method");
+}

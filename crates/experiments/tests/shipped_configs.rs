@@ -132,3 +132,36 @@ fn fast_configs_are_the_beyond_configs_with_fewer_larger_steps() {
         serde_json::to_value(&beyond.plans).unwrap()
     );
 }
+
+/// best.json's AR methods are frontier.json's with the learning rate 0.25 and one constraint
+/// midpoint, nothing else; reference-run.json runs 100 seeds from the logged start, which is
+/// collision-free on the logged map for every method.
+#[test]
+fn best_and_reference_run_configs_are_what_their_docs_say() {
+    let dir = repo().join("configs/exploration");
+    let (best, _, _) = load_explore(Some(&dir.join("best.json"))).unwrap();
+    let (frontier, _, _) = load_explore(Some(&dir.join("frontier.json"))).unwrap();
+    for (b, f) in [
+        ("AR frontier lr0.25", "AR frontier"),
+        ("AR small frontier lr0.25", "AR small frontier"),
+    ] {
+        let m = best.methods.iter().find(|m| m.name == b).unwrap();
+        let o = frontier.methods.iter().find(|m| m.name == f).unwrap();
+        let mut s = m.settings.clone();
+        assert_eq!(s.svi.initial_lr, 0.25, "{b}");
+        assert_eq!(s.appraisal.constraint_midpoints, 1, "{b}");
+        s.svi.initial_lr = o.settings.svi.initial_lr;
+        s.appraisal.constraint_midpoints = o.settings.appraisal.constraint_midpoints;
+        assert_eq!(s, o.settings, "{b}");
+    }
+    let (rr, base, _) = load_explore(Some(&dir.join("reference-run.json"))).unwrap();
+    assert_eq!(rr.repeats, 100);
+    assert_eq!(rr.start, Some([1.945687, 1.346796]));
+    let plans = plan_list(&rr, &base).unwrap();
+    assert_eq!(plans.len(), 100);
+    let plan = appraise_experiments::explore::load_plan(&rr, &plans[0]).unwrap();
+    assert_eq!(
+        appraise_experiments::explore::shared_start(&rr, &plan).unwrap(),
+        [1.945687, 1.346796]
+    );
+}

@@ -44,9 +44,15 @@ struct Cli {
     /// counted from 0, is in shard i mod N + 1).
     #[arg(long)]
     shard: Option<String>,
-    /// Also draw every plan's trajectories (PNG and SVG under OUT/trajectories/).
+    /// Also draw every plan's trajectories (PNG and SVG under OUT/trajectories/). With `repeats`
+    /// > 1: one picture per plan and method, with the runs at the 10th, 50th and 90th percentile
+    /// of explored area (blue, orange, green).
     #[arg(long)]
     render: bool,
+    /// With --render: draw this trajectory too, in black (red in the pictures of repeats; a CSV file with columns `x_m` and `y_m`,
+    /// such as `configs/exploration/maps/reference-run/trajectory.csv`).
+    #[arg(long, value_name = "CSV", requires = "render")]
+    overlay: Option<PathBuf>,
     /// Override one configuration field, e.g. `--set methods.*.settings.svi.epochs=200`
     /// (repeatable; a number indexes a list, `*` means every element; the value is JSON or a bare
     /// string). The default output directory becomes `results/explore/NAME+OVERRIDES`.
@@ -166,9 +172,15 @@ fn run() -> Result<ExitCode> {
         shard,
         quiet: cli.quiet,
     };
+    let overlay = cli.overlay.as_deref().map(read_overlay).transpose()?;
     let report = run_study(&cfg, &plans, &opts)?;
     if cli.render {
-        render_all(&cfg, &plans, &report.records, &out.join("trajectories"))?;
+        let dir = out.join("trajectories");
+        if cfg.repeats > 1 {
+            render_repeats(&cfg, &plans, &report.records, &dir, overlay.as_deref())?;
+        } else {
+            render_all(&cfg, &plans, &report.records, &dir, overlay.as_deref())?;
+        }
     }
     println!("{}", table_md(&cfg, &report.summary));
     println!(
@@ -194,6 +206,7 @@ fn render_all(
     plans: &[PlanRef],
     records: &[RunRecord],
     dir: &Path,
+    overlay: Option<&[[f64; 2]]>,
 ) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     for p in plans {
@@ -227,10 +240,122 @@ fn render_all(
                 scene = scene.trajectory_colored(&r.trajectory, Rgb(c.0, c.1, c.2));
             }
         }
+        if let Some(o) = overlay {
+            scene = scene.trajectory_colored(o, Rgb(0, 0, 0));
+        }
         render_png(&scene, dir.join(format!("{}.png", p.id)))
             .with_context(|| format!("rendering plan {}", p.id))?;
         render_svg(&scene, dir.join(format!("{}.svg", p.id)))
             .with_context(|| format!("rendering plan {}", p.id))?;
+    }
+    Ok(())
+}
+
+/// Read a trajectory CSV with a header naming the columns `x_m` and `y_m`.
+fn read_overlay(path: &Path) -> Result<Vec<[f64; 2]>> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("--overlay {}: cannot read the file", path.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .with_context(|| format!("--overlay {}: the file is empty", path.display()))?
+        .split(',')
+        .map(str::trim)
+        .collect();
+    let col = |name: &str| {
+        header.iter().position(|h| *h == name).with_context(|| {
+            format!(
+                "--overlay {}: the header has no column `{name}` (it has {})",
+                path.display(),
+                header.join(", ")
+            )
+        })
+    };
+    let (xi, yi) = (col("x_m")?, col("y_m")?);
+    let mut out = Vec::new();
+    for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        let num = |i: usize, name: &str| -> Result<f64> {
+            cells
+                .get(i)
+                .and_then(|c| c.parse::<f64>().ok())
+                .filter(|v| v.is_finite())
+                .with_context(|| {
+                    format!(
+                        "--overlay {}: line {}: column `{name}` is not a finite number",
+                        path.display(),
+                        n + 2
+                    )
+                })
+        };
+        out.push([num(xi, "x_m")?, num(yi, "y_m")?]);
+    }
+    if out.is_empty() {
+        bail!("--overlay {}: the file has no positions", path.display());
+    }
+    Ok(out)
+}
+
+/// With repeats: one picture per plan and method, with the runs at the 10th, 50th and 90th
+/// percentile of final explored area (and the overlay, in red).
+fn render_repeats(
+    cfg: &ExploreConfig,
+    plans: &[PlanRef],
+    records: &[RunRecord],
+    dir: &Path,
+    overlay: Option<&[[f64; 2]]>,
+) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let mut bases: Vec<(&str, &PlanRef)> = Vec::new();
+    for p in plans {
+        let base = p.id.rsplit_once('#').map(|(b, _)| b).unwrap_or(&p.id);
+        if !bases.iter().any(|(b, _)| *b == base) {
+            bases.push((base, p));
+        }
+    }
+    for (base, p) in bases {
+        let plan = load_plan(cfg, p)?;
+        for m in &cfg.methods {
+            let mut runs: Vec<&RunRecord> = records
+                .iter()
+                .filter(|r| r.method == m.name)
+                .filter(|r| r.plan.rsplit_once('#').map(|(b, _)| b) == Some(base))
+                .collect();
+            if runs.is_empty() {
+                continue;
+            }
+            runs.sort_by(|a, b| a.final_explored().total_cmp(&b.final_explored()));
+            let pick: Vec<&RunRecord> = [0.1, 0.5, 0.9]
+                .iter()
+                .map(|q| runs[((runs.len() - 1) as f64 * q).round() as usize])
+                .collect();
+            let legend: Vec<String> = pick
+                .iter()
+                .zip(["blue", "orange", "green"])
+                .map(|(r, c)| format!("{c} {:.0} %", 100.0 * r.final_explored()))
+                .collect();
+            let mut scene = Scene::new().truth(&plan.grid).start(pick[0].start).title(format!(
+                "{}, {} runs, 10/50/90th pct: {}{}",
+                m.name,
+                runs.len(),
+                legend.join(", "),
+                if overlay.is_some() { "; red: overlay" } else { "" }
+            ));
+            if let Some(o) = overlay {
+                let c = PALETTE[0];
+                scene = scene.trajectory_colored(o, Rgb(c.0, c.1, c.2));
+            }
+            for (i, r) in pick.iter().enumerate() {
+                let c = PALETTE[(i + 1) % PALETTE.len()];
+                scene = scene.trajectory_colored(&r.trajectory, Rgb(c.0, c.1, c.2));
+            }
+            let file: String = format!("{base}-{}", m.name)
+                .chars()
+                .map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' })
+                .collect();
+            render_png(&scene, dir.join(format!("{file}.png")))
+                .with_context(|| format!("rendering plan {base}, method {}", m.name))?;
+        }
     }
     Ok(())
 }
