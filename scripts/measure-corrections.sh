@@ -9,6 +9,7 @@ runs=${1:-30}
 shift || true
 cargo build --release --bin goal-search
 declare -a options=(
+  "none"
   "c1 settings.appraisal.table2_or=true"
   "c2 settings.lidar.information_hit_only=true"
   "c3 settings.appraisal.float32_clamp=true settings.appraisal.log_space_conjunctions=false"
@@ -22,7 +23,7 @@ declare -a options=(
 for entry in "${options[@]}"; do
   read -r name sets <<<"$entry"
   args=()
-  for s in $sets; do args+=(--set "$s"); done
+  for s in ${sets:-}; do args+=(--set "$s"); done
   echo "== $name: $sets"
   ./target/release/goal-search --config configs/goal_seeking/paper.json --runs "$runs" \
     --quiet "${args[@]}" "$@" | grep -E '^\| (C_shape|double_U_shape|V_shape) '

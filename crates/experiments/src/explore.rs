@@ -113,6 +113,14 @@ pub struct ExploreConfig {
     /// start room's share of a plan: `summary.json` then reports `stuck` per method.
     #[serde(default)]
     pub stuck_explored: Option<f64>,
+    /// Make the unknown cells of ROS-map plans walls. A ROS map recovered from a robot's belief
+    /// (such as `maps/reference-run/`) marks what that robot never saw as unknown; the simulator
+    /// keeps unknown truth unknown (a beam stops there, the belief never learns it, and touching
+    /// it is a collision), so an unknown patch open to free space is a frontier that never
+    /// resolves. Walls there make the plan what the recording robot saw (explored fractions are
+    /// unchanged: they count free cells). Default `false`.
+    #[serde(default)]
+    pub unseen_as_walls: bool,
 }
 
 fn one() -> usize {
@@ -393,7 +401,14 @@ pub fn load_plan(cfg: &ExploreConfig, plan: &PlanRef) -> Result<LoadedPlan> {
         PlanOrigin::File(p) => {
             let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
             if matches!(ext, "yaml" | "yml") {
-                let grid = crate::config::load_map_file(p, cfg.meter2pixel)?;
+                let mut grid = crate::config::load_map_file(p, cfg.meter2pixel)?;
+                if cfg.unseen_as_walls {
+                    for c in &mut grid.cells {
+                        if *c == appraise_gridworld::UNKNOWN {
+                            *c = appraise_gridworld::OCCUPIED;
+                        }
+                    }
+                }
                 Ok(LoadedPlan {
                     id: plan.id.clone(),
                     grid,

@@ -209,7 +209,8 @@ pub fn gate_open(params: &AppraisalParams, p_ac: f64) -> bool {
 }
 
 /// Information gain `z_ĩ` (AKS idiom), a Lautum-information estimate: for each of
-/// `information_gain_subsampling` random contexts, `N` memory samples `m_n` and `M` prior
+/// `information_gain_subsampling` contexts (drawn by
+/// [`PerceptionModel::sample_information_contexts`], uniformly at random in the paper), `N` memory samples `m_n` and `M` prior
 /// readings `r_m`, with `ℓ_nm = log p(r_m | m_n, ẑ)`:
 /// `info = mean_m max(0, logsumexp_n ℓ_nm − log N − mean_n ℓ_nm)`; then
 /// `P(z_i = 1) = 1 − exp(−info_gain_scale_factor · max_context info)`.
@@ -220,7 +221,7 @@ pub fn information_gain<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
     rng: &mut DecisionRng,
     contexts: &mut Vec<P::Context>,
 ) -> S {
-    perception.sample_contexts(params.information_gain_subsampling, rng, contexts);
+    perception.sample_information_contexts(params.information_gain_subsampling, rng, contexts);
     let zv = z.map(|x| x.value());
     let n = params.n;
     let ln_n = (n as f64).ln();

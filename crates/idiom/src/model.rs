@@ -86,6 +86,20 @@ pub trait PerceptionModel<const DS: usize>: Sync {
     /// Draw `count` contexts at random into `out` (cleared first).
     fn sample_contexts(&self, count: usize, rng: &mut DecisionRng, out: &mut Vec<Self::Context>);
 
+    /// Draw the `count` contexts of one information-gain estimate (`z_ĩ` takes the maximum over
+    /// them) into `out` (cleared first). The default is [`sample_contexts`](Self::sample_contexts),
+    /// as in the paper; an application may prefer contexts that face unknown memory, so that the
+    /// maximum finds the information there is instead of vanishing when few contexts are drawn
+    /// (beyond the paper; the robot application's `lidar.informative_beams`).
+    fn sample_information_contexts(
+        &self,
+        count: usize,
+        rng: &mut DecisionRng,
+        out: &mut Vec<Self::Context>,
+    ) {
+        self.sample_contexts(count, rng, out)
+    }
+
     /// Sample the long-term memory along `context` as seen from `state` (a plain value: the
     /// sample itself is not differentiated, distances to it are).
     fn sample_memory(

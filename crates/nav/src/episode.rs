@@ -131,6 +131,12 @@ fn lidar<'w>(world: &'w World, settings: &NavSettings) -> LidarPerception<'w> {
     )
     .with_frontier(settings.frontier_search())
     .with_reading(settings.beam_reading())
+    .with_informative_beams(
+        settings
+            .lidar
+            .informative_beams
+            .map(|ib| (world.position(), ib)),
+    )
 }
 
 fn goal(world: &World, settings: &NavSettings) -> Option<IsoGaussian<2>> {

@@ -40,7 +40,7 @@ pub use episode::{
     EpisodeOutcome, NavEnvironment, StepReport, StepSummary, decide, decide_with_perception,
     past_states, planning_model, progress_memory, run_episode,
 };
-pub use perception::{BeamReading, FrontierWay, LidarPerception};
+pub use perception::{BeamReading, FrontierWay, InformativeBeams, LidarPerception};
 pub use settings::{
     FrontierSettings, LidarSettings, NavSettings, PlanningSettings, RobotSettings, SettingsError,
 };

@@ -7,6 +7,7 @@ use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
 use appraise_idiom::{DecisionRng, PerceptionModel, Scalar, sample_distinct_indices};
 use nalgebra::SVector;
 use rand::RngExt;
+use serde::{Deserialize, Serialize};
 
 /// A 360-beam lidar reasoning over the belief map (docs/reference-notes.md "Appraisals"):
 ///
@@ -27,6 +28,21 @@ pub struct LidarPerception<'m> {
     pub indicator: LogisticIndicator,
     frontier: Option<FrontierWay>,
     reading: BeamReading,
+    /// Cumulative draw weights of the beams for information gain (None: uniform).
+    information_weights: Option<Vec<f64>>,
+}
+
+/// Beams for information gain drawn towards unknown cells (beyond the paper; see
+/// [`LidarSettings::informative_beams`](crate::LidarSettings::informative_beams)).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InformativeBeams {
+    /// How far beyond the lidar range unknown cells count, metres (the reach of the predicted
+    /// states; 1).
+    pub reach: f64,
+    /// The share of the draw kept uniform over all beams, in `0 ..= 1` (every beam keeps a
+    /// chance; 1 is the paper's uniform draw).
+    pub uniform_share: f64,
 }
 
 /// Where the reference code reads the beams differently (docs/reference-notes.md Corrections 2,
@@ -82,7 +98,55 @@ impl<'m> LidarPerception<'m> {
             indicator,
             frontier: None,
             reading: BeamReading::default(),
+            information_weights: None,
         }
+    }
+
+    /// The same perception drawing the beams of information gain towards unknown cells as seen
+    /// from `position` (`Some`), or uniformly (`None`, the paper). Beam `k` is drawn with
+    /// probability `u / K + (1 − u) · n_k / Σ n`, `n_k` being the unknown cells the beam crosses
+    /// within `range + reach` before a known wall, `u` the uniform share (uniform when no beam
+    /// sees an unknown cell).
+    pub fn with_informative_beams(mut self, from: Option<([f64; 2], InformativeBeams)>) -> Self {
+        self.information_weights = from.map(|(position, ib)| {
+            let spec = &self.belief.spec;
+            let counts: Vec<f64> = self
+                .directions
+                .iter()
+                .map(|&d| {
+                    let mut n = 0usize;
+                    traverse_ray(
+                        spec,
+                        position,
+                        d,
+                        self.likelihood.range + ib.reach,
+                        |ix, iy, _| {
+                            let p = self.belief.get_i64(ix, iy);
+                            if p >= 1.0 {
+                                return false;
+                            }
+                            if p > 0.0 {
+                                n += 1;
+                            }
+                            true
+                        },
+                    );
+                    n as f64
+                })
+                .collect();
+            let total: f64 = counts.iter().sum();
+            let k = counts.len() as f64;
+            let u = if total > 0.0 { ib.uniform_share } else { 1.0 };
+            let mut acc = 0.0;
+            counts
+                .iter()
+                .map(|&n| {
+                    acc += u / k + if total > 0.0 { (1.0 - u) * n / total } else { 0.0 };
+                    acc
+                })
+                .collect()
+        });
+        self
     }
 
     /// The same perception with the beams read as `reading` says.
@@ -115,6 +179,34 @@ impl PerceptionModel<2> for LidarPerception<'_> {
 
     fn sample_contexts(&self, count: usize, rng: &mut DecisionRng, out: &mut Vec<u16>) {
         sample_distinct_indices(count, self.directions.len(), rng, out)
+    }
+
+    /// Uniform as [`sample_contexts`](Self::sample_contexts) (the paper), or with
+    /// [`with_informative_beams`](LidarPerception::with_informative_beams) `count` distinct beams
+    /// drawn by their weights (a repeated draw is drawn again; after `16 · count` draws the rest
+    /// is filled uniformly).
+    fn sample_information_contexts(&self, count: usize, rng: &mut DecisionRng, out: &mut Vec<u16>) {
+        let Some(cum) = &self.information_weights else {
+            return sample_distinct_indices(count, self.directions.len(), rng, out);
+        };
+        out.clear();
+        let count = count.min(cum.len());
+        let total = cum.last().copied().unwrap_or(1.0);
+        let mut tries = 0;
+        while out.len() < count && tries < 16 * count {
+            tries += 1;
+            let x = rng.random::<f64>() * total;
+            let k = cum.partition_point(|&c| c <= x).min(cum.len() - 1) as u16;
+            if !out.contains(&k) {
+                out.push(k);
+            }
+        }
+        while out.len() < count {
+            let k = rng.random_range(0..cum.len()) as u16;
+            if !out.contains(&k) {
+                out.push(k);
+            }
+        }
     }
 
     fn sample_memory(
@@ -463,5 +555,115 @@ mod reference_reading_tests {
         // Corrections 5: nothing remembered at decision 3 (three past positions) and 4.
         s.progress_reference_slice = true;
         assert!(xs(&s).is_empty());
+    }
+}
+
+#[cfg(test)]
+mod informative_beam_tests {
+    use super::*;
+    use appraise_gridworld::{FREE, GridSpec, OCCUPIED, UNKNOWN};
+    use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
+    use appraise_idiom::{AppraisalParams, information_gain, stream_rng};
+
+    /// A known 2 m x 2 m room walled on three sides, open to unknown space at x >= 2 m.
+    fn room() -> OccupancyGrid {
+        let spec = GridSpec {
+            width: 100,
+            height: 50,
+            resolution: 25.0,
+            origin: [0.0, 0.0],
+        };
+        let mut g = OccupancyGrid::filled(spec, UNKNOWN);
+        for iy in 0..50 {
+            for ix in 0..50 {
+                let wall = ix < 3 || !(3..47).contains(&iy);
+                g.set(ix, iy, if wall { OCCUPIED } else { FREE });
+            }
+        }
+        g
+    }
+
+    fn lidar(g: &OccupancyGrid) -> LidarPerception<'_> {
+        LidarPerception::new(
+            g,
+            360,
+            RangeLikelihood {
+                range: 2.0,
+                sigma_hit: 0.1,
+                p_hit: 0.99999,
+                p_rand: 1e-5,
+            },
+            LogisticIndicator {
+                scale: 500.0,
+                d_min: 0.2,
+            },
+        )
+    }
+
+    const FROM: [f64; 2] = [0.5, 1.0];
+
+    #[test]
+    fn informative_beams_face_the_unknown_and_uniform_ones_do_not() {
+        let g = room();
+        let all_in = |p: &LidarPerception, seed: u64| {
+            let mut rng = stream_rng(seed, 1);
+            let mut out = Vec::new();
+            (0..50).all(|_| {
+                p.sample_information_contexts(6, &mut rng, &mut out);
+                assert_eq!(out.len(), 6);
+                let mut d = out.clone();
+                d.sort();
+                d.dedup();
+                assert_eq!(d.len(), 6, "distinct beams");
+                // A beam from FROM crosses unknown cells within 3 m iff it reaches x = 2 m.
+                out.iter().all(|&k| (k as f64).to_radians().cos() > 0.49)
+            })
+        };
+        let focused = lidar(&g).with_informative_beams(Some((
+            FROM,
+            InformativeBeams {
+                reach: 1.0,
+                uniform_share: 0.0,
+            },
+        )));
+        assert!(all_in(&focused, 7));
+        assert!(!all_in(&lidar(&g), 7), "the paper's uniform draw looks everywhere");
+        // Uniform share 1 is the uniform draw again (other random numbers, same distribution).
+        let uniform = lidar(&g).with_informative_beams(Some((
+            FROM,
+            InformativeBeams {
+                reach: 1.0,
+                uniform_share: 1.0,
+            },
+        )));
+        assert!(!all_in(&uniform, 7));
+    }
+
+    #[test]
+    fn information_gain_with_informative_beams_does_not_vanish() {
+        let g = room();
+        let params = AppraisalParams {
+            info_gain_scale_factor: 1.0,
+            ..AppraisalParams::paper_goal_seeking()
+        };
+        let z = SVector::<f64, 2>::new(FROM[0], FROM[1]);
+        let gains = |p: &LidarPerception| -> Vec<f64> {
+            let mut rng = stream_rng(11, 2);
+            let mut ctx = Vec::new();
+            (0..40)
+                .map(|_| information_gain(&params, p, &z, &mut rng, &mut ctx))
+                .collect()
+        };
+        let uniform = gains(&lidar(&g));
+        let focused = gains(&lidar(&g).with_informative_beams(Some((
+            FROM,
+            InformativeBeams {
+                reach: 1.0,
+                uniform_share: 0.2,
+            },
+        ))));
+        let zeros = |v: &[f64]| v.iter().filter(|&&x| x < 1e-9).count();
+        assert!(zeros(&uniform) >= 3, "uniform: {uniform:?}");
+        assert_eq!(zeros(&focused), 0, "informative: {focused:?}");
     }
 }

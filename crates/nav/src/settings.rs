@@ -49,6 +49,12 @@ pub struct LidarSettings {
     /// passes a known wall with probability 0.0099). Default 1.
     #[serde(default = "one")]
     pub wall_belief: f64,
+    /// Beyond the paper: the beams of information gain drawn towards unknown cells as seen from
+    /// the robot ([`InformativeBeams`](crate::InformativeBeams)) instead of uniformly. `z_ĩ` is
+    /// the maximum over the drawn beams, so it then finds the unknown space in reach instead of
+    /// vanishing when none of the few beams faces it. Default `null` (uniform, the paper).
+    #[serde(default)]
+    pub informative_beams: Option<crate::InformativeBeams>,
 }
 
 fn one() -> f64 {
@@ -181,6 +187,7 @@ impl NavSettings {
                 information_hit_only: false,
                 distance_to_cell_entry: false,
                 wall_belief: 1.0,
+                informative_beams: None,
             },
             robot: RobotSettings {
                 radius: 0.35,
@@ -237,6 +244,20 @@ impl NavSettings {
         }
         if !(self.lidar.wall_belief > 0.0 && self.lidar.wall_belief <= 1.0) {
             return Err(err("lidar.wall_belief", "must be in (0, 1]"));
+        }
+        if let Some(ib) = &self.lidar.informative_beams {
+            if !(ib.reach.is_finite() && ib.reach >= 0.0) {
+                return Err(err(
+                    "lidar.informative_beams.reach",
+                    "must be a finite number >= 0 (metres)",
+                ));
+            }
+            if !(0.0..=1.0).contains(&ib.uniform_share) {
+                return Err(err(
+                    "lidar.informative_beams.uniform_share",
+                    "must be in 0 ..= 1",
+                ));
+            }
         }
         positive("robot.radius", self.robot.radius)?;
         positive("robot.p_z_c_scale", self.robot.p_z_c_scale)?;

@@ -90,6 +90,14 @@ impl<P: PerceptionModel<2>> PerceptionModel<2> for Timed<'_, P> {
     fn sample_contexts(&self, count: usize, rng: &mut DecisionRng, out: &mut Vec<Self::Context>) {
         self.inner.sample_contexts(count, rng, out)
     }
+    fn sample_information_contexts(
+        &self,
+        count: usize,
+        rng: &mut DecisionRng,
+        out: &mut Vec<Self::Context>,
+    ) {
+        self.inner.sample_information_contexts(count, rng, out)
+    }
     fn sample_memory(
         &self,
         context: &Self::Context,
