@@ -133,8 +133,8 @@ fn fast_configs_are_the_beyond_configs_with_fewer_larger_steps() {
     );
 }
 
-/// best.json's AR methods are frontier.json's with the learning rate 0.25 and one constraint
-/// midpoint, nothing else; reference-run.json runs 100 seeds from the logged start, which is
+/// best.json's AR methods are frontier.json's with the learning rate 0.25, one constraint
+/// midpoint and safe steps, nothing else; reference-run.json runs 100 seeds from the logged start, which is
 /// collision-free on the logged map for every method.
 #[test]
 fn best_and_reference_run_configs_are_what_their_docs_say() {
@@ -150,6 +150,8 @@ fn best_and_reference_run_configs_are_what_their_docs_say() {
         let mut s = m.settings.clone();
         assert_eq!(s.svi.initial_lr, 0.25, "{b}");
         assert_eq!(s.appraisal.constraint_midpoints, 1, "{b}");
+        assert!(s.safe_steps, "{b}");
+        s.safe_steps = false;
         s.svi.initial_lr = o.settings.svi.initial_lr;
         s.appraisal.constraint_midpoints = o.settings.appraisal.constraint_midpoints;
         assert_eq!(s, o.settings, "{b}");

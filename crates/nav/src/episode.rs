@@ -227,14 +227,60 @@ impl Environment<2, 2> for NavEnvironment<'_, '_> {
             && self.world.explored_fraction() > self.settings.explore_done_fraction
     }
 
+    /// The action as planned, or under [`NavSettings::safe_steps`] its [`safe_prefix`].
     fn step(&mut self, action: &Vector2<f64>) -> StepResult {
-        let out = self.world.step([action.x, action.y]);
+        let action = if self.settings.safe_steps {
+            safe_prefix(
+                self.world.belief(),
+                self.world.position(),
+                [action.x, action.y],
+                self.settings.robot.radius,
+                self.settings.substeps,
+            )
+        } else {
+            [action.x, action.y]
+        };
+        let out = self.world.step(action);
         StepResult {
             collided: out.collided,
             reached_goal: out.reached_goal,
             done: out.done,
         }
     }
+}
+
+/// The longest prefix `a' = (k / substeps) · action` of a motion from `position` whose own
+/// sub-step poses `position + (j / substeps) · a'`, `j = 1 ..= substeps` (the poses the simulator
+/// moves through), all leave the disc of `radius` on cells `belief` knows to be free
+/// ([`disc_collides`](appraise_gridworld::disc_collides), the simulator's collision rule; unknown
+/// cells count as obstacles). `[0, 0]` if no prefix is clear; non-finite components count as 0,
+/// as in the simulator.
+pub fn safe_prefix(
+    belief: &appraise_gridworld::OccupancyGrid,
+    position: [f64; 2],
+    action: [f64; 2],
+    radius: f64,
+    substeps: usize,
+) -> [f64; 2] {
+    let d = action.map(|v| if v.is_finite() { v } else { 0.0 });
+    let n = substeps.max(1);
+    let clear_at = |f: f64| {
+        !appraise_gridworld::disc_collides(
+            belief,
+            [position[0] + f * d[0], position[1] + f * d[1]],
+            radius,
+        )
+    };
+    // The longest prefix of the planned motion's own sub-step poses that is clear ...
+    let mut k = (1..=n)
+        .take_while(|&j| clear_at(j as f64 / n as f64))
+        .count();
+    // ... shortened until the shortened motion's sub-step poses are clear too.
+    while k > 0 && !(1..=n).all(|j| clear_at(k as f64 * j as f64 / (n * n) as f64)) {
+        k -= 1;
+    }
+    let f = k as f64 / n as f64;
+    [f * d[0], f * d[1]]
 }
 
 /// Run an episode in `world` (already reset) until it is done (goal reached, exploration

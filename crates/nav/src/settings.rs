@@ -108,6 +108,14 @@ pub struct NavSettings {
     /// the current one.
     #[serde(default)]
     pub progress_memory_includes_current: bool,
+    /// Beyond the paper: the executed motion is cut to its longest prefix, in the `substeps`
+    /// sub-steps the simulator moves in, along which the robot's disc covers only cells the
+    /// belief map knows to be free (unknown cells count as obstacles). The belief map only ever
+    /// holds true values, so such a step cannot collide; the appraisals alone do not guarantee
+    /// it (they see the map along a few sampled beams at the predicted states). Default `false`
+    /// (the motion as planned, the paper).
+    #[serde(default)]
+    pub safe_steps: bool,
     /// docs/reference-notes.md Corrections 5: the reference's slice of past states starts at a
     /// negative index at decisions `t = 3` and `t = 4` and comes out empty, so progress is 1
     /// there; with this option progress remembers nothing at those two decisions. Default
@@ -200,6 +208,7 @@ impl NavSettings {
             substeps: 50,
             frontier: None,
             progress_memory_includes_current: false,
+            safe_steps: false,
             progress_reference_slice: false,
         }
     }

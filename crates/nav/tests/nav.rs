@@ -251,3 +251,52 @@ fn warm_started_episode_is_warm_and_the_same_on_one_and_two_threads() {
     assert_ne!(path, cold_path, "warm start changed nothing");
     assert_eq!(run(&settings, 2), (path, warm));
 }
+
+/// `safe_steps`: a motion cut by `safe_prefix` never collides, however it was planned, while the
+/// same motions uncut do; a motion through known free space is not cut.
+#[test]
+fn safe_prefixes_never_collide_and_leave_clear_motions_alone() {
+    use appraise_nav::safe_prefix;
+    use rand::RngExt;
+    // A 6 m x 4 m room with a wall across half of it at x = 3 m.
+    let mut g = room(6, 4);
+    for iy in 0..60 {
+        g.set(75, iy, OCCUPIED);
+    }
+    let settings = NavSettings::paper_goal_seeking();
+    let mut wc = settings.world_config();
+    wc.robot_radius = 0.2;
+    wc.lidar_range = 2.0;
+    let mut rng = stream_rng(5, 0);
+    let (mut plain_collisions, mut cut) = (0, 0);
+    for i in 0..150 {
+        let start = [rng.random_range(0.3..5.7), rng.random_range(0.3..3.7)];
+        let Ok(world) = World::new(g.clone(), wc.clone(), start, None, i) else {
+            continue;
+        };
+        if world.start() != start {
+            continue; // the start collided and was redrawn
+        }
+        let action = [rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0)];
+        let safe = safe_prefix(world.belief(), start, action, wc.robot_radius, wc.substeps);
+        let mut w = world.clone();
+        assert!(
+            !w.step(safe).collided,
+            "{start:?} + {safe:?} (cut from {action:?}) collided"
+        );
+        let mut w = world.clone();
+        plain_collisions += usize::from(w.step(action).collided);
+        cut += usize::from(safe != action);
+    }
+    assert!(plain_collisions >= 10, "only {plain_collisions} uncut motions collided");
+    assert!(cut >= plain_collisions);
+    // In the open, known part of the room a short motion is left as planned.
+    let world = World::new(g.clone(), wc.clone(), [1.5, 2.0], None, 1).unwrap();
+    assert_eq!(
+        safe_prefix(world.belief(), [1.5, 2.0], [0.4, -0.3], 0.2, 50),
+        [0.4, -0.3]
+    );
+    // Straight into the wall: cut, and the cut motion stops short of it.
+    let cut = safe_prefix(world.belief(), [1.5, 2.0], [2.0, -1.5], 0.2, 50);
+    assert!(cut[0] > 0.0 && cut[0] < 2.0 && cut[1] < 0.0, "{cut:?}");
+}
