@@ -331,7 +331,12 @@ fn binary_renders_repeats_with_an_overlay_and_names_a_bad_overlay() {
     let run = |overlay: &Path, out: &Path| {
         Command::new(exe)
             .args(["--config", cfg_path.to_str().unwrap(), "--count", "1"])
-            .args(["--quiet", "--render", "--overlay", overlay.to_str().unwrap()])
+            .args([
+                "--quiet",
+                "--render",
+                "--overlay",
+                overlay.to_str().unwrap(),
+            ])
             .args(["--out", out.to_str().unwrap()])
             .output()
             .unwrap()
@@ -342,7 +347,10 @@ fn binary_renders_repeats_with_an_overlay_and_names_a_bad_overlay() {
     assert_eq!(o.status.code(), Some(2));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("bad.csv") && e.contains("`x_m`"), "{e}");
-    assert!(!dir.path().join("none").exists(), "nothing run with a bad overlay");
+    assert!(
+        !dir.path().join("none").exists(),
+        "nothing run with a bad overlay"
+    );
 
     let good = dir.path().join("good.csv");
     std::fs::write(&good, "decision,x_m,y_m\n0,1.0,1.0\n1,1.5,1.2\n").unwrap();

@@ -175,14 +175,16 @@ fn unseen_as_walls_closes_the_reference_runs_unseen_patch() {
     use appraise_gridworld::{OCCUPIED, UNKNOWN};
     let dir = repo().join("configs/exploration");
     let (mut rr, base, _) = load_explore(Some(&dir.join("reference-run.json"))).unwrap();
-    assert!(!rr.unseen_as_walls, "the shipped study keeps the map as recorded");
+    assert!(
+        !rr.unseen_as_walls,
+        "the shipped study keeps the map as recorded"
+    );
     let plans = plan_list(&rr, &base).unwrap();
     let as_is = appraise_experiments::explore::load_plan(&rr, &plans[0]).unwrap();
     rr.unseen_as_walls = true;
     let walled = appraise_experiments::explore::load_plan(&rr, &plans[0]).unwrap();
-    let count = |g: &appraise_gridworld::OccupancyGrid, v: f32| {
-        g.cells.iter().filter(|&&c| c == v).count()
-    };
+    let count =
+        |g: &appraise_gridworld::OccupancyGrid, v: f32| g.cells.iter().filter(|&&c| c == v).count();
     assert!(count(&as_is.grid, UNKNOWN) > 0);
     assert_eq!(count(&walled.grid, UNKNOWN), 0);
     assert_eq!(

@@ -141,7 +141,12 @@ impl<'m> LidarPerception<'m> {
             counts
                 .iter()
                 .map(|&n| {
-                    acc += u / k + if total > 0.0 { (1.0 - u) * n / total } else { 0.0 };
+                    acc += u / k
+                        + if total > 0.0 {
+                            (1.0 - u) * n / total
+                        } else {
+                            0.0
+                        };
                     acc
                 })
                 .collect()
@@ -627,7 +632,10 @@ mod informative_beam_tests {
             },
         )));
         assert!(all_in(&focused, 7));
-        assert!(!all_in(&lidar(&g), 7), "the paper's uniform draw looks everywhere");
+        assert!(
+            !all_in(&lidar(&g), 7),
+            "the paper's uniform draw looks everywhere"
+        );
         // Uniform share 1 is the uniform draw again (other random numbers, same distribution).
         let uniform = lidar(&g).with_informative_beams(Some((
             FROM,

@@ -288,7 +288,10 @@ fn safe_prefixes_never_collide_and_leave_clear_motions_alone() {
         plain_collisions += usize::from(w.step(action).collided);
         cut += usize::from(safe != action);
     }
-    assert!(plain_collisions >= 10, "only {plain_collisions} uncut motions collided");
+    assert!(
+        plain_collisions >= 10,
+        "only {plain_collisions} uncut motions collided"
+    );
     assert!(cut >= plain_collisions);
     // In the open, known part of the room a short motion is left as planned.
     let world = World::new(g.clone(), wc.clone(), [1.5, 2.0], None, 1).unwrap();

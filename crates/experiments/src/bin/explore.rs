@@ -233,7 +233,11 @@ fn render_all(
         let mut scene = Scene::new()
             .truth(&plan.grid)
             .start(runs[0].start)
-            .title(format!("{}: {}", p.id, legend.join(", ")));
+            .title(format!(
+                "{}: {}",
+                p.id.get(..8).unwrap_or(&p.id),
+                legend.join(", ")
+            ));
         for (i, m) in cfg.methods.iter().enumerate() {
             if let Some(r) = runs.iter().find(|r| r.method == m.name) {
                 let c = PALETTE[i % PALETTE.len()];
@@ -334,13 +338,20 @@ fn render_repeats(
                 .zip(["blue", "orange", "green"])
                 .map(|(r, c)| format!("{c} {:.0} %", 100.0 * r.final_explored()))
                 .collect();
-            let mut scene = Scene::new().truth(&plan.grid).start(pick[0].start).title(format!(
-                "{}, {} runs, 10/50/90th pct: {}{}",
-                m.name,
-                runs.len(),
-                legend.join(", "),
-                if overlay.is_some() { "; red: overlay" } else { "" }
-            ));
+            let mut scene = Scene::new()
+                .truth(&plan.grid)
+                .start(pick[0].start)
+                .title(format!(
+                    "{}, {} runs, 10/50/90th pct: {}{}",
+                    m.name,
+                    runs.len(),
+                    legend.join(", "),
+                    if overlay.is_some() {
+                        "; red: overlay"
+                    } else {
+                        ""
+                    }
+                ));
             if let Some(o) = overlay {
                 let c = PALETTE[0];
                 scene = scene.trajectory_colored(o, Rgb(c.0, c.1, c.2));
@@ -351,7 +362,13 @@ fn render_repeats(
             }
             let file: String = format!("{base}-{}", m.name)
                 .chars()
-                .map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' })
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                        c
+                    } else {
+                        '_'
+                    }
+                })
                 .collect();
             render_png(&scene, dir.join(format!("{file}.png")))
                 .with_context(|| format!("rendering plan {base}, method {}", m.name))?;
