@@ -308,6 +308,18 @@ impl GoalSearchConfig {
     }
 }
 
+/// The rectangle a grid covers, for messages: `x X0 .. X1, y Y0 .. Y1 m`.
+pub fn extent_of(spec: &appraise_gridworld::GridSpec) -> String {
+    let size = spec.size_m();
+    format!(
+        "x {:.2} .. {:.2}, y {:.2} .. {:.2} m",
+        spec.origin[0],
+        spec.origin[0] + size[0],
+        spec.origin[1],
+        spec.origin[1] + size[1]
+    )
+}
+
 /// Check scenario `i` against its loaded map `grid`: the start must be collision-free for the
 /// robot (a start given in the config is never replaced by a random one), and the goal inside
 /// the map and reachable from the start at the robot's radius (some configuration-space cell
@@ -323,15 +335,7 @@ pub fn check_scenario_on_map(
     let settings = cfg.scenario_settings(s);
     let r = settings.robot.radius;
     let spec = grid.spec;
-    let size = spec.size_m();
-    let extent = format!(
-        "the map `{}` spans x {:.2} .. {:.2}, y {:.2} .. {:.2} m",
-        s.map,
-        spec.origin[0],
-        spec.origin[0] + size[0],
-        spec.origin[1],
-        spec.origin[1] + size[1]
-    );
+    let extent = format!("the map `{}` spans {}", s.map, extent_of(&spec));
     let at = |field: &str| {
         format!(
             "{source}: field `scenarios[{i}].{field}` (scenario {})",

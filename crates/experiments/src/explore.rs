@@ -549,14 +549,10 @@ pub fn shared_start(cfg: &ExploreConfig, plan: &LoadedPlan) -> Result<[f64; 2]> 
         let r = cfg.max_radius();
         let spec = plan.grid.spec;
         if !spec.contains(st) {
-            let size = spec.size_m();
             bail!(
-                "field `start`: {st:?} is outside plan {} (it spans x {:.2} .. {:.2}, y {:.2} .. {:.2} m)",
+                "field `start`: {st:?} is outside plan {} (it spans {})",
                 plan.id,
-                spec.origin[0],
-                spec.origin[0] + size[0],
-                spec.origin[1],
-                spec.origin[1] + size[1]
+                crate::config::extent_of(&spec)
             );
         }
         if appraise_gridworld::disc_collides(&plan.grid, st, r) {

@@ -359,7 +359,7 @@ mod frontier_tests {
     use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
 
     /// A known 2 m x 2 m room walled on three sides, open to unknown space at x >= 2 m.
-    fn room() -> OccupancyGrid {
+    pub(super) fn room() -> OccupancyGrid {
         let spec = GridSpec {
             width: 100,
             height: 50,
@@ -376,7 +376,7 @@ mod frontier_tests {
         g
     }
 
-    fn lidar(g: &OccupancyGrid) -> LidarPerception<'_> {
+    pub(super) fn lidar(g: &OccupancyGrid) -> LidarPerception<'_> {
         LidarPerception::new(
             g,
             360,
@@ -565,45 +565,9 @@ mod reference_reading_tests {
 
 #[cfg(test)]
 mod informative_beam_tests {
+    use super::frontier_tests::{lidar, room};
     use super::*;
-    use appraise_gridworld::{FREE, GridSpec, OCCUPIED, UNKNOWN};
-    use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
     use appraise_idiom::{AppraisalParams, information_gain, stream_rng};
-
-    /// A known 2 m x 2 m room walled on three sides, open to unknown space at x >= 2 m.
-    fn room() -> OccupancyGrid {
-        let spec = GridSpec {
-            width: 100,
-            height: 50,
-            resolution: 25.0,
-            origin: [0.0, 0.0],
-        };
-        let mut g = OccupancyGrid::filled(spec, UNKNOWN);
-        for iy in 0..50 {
-            for ix in 0..50 {
-                let wall = ix < 3 || !(3..47).contains(&iy);
-                g.set(ix, iy, if wall { OCCUPIED } else { FREE });
-            }
-        }
-        g
-    }
-
-    fn lidar(g: &OccupancyGrid) -> LidarPerception<'_> {
-        LidarPerception::new(
-            g,
-            360,
-            RangeLikelihood {
-                range: 2.0,
-                sigma_hit: 0.1,
-                p_hit: 0.99999,
-                p_rand: 1e-5,
-            },
-            LogisticIndicator {
-                scale: 500.0,
-                d_min: 0.2,
-            },
-        )
-    }
 
     const FROM: [f64; 2] = [0.5, 1.0];
 
