@@ -271,7 +271,7 @@ fn safe_prefixes_never_collide_and_leave_clear_motions_alone() {
     let (mut plain_collisions, mut cut) = (0, 0);
     for i in 0..150 {
         let start = [rng.random_range(0.3..5.7), rng.random_range(0.3..3.7)];
-        let Ok(world) = World::new(g.clone(), wc.clone(), start, None, i) else {
+        let Ok(world) = World::new(g.clone(), wc, start, None, i) else {
             continue;
         };
         if world.start() != start {
@@ -294,7 +294,7 @@ fn safe_prefixes_never_collide_and_leave_clear_motions_alone() {
     );
     assert!(cut >= plain_collisions);
     // In the open, known part of the room a short motion is left as planned.
-    let world = World::new(g.clone(), wc.clone(), [1.5, 2.0], None, 1).unwrap();
+    let world = World::new(g.clone(), wc, [1.5, 2.0], None, 1).unwrap();
     assert_eq!(
         safe_prefix(world.belief(), [1.5, 2.0], [0.4, -0.3], 0.2, 50),
         [0.4, -0.3]

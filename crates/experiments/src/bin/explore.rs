@@ -44,9 +44,9 @@ struct Cli {
     /// counted from 0, is in shard i mod N + 1).
     #[arg(long)]
     shard: Option<String>,
-    /// Also draw every plan's trajectories (PNG and SVG under OUT/trajectories/). With `repeats`
-    /// > 1: one picture per plan and method, with the runs at the 10th, 50th and 90th percentile
-    /// of explored area (blue, orange, green).
+    /// Also draw every plan's trajectories (PNG and SVG under OUT/trajectories/). With more than
+    /// one repeat: one picture per plan and method, with the runs at the 10th, 50th and 90th
+    /// percentile of explored area (blue, orange, green).
     #[arg(long)]
     render: bool,
     /// With --render: draw this trajectory too, in black (red in the pictures of repeats; a CSV file with columns `x_m` and `y_m`,
