@@ -123,6 +123,23 @@ fn runs_resume_and_do_not_depend_on_the_thread_count() {
     assert!(st.success());
     assert_eq!(lines(&out1.join("runs.jsonl")).len(), 4);
 
+    // A config.json written before an option existed (here `safe_steps`, off by default) is
+    // the same configuration: the rerun resumes instead of refusing the directory.
+    let stored = out1.join("config.json");
+    let mut old: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&stored).unwrap()).unwrap();
+    assert!(
+        old["settings"]
+            .as_object_mut()
+            .unwrap()
+            .remove("safe_steps")
+            .is_some()
+    );
+    std::fs::write(&stored, serde_json::to_string_pretty(&old).unwrap()).unwrap();
+    let o = run(&cfg, &out1, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(lines(&out1.join("runs.jsonl")).len(), 4);
+
     // Another configuration into the same directory is refused, not mixed in.
     let other = tiny_config(&dir.join("other"), 3, 7);
     let out = run(&other, &out1, &[]);

@@ -178,14 +178,15 @@ fn run() -> Result<ExitCode> {
     // (the number of runs may grow or shrink: run k's seed does not depend on it).
     let stored = out.join("config.json");
     if stored.exists() {
-        let without_runs = |mut v: serde_json::Value| {
-            if let Some(o) = v.as_object_mut() {
-                o.remove("runs");
-            }
-            v
-        };
-        let before: serde_json::Value = appraise_experiments::config::read_json(&stored)?;
-        if without_runs(before) != without_runs(serde_json::to_value(&cfg)?) {
+        // Compared as configurations, not as text: a field added later with its default (an
+        // option that is off) reads back from an older config.json as that default. The
+        // current one goes through JSON text too (floats as written).
+        let mut before: appraise_experiments::config::GoalSearchConfig =
+            appraise_experiments::config::read_json(&stored)?;
+        let now: appraise_experiments::config::GoalSearchConfig =
+            serde_json::from_str(&serde_json::to_string(&cfg)?)?;
+        before.runs = now.runs;
+        if before != now {
             bail!(
                 "{}: this output directory holds runs of a different configuration; use another --out or remove it",
                 stored.display()
