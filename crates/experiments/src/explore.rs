@@ -5,9 +5,10 @@
 //!
 //! ## Determinism
 //!
-//! Every floor plan gets one collision-free start shared by all methods: a [`World`] built with
-//! the largest robot radius of the configured methods and a colliding start draws it from
-//! `derive_seed(seed, name_stream(plan id))`. Run `(plan, method)` uses the episode seed
+//! Every floor plan gets one collision-free start shared by all methods: the configured `start`,
+//! or else a [`World`] built with the largest robot radius of the configured methods and a
+//! colliding start draws it from `derive_seed(seed, name_stream(plan id))`. With `repeats` the
+//! plan ids carry the repeat (`ID#K`), so every repeat has its own episode seeds. Run `(plan, method)` uses the episode seed
 //! [`run_seed`]. Results are written in completion order, but summaries are computed in plan-list
 //! order, so the same configuration gives the same numbers on any thread count (apart from the
 //! measured wall times).
