@@ -170,11 +170,26 @@ pub struct DirLock {
     _dir: File,
 }
 
+/// How long [`lock_dir`] waits for a lock that is held before it reports another process.
+pub const LOCK_PATIENCE: std::time::Duration = std::time::Duration::from_secs(2);
+
 /// Lock `dir` (which must exist) for this process; another process holding it is an error
 /// naming the directory.
+///
+/// A lock that is busy is tried again for [`LOCK_PATIENCE`] before that error: a child process
+/// that this process forks shares the lock's open file until the child `exec`s, so a lock just
+/// released can look held for that moment (seen in the tests, which spawn the binaries from
+/// several threads, on a loaded machine). A process that really writes into the directory holds
+/// it for its whole run.
 pub fn lock_dir(dir: &Path) -> Result<DirLock> {
     let f = File::open(dir).with_context(|| format!("{}: cannot open to lock", dir.display()))?;
-    match f.try_lock() {
+    let since = std::time::Instant::now();
+    let mut busy = f.try_lock();
+    while matches!(busy, Err(fs::TryLockError::WouldBlock)) && since.elapsed() < LOCK_PATIENCE {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        busy = f.try_lock();
+    }
+    match busy {
         Ok(()) => Ok(DirLock { _dir: f }),
         Err(fs::TryLockError::WouldBlock) => bail!(
             "{}: another process is writing results into this directory (it holds its lock): wait for it to finish or use another --out",
