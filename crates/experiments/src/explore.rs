@@ -373,6 +373,15 @@ pub fn plan_list(cfg: &ExploreConfig, base: &Path) -> Result<Vec<PlanRef>> {
     Ok(out)
 }
 
+/// The plan a plan-list entry (or a record's `plan`) repeats: `ID` of `ID#K` when the
+/// configuration has `repeats` > 1, else the id itself.
+pub fn repeated_plan<'a>(cfg: &ExploreConfig, id: &'a str) -> &'a str {
+    match id.rsplit_once('#') {
+        Some((base, _)) if cfg.repeats > 1 => base,
+        _ => id,
+    }
+}
+
 /// Load or generate one plan.
 pub fn load_plan(cfg: &ExploreConfig, plan: &PlanRef) -> Result<LoadedPlan> {
     let opts = RasterOptions {
@@ -947,11 +956,7 @@ pub fn run_study(cfg: &ExploreConfig, plans: &[PlanRef], opts: &RunOptions) -> R
     if cfg.start.is_some() {
         let mut checked = BTreeSet::new();
         for p in plans {
-            let base = match (cfg.repeats > 1, p.id.rsplit_once('#')) {
-                (true, Some((b, _))) => b,
-                _ => p.id.as_str(),
-            };
-            if checked.insert(base.to_string()) {
+            if checked.insert(repeated_plan(cfg, &p.id)) {
                 shared_start(cfg, &load_plan(cfg, p)?)?;
             }
         }

@@ -4,7 +4,7 @@
 use anyhow::{Context, Result, bail};
 use appraise_experiments::explore::{
     ExploreConfig, MAX_PLANS, PlanRef, PlanSource, RunOptions, RunRecord, Shard, load_explore,
-    load_plan, merge, plan_list, run_study, table_md,
+    load_plan, merge, plan_list, repeated_plan, run_study, table_md,
 };
 use appraise_experiments::plot::PALETTE;
 use appraise_gridworld::{Rgb, Scene, render_png, render_svg};
@@ -312,7 +312,7 @@ fn render_repeats(
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let mut bases: Vec<(&str, &PlanRef)> = Vec::new();
     for p in plans {
-        let base = p.id.rsplit_once('#').map(|(b, _)| b).unwrap_or(&p.id);
+        let base = repeated_plan(cfg, &p.id);
         if !bases.iter().any(|(b, _)| *b == base) {
             bases.push((base, p));
         }
@@ -323,7 +323,7 @@ fn render_repeats(
             let mut runs: Vec<&RunRecord> = records
                 .iter()
                 .filter(|r| r.method == m.name)
-                .filter(|r| r.plan.rsplit_once('#').map(|(b, _)| b) == Some(base))
+                .filter(|r| repeated_plan(cfg, &r.plan) == base)
                 .collect();
             if runs.is_empty() {
                 continue;
