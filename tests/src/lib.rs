@@ -4,7 +4,12 @@
 
 use std::path::{Path, PathBuf};
 
-/// The workspace root.
+/// The workspace root, or the tree named by the environment variable `APPRAISE_TREE` when it is
+/// set: that runs these checks on another checkout (e.g. a revision before a fix, to show a test
+/// failing there; docs/TESTING.md).
 pub fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    match std::env::var_os("APPRAISE_TREE") {
+        Some(t) => PathBuf::from(t),
+        None => Path::new(env!("CARGO_MANIFEST_DIR")).join(".."),
+    }
 }

@@ -7,7 +7,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_goal-search"))
+    Command::new(common::exe(
+        "goal-search",
+        env!("CARGO_BIN_EXE_goal-search"),
+    ))
 }
 
 fn tmp(name: &str) -> PathBuf {

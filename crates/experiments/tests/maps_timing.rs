@@ -10,7 +10,7 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn maps(args: &[&Path]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maps"))
+    Command::new(common::exe("maps", env!("CARGO_BIN_EXE_maps")))
         .args(args)
         .output()
         .unwrap()
@@ -87,7 +87,7 @@ fn maps_generate_check_render_and_convert_round_trip() {
 #[test]
 fn timing_writes_the_figure_7_split_as_json_table_and_chart() {
     let d = tmp("timing");
-    let o = Command::new(env!("CARGO_BIN_EXE_timing"))
+    let o = Command::new(common::exe("timing", env!("CARGO_BIN_EXE_timing")))
         .args(["--decisions", "3", "--threads", "2", "--out"])
         .arg(&d)
         .output()

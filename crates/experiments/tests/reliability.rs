@@ -17,15 +17,18 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn gs() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_goal-search"))
+    Command::new(common::exe(
+        "goal-search",
+        env!("CARGO_BIN_EXE_goal-search"),
+    ))
 }
 
 fn ex() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_explore"))
+    Command::new(common::exe("explore", env!("CARGO_BIN_EXE_explore")))
 }
 
 fn maps() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_maps"))
+    Command::new(common::exe("maps", env!("CARGO_BIN_EXE_maps")))
 }
 
 fn stderr(o: &Output) -> String {

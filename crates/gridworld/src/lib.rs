@@ -78,7 +78,9 @@ pub use frontier::{
 pub use generator::{
     GeneratorOptions, generate_floor_plan, generate_plan_set, try_generate_floor_plan,
 };
-pub use grid::{CellClass, FREE, GridSpec, OCCUPIED, OccupancyGrid, UNKNOWN, traverse_ray};
+pub use grid::{
+    CellClass, FREE, FreeMask, GridSpec, OCCUPIED, OccupancyGrid, UNKNOWN, traverse_ray,
+};
 pub use render::{
     Rgb, Scene, Trajectory, render_png, render_png_bytes, render_svg, render_svg_string,
 };

@@ -1,7 +1,7 @@
 //! The lidar perception model on the robot's belief map.
 
 use appraise_gridworld::{
-    FrontierSearch, OccupancyGrid, disc_collides, nearest_frontier_path, traverse_ray,
+    FreeMask, FrontierSearch, OccupancyGrid, disc_collides, nearest_frontier_path, traverse_ray,
 };
 use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
 use appraise_idiom::{DecisionRng, PerceptionModel, Scalar, sample_distinct_indices};
@@ -30,6 +30,9 @@ pub struct LidarPerception<'m> {
     reading: BeamReading,
     /// Cumulative draw weights of the beams for information gain (None: uniform).
     information_weights: Option<Vec<f64>>,
+    /// The belief map's known-free cells, built at the first map sample: a map sample skips
+    /// them without reading the map (the same cells, samples and random draws).
+    free: std::sync::OnceLock<FreeMask>,
 }
 
 /// Beams for information gain drawn towards unknown cells (beyond the paper; see
@@ -99,6 +102,7 @@ impl<'m> LidarPerception<'m> {
             frontier: None,
             reading: BeamReading::default(),
             information_weights: None,
+            free: std::sync::OnceLock::new(),
         }
     }
 
@@ -224,12 +228,16 @@ impl PerceptionModel<2> for LidarPerception<'_> {
         let mut hit = None;
         let direction = self.directions[*ctx as usize];
         let wall = self.reading.wall_belief as f32;
+        let free = self.free.get_or_init(|| FreeMask::of(self.belief));
         traverse_ray(
             spec,
             [state[0], state[1]],
             direction,
             self.likelihood.range,
             |ix, iy, t| {
+                if free.is_free_i64(ix, iy) {
+                    return true;
+                }
                 let mut p = self.belief.get_i64(ix, iy);
                 if p <= 0.0 {
                     return true;
