@@ -270,50 +270,6 @@ impl OccupancyGrid {
     }
 }
 
-/// The cells of an [`OccupancyGrid`] whose value is `<= 0` (known free), one bit per cell
-/// (row-major, 64 cells per word): a read of the mask touches 1/32 of the memory of a read of the
-/// grid, so the cells along many beams stay in the first-level cache. Built once from a grid
-/// (e.g. once per decision from the belief map) and read-only afterwards; cells outside the grid
-/// are not free.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct FreeMask {
-    width: usize,
-    height: usize,
-    words: Vec<u64>,
-}
-
-impl FreeMask {
-    /// The mask of `grid`'s cells with value `<= 0`.
-    pub fn of(grid: &OccupancyGrid) -> Self {
-        let (width, height) = (grid.spec.width, grid.spec.height);
-        let words = grid
-            .cells
-            .chunks(64)
-            .map(|chunk| {
-                chunk
-                    .iter()
-                    .enumerate()
-                    .fold(0u64, |w, (b, &v)| w | (u64::from(v <= 0.0) << b))
-            })
-            .collect();
-        FreeMask {
-            width,
-            height,
-            words,
-        }
-    }
-
-    /// Whether the signed cell `(ix, iy)` lies in the grid and has value `<= 0`.
-    #[inline]
-    pub fn is_free_i64(&self, ix: i64, iy: i64) -> bool {
-        if ix < 0 || iy < 0 || ix as usize >= self.width || iy as usize >= self.height {
-            return false;
-        }
-        let i = iy as usize * self.width + ix as usize;
-        (self.words[i >> 6] >> (i & 63)) & 1 == 1
-    }
-}
-
 /// Visits, in order, every grid cell that a ray crosses (Amanatides-Woo exact traversal).
 ///
 /// The ray starts at `origin` (metres) with heading `direction_rad` (0 along +x, counter-clockwise)
@@ -383,38 +339,5 @@ pub fn traverse_ray(
         if t > range {
             return;
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn free_mask_agrees_with_the_grid_inside_and_outside() {
-        // 67 x 13 cells: rows that do not start on a word boundary, and a partial last word.
-        let spec = GridSpec {
-            width: 67,
-            height: 13,
-            resolution: 10.0,
-            origin: [0.0, 0.0],
-        };
-        let mut g = OccupancyGrid::filled(spec, UNKNOWN);
-        let values = [FREE, UNKNOWN, OCCUPIED, -0.25, 0.3, 0.99, 0.0];
-        for iy in 0..13 {
-            for ix in 0..67 {
-                g.set(ix, iy, values[(ix * 7 + iy * 3) % values.len()]);
-            }
-        }
-        let mask = FreeMask::of(&g);
-        let mut free = 0;
-        for iy in -3i64..16 {
-            for ix in -3i64..70 {
-                let expect = g.spec.contains_cell(ix, iy) && g.get_i64(ix, iy) <= 0.0;
-                assert_eq!(mask.is_free_i64(ix, iy), expect, "cell ({ix}, {iy})");
-                free += usize::from(expect);
-            }
-        }
-        assert!(free > 200, "{free}");
     }
 }

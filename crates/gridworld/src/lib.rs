@@ -62,6 +62,7 @@
 pub mod connectivity;
 pub mod error;
 pub mod floorplan;
+pub mod free_space;
 pub mod frontier;
 pub mod generator;
 pub mod grid;
@@ -72,15 +73,14 @@ pub mod world;
 pub use connectivity::{ConfigSpace, disc_collides, reachable};
 pub use error::{GridError, Result};
 pub use floorplan::{BBox, FloorPlan, RasterOptions, load_floor_plan, save_floor_plan};
+pub use free_space::{FreeDistance, traverse_ray_skipping_free};
 pub use frontier::{
     FrontierPath, FrontierSearch, frontier_clusters, nearest_frontier_path, wall_distance,
 };
 pub use generator::{
     GeneratorOptions, generate_floor_plan, generate_plan_set, try_generate_floor_plan,
 };
-pub use grid::{
-    CellClass, FREE, FreeMask, GridSpec, OCCUPIED, OccupancyGrid, UNKNOWN, traverse_ray,
-};
+pub use grid::{CellClass, FREE, GridSpec, OCCUPIED, OccupancyGrid, UNKNOWN, traverse_ray};
 pub use render::{
     Rgb, Scene, Trajectory, render_png, render_png_bytes, render_svg, render_svg_string,
 };

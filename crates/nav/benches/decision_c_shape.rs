@@ -5,7 +5,11 @@
 //! decision with 200 SVI epochs (the beyond-the-paper budget). A fourth measures the first
 //! decision with `configs/goal_seeking/fast.json`'s budget (70 epochs at initial_lr 0.15), a fifth
 //! the second decision with warm-started inference (`svi.warm_start`: 200 epochs cold, then 40
-//! from the previous decision's guides; measured, not used by any config).
+//! from the previous decision's guides; measured, not used by any config). The `*_plain` and
+//! `*_skip_free` cases build the perception model afresh in every iteration, as an episode does
+//! each decision, with map samples stepping through every cell (`lidar.skip_free_space` false)
+//! or jumping over known-free ones (true, the default; the same decision), at 30 and 200 epochs;
+//! the two-impasse decision is timed both ways too.
 
 use appraise_affect::{
     AffectiveController, Controller, DecisionInput, ResponseConfig, SviEvaluator,
@@ -80,6 +84,41 @@ fn bench(c: &mut Criterion) {
         });
     }
 
+    // The perception built per decision, plain traversal against free-space skipping.
+    for (epochs, label) in [(30, ""), (200, "_200_epochs")] {
+        let mut svi = settings.svi.clone();
+        svi.epochs = epochs;
+        for skip in [false, true] {
+            let name = format!(
+                "decision_c_shape/first_decision_A1{label}_{}",
+                if skip { "skip_free" } else { "plain" }
+            );
+            c.bench_function(&name, |b| {
+                b.iter(|| {
+                    seed += 1;
+                    let perception = LidarPerception::new(
+                        world.belief(),
+                        settings.beams(),
+                        settings.range_likelihood(),
+                        settings.indicator(),
+                    )
+                    .with_focus(skip.then(|| (world.position(), 7.0)));
+                    let decision = DecisionModel {
+                        planning: &model,
+                        perception: &perception,
+                        params: &settings.appraisal,
+                        past_states: &[],
+                    };
+                    let evaluator = SviEvaluator::new(&decision, svi.clone()).unwrap();
+                    let mut controller =
+                        AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
+                    let input = DecisionInput { seed, ..input };
+                    pool.install(|| black_box(controller.decide(&input, &evaluator).action))
+                })
+            });
+        }
+    }
+
     // fast.json's budget.
     let mut svi70 = settings.svi.clone();
     (svi70.epochs, svi70.initial_lr) = (70, 0.15);
@@ -134,14 +173,21 @@ fn bench(c: &mut Criterion) {
         world.step([d.action.x, d.action.y]);
     }
     if let Some(((ctrl, w, hist), step)) = snapshot {
-        c.bench_function("decision_c_shape/two_impasses_A1_A2_A3", |b| {
-            b.iter(|| {
-                let mut ctrl = ctrl.clone();
-                pool.install(|| {
-                    black_box(appraise_nav::decide(&w, &settings, &mut ctrl, &hist, step))
+        let mut plain = settings.clone();
+        plain.lidar.skip_free_space = false;
+        for (name, settings) in [
+            ("decision_c_shape/two_impasses_A1_A2_A3", &settings),
+            ("decision_c_shape/two_impasses_A1_A2_A3_plain", &plain),
+        ] {
+            c.bench_function(name, |b| {
+                b.iter(|| {
+                    let mut ctrl = ctrl.clone();
+                    pool.install(|| {
+                        black_box(appraise_nav::decide(&w, settings, &mut ctrl, &hist, step))
+                    })
                 })
-            })
-        });
+            });
+        }
     }
 }
 

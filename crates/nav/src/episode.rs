@@ -131,12 +131,26 @@ fn lidar<'w>(world: &'w World, settings: &NavSettings) -> LidarPerception<'w> {
     )
     .with_frontier(settings.frontier_search())
     .with_reading(settings.beam_reading())
+    .with_focus(
+        settings
+            .lidar
+            .skip_free_space
+            .then(|| (world.position(), map_sample_reach(settings))),
+    )
     .with_informative_beams(
         settings
             .lidar
             .informative_beams
             .map(|ib| (world.position(), ib)),
     )
+}
+
+/// How far (per axis, metres) from the robot the map samples of a decision reach: the lidar
+/// range beyond the farthest predicted state (`horizon` steps of at most half the action support,
+/// and 1 m for the state noise and backtracking targets).
+fn map_sample_reach(settings: &NavSettings) -> f64 {
+    let step = settings.planning.a_support[0].max(settings.planning.a_support[1]) / 2.0;
+    settings.lidar.range + settings.svi.horizon as f64 * step + 1.0
 }
 
 fn goal(world: &World, settings: &NavSettings) -> Option<IsoGaussian<2>> {

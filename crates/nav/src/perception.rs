@@ -1,7 +1,8 @@
 //! The lidar perception model on the robot's belief map.
 
 use appraise_gridworld::{
-    FreeMask, FrontierSearch, OccupancyGrid, disc_collides, nearest_frontier_path, traverse_ray,
+    FreeDistance, FrontierSearch, OccupancyGrid, disc_collides, nearest_frontier_path,
+    traverse_ray, traverse_ray_skipping_free,
 };
 use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
 use appraise_idiom::{DecisionRng, PerceptionModel, Scalar, sample_distinct_indices};
@@ -30,9 +31,14 @@ pub struct LidarPerception<'m> {
     reading: BeamReading,
     /// Cumulative draw weights of the beams for information gain (None: uniform).
     information_weights: Option<Vec<f64>>,
-    /// The belief map's known-free cells, built at the first map sample: a map sample skips
-    /// them without reading the map (the same cells, samples and random draws).
-    free: std::sync::OnceLock<FreeMask>,
+    /// `(sin, cos)` of each beam direction.
+    sin_cos: Vec<(f64, f64)>,
+    /// Where the map samples of a decision lie: centre and radius (metres) of the window of
+    /// `free` (None: map samples step through every cell).
+    focus: Option<([f64; 2], f64)>,
+    /// The belief map's free space within `focus`, built at the first map sample: map samples
+    /// jump over known-free cells (the same cells, samples and random draws).
+    free: std::sync::OnceLock<FreeDistance>,
 }
 
 /// Beams for information gain drawn towards unknown cells (beyond the paper; see
@@ -91,12 +97,15 @@ impl<'m> LidarPerception<'m> {
         indicator: LogisticIndicator,
     ) -> Self {
         let beams = beams.max(1);
-        let directions = (0..beams)
+        let directions: Vec<f64> = (0..beams)
             .map(|k| k as f64 * std::f64::consts::TAU / beams as f64)
             .collect();
+        let sin_cos = directions.iter().map(|d| d.sin_cos()).collect();
         Self {
             belief,
             directions,
+            sin_cos,
+            focus: None,
             likelihood,
             indicator,
             frontier: None,
@@ -104,6 +113,17 @@ impl<'m> LidarPerception<'m> {
             information_weights: None,
             free: std::sync::OnceLock::new(),
         }
+    }
+
+    /// The same perception with its map samples expected within `radius` metres (per axis) of
+    /// `centre` (the reach of the predicted states plus the lidar range): map samples jump over
+    /// the known-free cells there ([`traverse_ray_skipping_free`]) instead of stepping through
+    /// each. Only the speed depends on it; samples from elsewhere read every cell. `None` (the
+    /// default) is the plain traversal.
+    pub fn with_focus(mut self, focus: Option<([f64; 2], f64)>) -> Self {
+        self.focus = focus;
+        self.free = std::sync::OnceLock::new();
+        self
     }
 
     /// The same perception drawing the beams of information gain towards unknown cells as seen
@@ -226,37 +246,36 @@ impl PerceptionModel<2> for LidarPerception<'_> {
     ) -> Option<[f64; 2]> {
         let spec = &self.belief.spec;
         let mut hit = None;
-        let direction = self.directions[*ctx as usize];
+        let (sin, cos) = self.sin_cos[*ctx as usize];
         let wall = self.reading.wall_belief as f32;
-        let free = self.free.get_or_init(|| FreeMask::of(self.belief));
-        traverse_ray(
-            spec,
-            [state[0], state[1]],
-            direction,
-            self.likelihood.range,
-            |ix, iy, t| {
-                if free.is_free_i64(ix, iy) {
-                    return true;
-                }
-                let mut p = self.belief.get_i64(ix, iy);
-                if p <= 0.0 {
-                    return true;
-                }
-                if p >= 1.0 {
-                    p = wall;
-                }
-                if p >= 1.0 || rng.random::<f32>() < p {
-                    hit = Some(if self.reading.distance_to_cell_entry {
-                        let (s, c) = direction.sin_cos();
-                        [state[0] + t * c, state[1] + t * s]
-                    } else {
-                        spec.cell_center_i64(ix, iy)
-                    });
-                    return false;
-                }
-                true
-            },
-        );
+        let visit = |ix: i64, iy: i64, t: f64| {
+            let mut p = self.belief.get_i64(ix, iy);
+            if p <= 0.0 {
+                return true;
+            }
+            if p >= 1.0 {
+                p = wall;
+            }
+            if p >= 1.0 || rng.random::<f32>() < p {
+                hit = Some(if self.reading.distance_to_cell_entry {
+                    [state[0] + t * cos, state[1] + t * sin]
+                } else {
+                    spec.cell_center_i64(ix, iy)
+                });
+                return false;
+            }
+            true
+        };
+        let origin = [state[0], state[1]];
+        let range = self.likelihood.range;
+        if self.focus.is_some() {
+            let free = self
+                .free
+                .get_or_init(|| FreeDistance::of(self.belief, self.focus));
+            traverse_ray_skipping_free(spec, origin, (sin, cos), range, free, visit);
+        } else {
+            traverse_ray(spec, origin, self.directions[*ctx as usize], range, visit);
+        }
         hit
     }
 

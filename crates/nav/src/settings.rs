@@ -55,10 +55,20 @@ pub struct LidarSettings {
     /// vanishing when none of the few beams faces it. Default `null` (uniform, the paper).
     #[serde(default)]
     pub informative_beams: Option<crate::InformativeBeams>,
+    /// Map samples jump over the belief map's known-free cells around the robot
+    /// ([`appraise_gridworld::traverse_ray_skipping_free`]) instead of stepping through each.
+    /// Only the speed depends on it: the cells met, the samples and the random draws are the
+    /// same (`false` is the plain traversal, kept to measure the difference). Default `true`.
+    #[serde(default = "yes")]
+    pub skip_free_space: bool,
 }
 
 fn one() -> f64 {
     1.0
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// The robot.
@@ -196,6 +206,7 @@ impl NavSettings {
                 distance_to_cell_entry: false,
                 wall_belief: 1.0,
                 informative_beams: None,
+                skip_free_space: true,
             },
             robot: RobotSettings {
                 radius: 0.35,

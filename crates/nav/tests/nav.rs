@@ -303,3 +303,83 @@ fn safe_prefixes_never_collide_and_leave_clear_motions_alone() {
     let cut = safe_prefix(world.belief(), [1.5, 2.0], [2.0, -1.5], 0.2, 50);
     assert!(cut[0] > 0.0 && cut[0] < 2.0 && cut[1] < 0.0, "{cut:?}");
 }
+
+/// `lidar.skip_free_space`: map samples that jump over known-free cells give the same samples
+/// and leave the random stream where the plain traversal leaves it, for states inside and outside
+/// the focus window, with walls, unknown cells and uncertain walls (`wall_belief` < 1).
+#[test]
+fn map_samples_skipping_free_space_are_the_plain_samples() {
+    use rand::RngExt;
+    let mut g = room(8, 6);
+    for iy in 40..90 {
+        for ix in 60..75 {
+            g.set(ix, iy, UNKNOWN);
+        }
+        g.set(120, iy, OCCUPIED);
+        g.set(121, iy, 0.3);
+    }
+    let settings = NavSettings::paper_goal_seeking();
+    let mut reading = settings.beam_reading();
+    for (wall_belief, entry) in [(1.0, false), (0.99, true)] {
+        reading.wall_belief = wall_belief;
+        reading.distance_to_cell_entry = entry;
+        let plain =
+            LidarPerception::new(&g, 360, settings.range_likelihood(), settings.indicator())
+                .with_reading(reading);
+        let skip = plain.clone().with_focus(Some(([4.0, 3.0], 2.5)));
+        let mut pick = stream_rng(7, 7);
+        let mut hits = 0;
+        for k in 0..3000u64 {
+            let state = Vector2::new(pick.random::<f64>() * 8.0, pick.random::<f64>() * 6.0);
+            let ctx = pick.random_range(0..360u16);
+            let (mut r1, mut r2) = (stream_rng(k, 1), stream_rng(k, 1));
+            let a = plain.sample_memory(&ctx, &state, &mut r1);
+            let b = skip.sample_memory(&ctx, &state, &mut r2);
+            match (a, b) {
+                (Some(a), Some(b)) => {
+                    assert!((a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9);
+                    hits += 1;
+                }
+                (None, None) => {}
+                other => panic!("state {state:?} beam {ctx}: {other:?}"),
+            }
+            assert_eq!(r1.random::<u64>(), r2.random::<u64>(), "random stream");
+        }
+        assert!(hits > 500, "{hits}");
+    }
+}
+
+/// The option changes nothing but speed: the same episode both ways.
+#[test]
+fn an_episode_is_the_same_with_and_without_free_space_skipping() {
+    let mut settings = NavSettings::paper_goal_seeking();
+    settings.t_max = 8;
+    let run = |skip: bool| {
+        let mut settings = settings.clone();
+        settings.lidar.skip_free_space = skip;
+        let mut world = World::new(
+            room(6, 4),
+            settings.world_config(),
+            [1.0, 1.0],
+            Some([5.0, 3.0]),
+            1,
+        )
+        .unwrap();
+        let mut controller = settings.controller.build::<2, 2>().unwrap();
+        let mut appraised = Vec::new();
+        run_episode(&mut world, &settings, controller.as_mut(), 5, |r| {
+            for e in &r.decision.evaluations {
+                appraised.push((
+                    e.mechanism.clone(),
+                    e.expected,
+                    e.final_loss,
+                    e.guide.clone(),
+                ));
+            }
+        });
+        (world.trajectory().to_vec(), appraised)
+    };
+    let (with, without) = (run(true), run(false));
+    assert_eq!(with.0.len(), 9);
+    assert_eq!(with, without);
+}

@@ -87,3 +87,114 @@ fn traversal_stops_when_asked_and_at_the_range() {
     });
     assert!(m < 200);
 }
+
+/// A grid of free rooms with random walls and unknown patches.
+fn rooms(seed: u64) -> appraise_gridworld::OccupancyGrid {
+    use appraise_gridworld::{FREE, OCCUPIED, OccupancyGrid, UNKNOWN};
+    let spec = GridSpec {
+        width: 90,
+        height: 70,
+        resolution: 25.0,
+        origin: [-0.4, 1.3],
+    };
+    let mut g = OccupancyGrid::filled(spec, FREE);
+    let mut x = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407)
+        | 1;
+    let mut next = move |n: u64| {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x % n
+    };
+    for _ in 0..12 {
+        let (cx, cy) = (next(90) as usize, next(70) as usize);
+        let (w, h) = (1 + next(12) as usize, 1 + next(12) as usize);
+        let v = [OCCUPIED, UNKNOWN, 0.3][next(3) as usize];
+        for iy in cy..(cy + h).min(70) {
+            for ix in cx..(cx + w).min(90) {
+                g.set(ix, iy, v);
+            }
+        }
+    }
+    g
+}
+
+#[test]
+fn free_distance_is_the_chebyshev_distance_to_the_nearest_cell_not_free() {
+    use appraise_gridworld::FreeDistance;
+    for seed in 0..4 {
+        let g = rooms(seed);
+        let (w, h) = (g.spec.width as i64, g.spec.height as i64);
+        for focus in [None, Some(([0.9, 2.1], 0.5))] {
+            let d = FreeDistance::of(&g, focus);
+            let (x0, y0, x1, y1) = match focus {
+                None => (0, 0, w, h),
+                Some((c, r)) => {
+                    let (cx, cy) = g.spec.cell_of(c);
+                    let rc = (r * 25.0f64).ceil() as i64;
+                    (cx - rc, cy - rc, cx + rc + 1, cy + rc + 1)
+                }
+            };
+            let not_free =
+                |x: i64, y: i64| x < x0 || y < y0 || x >= x1 || y >= y1 || g.get_i64(x, y) > 0.0;
+            for iy in -2..h + 2 {
+                for ix in -2..w + 2 {
+                    let want = if not_free(ix, iy) {
+                        0
+                    } else {
+                        (1..)
+                            .find(|&r: &i64| {
+                                (-r..=r).any(|dy| (-r..=r).any(|dx| not_free(ix + dx, iy + dy)))
+                            })
+                            .unwrap()
+                            .min(255) as u8
+                    };
+                    assert_eq!(
+                        d.get(ix, iy),
+                        want,
+                        "seed {seed} {focus:?} cell ({ix}, {iy})"
+                    );
+                }
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+    /// Skipping known-free cells visits exactly the other cells of the plain traversal, in order,
+    /// with the same entry distances (to rounding), and stops where it stops.
+    #[test]
+    fn skipping_free_cells_visits_the_other_cells_of_the_plain_traversal(
+        seed in 0u64..8, ox in -0.6f64..3.4, oy in 1.1f64..4.3,
+        a in 0.0f64..std::f64::consts::TAU, range in 0.0f64..3.0, stop_after in 0usize..6,
+        focused in any::<bool>()
+    ) {
+        use appraise_gridworld::{FreeDistance, traverse_ray_skipping_free};
+        let g = rooms(seed);
+        let free = FreeDistance::of(&g, focused.then_some(([1.5, 2.5], 1.0)));
+        let mut want = Vec::new();
+        traverse_ray(&g.spec, [ox, oy], a, range, |x, y, t| {
+            if g.get_i64(x, y) <= 0.0 {
+                return true;
+            }
+            want.push((x, y, t));
+            want.len() <= stop_after
+        });
+        let mut got = Vec::new();
+        traverse_ray_skipping_free(&g.spec, [ox, oy], a.sin_cos(), range, &free, |x, y, t| {
+            if g.get_i64(x, y) <= 0.0 {
+                return true;
+            }
+            got.push((x, y, t));
+            got.len() <= stop_after
+        });
+        prop_assert_eq!(got.len(), want.len(), "{:?} vs {:?}", got, want);
+        for (g, w) in got.iter().zip(&want) {
+            prop_assert_eq!((g.0, g.1), (w.0, w.1));
+            prop_assert!((g.2 - w.2).abs() < 1e-9, "{:?} vs {:?}", g, w);
+        }
+    }
+}
