@@ -198,3 +198,40 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_focus_outside_the_grid_or_degenerate_gives_an_empty_window() {
+    use appraise_gridworld::{FreeDistance, traverse_ray_skipping_free};
+    let g = rooms(3);
+    for focus in [
+        ([-50.0, -50.0], 1.0),
+        ([0.9, 2.1], f64::NAN),
+        ([0.9, 2.1], -1.0),
+        ([0.9, 2.1], f64::INFINITY),
+    ] {
+        let d = FreeDistance::of(&g, Some(focus));
+        let mut plain = Vec::new();
+        traverse_ray(&g.spec, [0.5, 2.0], 0.7, 2.0, |x, y, t| {
+            if g.get_i64(x, y) > 0.0 {
+                plain.push((x, y, t));
+            }
+            true
+        });
+        let mut skipping = Vec::new();
+        traverse_ray_skipping_free(&g.spec, [0.5, 2.0], 0.7f64.sin_cos(), 2.0, &d, |x, y, t| {
+            if g.get_i64(x, y) > 0.0 {
+                skipping.push((x, y, t));
+            }
+            true
+        });
+        assert_eq!(plain.len(), skipping.len(), "{focus:?}");
+        for (a, b) in plain.iter().zip(&skipping) {
+            assert_eq!((a.0, a.1), (b.0, b.1));
+            assert!((a.2 - b.2).abs() < 1e-9);
+        }
+    }
+    assert_eq!(
+        FreeDistance::of(&g, Some(([-50.0, -50.0], 1.0))).get(0, 0),
+        0
+    );
+}
