@@ -57,9 +57,11 @@ impl FreeDistance {
                 *v = (*v).min(w[0].min(w[1]).min(w[2]).saturating_add(1));
             }
         };
-        let run = |v: &mut u8, run: &mut u8| {
-            *run = (*v).min(run.saturating_add(1));
-            *v = *run;
+        // In u32, so that neither the minimum nor the increment branches (`run` never exceeds
+        // the cell's own value, at most 255).
+        let run = |v: &mut u8, run: &mut u32| {
+            *run = u32::from(*v).min(*run + 1);
+            *v = *run as u8;
         };
         for y in 1..=height {
             let (lo, hi) = p.split_at_mut(y * pw);
