@@ -4,7 +4,7 @@ use appraise_gridworld::{
     FREE, GridSpec, OCCUPIED, OccupancyGrid, RasterOptions, UNKNOWN, World, load_floor_plan,
 };
 use appraise_idiom::{PerceptionModel, stream_rng};
-use appraise_nav::{LidarPerception, NavSettings, run_episode};
+use appraise_nav::{EpisodeOutcome, LidarPerception, NavSettings, StepReport, run_episode};
 use nalgebra::Vector2;
 
 /// A walled room `w` x `h` metres at 25 cells per metre.
@@ -25,6 +25,29 @@ fn room(w: usize, h: usize) -> OccupancyGrid {
         g.set(spec.width - 1, iy, OCCUPIED);
     }
     g
+}
+
+/// One episode of `settings` in a walled `w` x `h` m room from (1, 1) m to `goal` (the world
+/// built with `world_seed`, the episode run with `seed`): the world's trajectory and the outcome.
+fn room_episode(
+    settings: &NavSettings,
+    (w, h): (usize, usize),
+    goal: [f64; 2],
+    world_seed: u64,
+    seed: u64,
+    observe: impl FnMut(&StepReport<'_>),
+) -> (Vec<[f64; 2]>, EpisodeOutcome) {
+    let mut world = World::new(
+        room(w, h),
+        settings.world_config(),
+        [1.0, 1.0],
+        Some(goal),
+        world_seed,
+    )
+    .unwrap();
+    let mut controller = settings.controller.build::<2, 2>().unwrap();
+    let out = run_episode(&mut world, settings, controller.as_mut(), seed, observe);
+    (world.trajectory().to_vec(), out)
 }
 
 #[test]
@@ -80,16 +103,7 @@ fn lidar_map_samples_hit_known_walls_and_sample_unknown_cells() {
 fn goal_seeking_reaches_the_goal_in_an_open_room_without_collisions() {
     let mut settings = NavSettings::paper_goal_seeking();
     settings.t_max = 60;
-    let mut world = World::new(
-        room(8, 5),
-        settings.world_config(),
-        [1.0, 1.0],
-        Some([7.0, 4.0]),
-        3,
-    )
-    .unwrap();
-    let mut controller = settings.controller.build::<2, 2>().unwrap();
-    let out = run_episode(&mut world, &settings, controller.as_mut(), 11, |_| {});
+    let (_, out) = room_episode(&settings, (8, 5), [7.0, 4.0], 3, 11, |_| {});
     assert!(
         out.reached_goal,
         "{} steps, {:.2} m",
@@ -110,18 +124,9 @@ fn same_seed_same_episode_on_one_and_two_threads() {
             .build()
             .unwrap();
         pool.install(|| {
-            let mut world = World::new(
-                room(6, 4),
-                settings.world_config(),
-                [1.0, 1.0],
-                Some([5.0, 3.0]),
-                1,
-            )
-            .unwrap();
-            let mut controller = settings.controller.build::<2, 2>().unwrap();
-            let out = run_episode(&mut world, &settings, controller.as_mut(), 5, |_| {});
+            let (path, out) = room_episode(&settings, (6, 4), [5.0, 3.0], 1, 5, |_| {});
             (
-                world.trajectory().to_vec(),
+                path,
                 out.trajectory
                     .iter()
                     .map(|s| s.mechanism.clone())
@@ -205,17 +210,8 @@ fn warm_started_episode_is_warm_and_the_same_on_one_and_two_threads() {
             .build()
             .unwrap();
         pool.install(|| {
-            let mut world = World::new(
-                room(6, 4),
-                settings.world_config(),
-                [1.0, 1.0],
-                Some([5.0, 3.0]),
-                1,
-            )
-            .unwrap();
-            let mut controller = settings.controller.build::<2, 2>().unwrap();
             let mut warm: Vec<Vec<(String, bool)>> = Vec::new();
-            run_episode(&mut world, settings, controller.as_mut(), 5, |r| {
+            let (path, _) = room_episode(settings, (6, 4), [5.0, 3.0], 1, 5, |r| {
                 warm.push(
                     r.decision
                         .evaluations
@@ -224,7 +220,7 @@ fn warm_started_episode_is_warm_and_the_same_on_one_and_two_threads() {
                         .collect(),
                 );
             });
-            (world.trajectory().to_vec(), warm)
+            (path, warm)
         })
     };
     let (cold_path, cold) = run(&settings, 1);
@@ -357,17 +353,8 @@ fn an_episode_is_the_same_with_and_without_free_space_skipping() {
     let run = |skip: bool| {
         let mut settings = settings.clone();
         settings.lidar.skip_free_space = skip;
-        let mut world = World::new(
-            room(6, 4),
-            settings.world_config(),
-            [1.0, 1.0],
-            Some([5.0, 3.0]),
-            1,
-        )
-        .unwrap();
-        let mut controller = settings.controller.build::<2, 2>().unwrap();
         let mut appraised = Vec::new();
-        run_episode(&mut world, &settings, controller.as_mut(), 5, |r| {
+        let (path, _) = room_episode(&settings, (6, 4), [5.0, 3.0], 1, 5, |r| {
             for e in &r.decision.evaluations {
                 appraised.push((
                     e.mechanism.clone(),
@@ -377,7 +364,7 @@ fn an_episode_is_the_same_with_and_without_free_space_skipping() {
                 ));
             }
         });
-        (world.trajectory().to_vec(), appraised)
+        (path, appraised)
     };
     let (with, without) = (run(true), run(false));
     assert_eq!(with.0.len(), 9);
