@@ -7,7 +7,7 @@
 //! over such cells. Both are exact: the skipped cells are free, and every other cell is visited
 //! in the same order, with the same entry distance up to rounding, as by `traverse_ray`.
 
-use crate::grid::{GridSpec, OccupancyGrid};
+use crate::grid::{Dda, GridSpec, OccupancyGrid, ray_in_cells};
 
 /// The Chebyshev distance, in cells and capped at 255, from each cell of a rectangular window of
 /// a grid to the nearest cell that is not known free (value `> 0`); cells outside the window, and
@@ -19,6 +19,7 @@ pub struct FreeDistance {
     y0: i64,
     width: usize,
     height: usize,
+    /// Row-major over the window with a border of one cell at 0 on every side.
     d: Vec<u8>,
 }
 
@@ -77,16 +78,12 @@ impl FreeDistance {
             let mut m = 0;
             r[1..=width].iter_mut().rev().for_each(|v| run(v, &mut m));
         }
-        let mut d = Vec::with_capacity(width * height);
-        for y in 1..=height {
-            d.extend_from_slice(&p[y * pw + 1..y * pw + 1 + width]);
-        }
         FreeDistance {
             x0,
             y0,
             width,
             height,
-            d,
+            d: p,
         }
     }
 
@@ -98,95 +95,7 @@ impl FreeDistance {
         if x < 0 || y < 0 || x as usize >= self.width || y as usize >= self.height {
             return 0;
         }
-        self.d[y as usize * self.width + x as usize]
-    }
-}
-
-/// `x.floor() as i64` without a library call (the same value for every finite `x` within
-/// `i64`'s range, and the same saturation beyond).
-#[inline]
-fn floor_i64(x: f64) -> i64 {
-    let i = x as i64;
-    if (i as f64) > x {
-        i.saturating_sub(1)
-    } else {
-        i
-    }
-}
-
-/// The state of an Amanatides-Woo traversal: the cell, and the ray parameters (in cells) at which
-/// the ray crosses the next x and y cell boundaries.
-struct Dda {
-    gx: f64,
-    gy: f64,
-    s: f64,
-    c: f64,
-    ix: i64,
-    iy: i64,
-    step_x: i64,
-    step_y: i64,
-    t_max_x: f64,
-    t_max_y: f64,
-    t_delta_x: f64,
-    t_delta_y: f64,
-}
-
-impl Dda {
-    /// The traversal from grid coordinates `(gx, gy)` along `(c, s)` = (cos, sin), with the
-    /// crossings counted from ray parameter `t0`.
-    #[inline]
-    fn at(gx: f64, gy: f64, s: f64, c: f64, t0: f64) -> Self {
-        let (px, py) = if t0 == 0.0 {
-            (gx, gy)
-        } else {
-            (gx + t0 * c, gy + t0 * s)
-        };
-        let ix = floor_i64(px);
-        let iy = floor_i64(py);
-        let (step_x, t_max_x, t_delta_x) = if c > 0.0 {
-            (1, t0 + (ix as f64 + 1.0 - px) / c, 1.0 / c)
-        } else if c < 0.0 {
-            (-1, t0 + (px - ix as f64) / -c, -1.0 / c)
-        } else {
-            (0, f64::INFINITY, f64::INFINITY)
-        };
-        let (step_y, t_max_y, t_delta_y) = if s > 0.0 {
-            (1, t0 + (iy as f64 + 1.0 - py) / s, 1.0 / s)
-        } else if s < 0.0 {
-            (-1, t0 + (py - iy as f64) / -s, -1.0 / s)
-        } else {
-            (0, f64::INFINITY, f64::INFINITY)
-        };
-        Dda {
-            gx,
-            gy,
-            s,
-            c,
-            ix,
-            iy,
-            step_x,
-            step_y,
-            t_max_x,
-            t_max_y,
-            t_delta_x,
-            t_delta_y,
-        }
-    }
-
-    /// Into the next cell; returns the parameter at which the ray enters it.
-    #[inline]
-    fn step(&mut self) -> f64 {
-        if self.t_max_x <= self.t_max_y {
-            let t = self.t_max_x;
-            self.ix += self.step_x;
-            self.t_max_x += self.t_delta_x;
-            t
-        } else {
-            let t = self.t_max_y;
-            self.iy += self.step_y;
-            self.t_max_y += self.t_delta_y;
-            t
-        }
+        self.d[(y as usize + 1) * (self.width + 2) + x as usize + 1]
     }
 }
 
@@ -207,23 +116,14 @@ pub fn traverse_ray_skipping_free(
     free: &FreeDistance,
     mut visit: impl FnMut(i64, i64, f64) -> bool,
 ) {
-    if !(origin[0].is_finite() && origin[1].is_finite() && s.is_finite() && c.is_finite())
-        || max_range_m.is_nan()
-        || max_range_m < 0.0
-    {
+    if !(s.is_finite() && c.is_finite()) {
         return;
     }
-    let res = spec.resolution;
-    let gx = (origin[0] - spec.origin[0]) * res;
-    let gy = (origin[1] - spec.origin[1]) * res;
-    let far = {
-        let dx = gx.abs().max((gx - spec.width as f64).abs());
-        let dy = gy.abs().max((gy - spec.height as f64).abs());
-        (dx * dx + dy * dy).sqrt() + 2.0
+    let Some((g, range)) = ray_in_cells(spec, origin, max_range_m) else {
+        return;
     };
-    let range = (max_range_m * res).min(far);
-    let inv_res = 1.0 / res;
-    let mut ray = Dda::at(gx, gy, s, c, 0.0);
+    let inv_res = 1.0 / spec.resolution;
+    let mut ray = Dda::at(g, (s, c), 0.0);
     let mut t = 0.0;
     loop {
         let k = free.get(ray.ix, ray.iy);
@@ -232,7 +132,7 @@ pub fn traverse_ray_skipping_free(
             if t + jump > range {
                 return;
             }
-            ray = Dda::at(ray.gx, ray.gy, ray.s, ray.c, t + jump);
+            ray = Dda::at(ray.g, ray.sin_cos, t + jump);
         } else if k == 0 && !visit(ray.ix, ray.iy, t * inv_res) {
             return;
         }

@@ -270,6 +270,112 @@ impl OccupancyGrid {
     }
 }
 
+/// `x.floor() as i64` without a library call (the same value for every finite `x` within
+/// `i64`'s range, and the same saturation beyond).
+#[inline]
+fn floor_i64(x: f64) -> i64 {
+    let i = x as i64;
+    if (i as f64) > x {
+        i.saturating_sub(1)
+    } else {
+        i
+    }
+}
+
+/// The grid coordinates (cells) of `origin`, and the range in cells: `max_range_m` clamped to the
+/// distance beyond which a ray from there has left the grid for good. `None` for an origin that
+/// is not finite or a range that is negative or NaN.
+#[inline]
+pub(crate) fn ray_in_cells(
+    spec: &GridSpec,
+    origin: [f64; 2],
+    max_range_m: f64,
+) -> Option<([f64; 2], f64)> {
+    if !(origin[0].is_finite() && origin[1].is_finite() && max_range_m >= 0.0) {
+        return None;
+    }
+    let res = spec.resolution;
+    let gx = (origin[0] - spec.origin[0]) * res;
+    let gy = (origin[1] - spec.origin[1]) * res;
+    let far = {
+        let dx = gx.abs().max((gx - spec.width as f64).abs());
+        let dy = gy.abs().max((gy - spec.height as f64).abs());
+        (dx * dx + dy * dy).sqrt() + 2.0
+    };
+    Some(([gx, gy], (max_range_m * res).min(far)))
+}
+
+/// Along one axis, from coordinate `p` in cell `i` with direction component `d`: the step, the
+/// ray parameter of the first cell boundary (counted from `t0`) and the parameter between two.
+#[inline]
+fn axis(p: f64, i: i64, d: f64, t0: f64) -> (i64, f64, f64) {
+    if d > 0.0 {
+        (1, t0 + (i as f64 + 1.0 - p) / d, 1.0 / d)
+    } else if d < 0.0 {
+        (-1, t0 + (p - i as f64) / -d, -1.0 / d)
+    } else {
+        (0, f64::INFINITY, f64::INFINITY)
+    }
+}
+
+/// The state of an Amanatides-Woo traversal: the cell, and the ray parameters (in cells) at which
+/// the ray crosses the next x and y cell boundaries.
+pub(crate) struct Dda {
+    /// The ray's origin in grid coordinates.
+    pub(crate) g: [f64; 2],
+    /// `(sin, cos)` of its direction.
+    pub(crate) sin_cos: (f64, f64),
+    pub(crate) ix: i64,
+    pub(crate) iy: i64,
+    step_x: i64,
+    step_y: i64,
+    t_max_x: f64,
+    t_max_y: f64,
+    t_delta_x: f64,
+    t_delta_y: f64,
+}
+
+impl Dda {
+    /// The traversal of the ray from grid coordinates `g` along `(sin, cos)`, from the cell it
+    /// is in at parameter `t0` (cells) on.
+    #[inline]
+    pub(crate) fn at(g: [f64; 2], (s, c): (f64, f64), t0: f64) -> Self {
+        let (px, py) = (g[0] + t0 * c, g[1] + t0 * s);
+        let (ix, iy) = (floor_i64(px), floor_i64(py));
+        let (step_x, t_max_x, t_delta_x) = axis(px, ix, c, t0);
+        let (step_y, t_max_y, t_delta_y) = axis(py, iy, s, t0);
+        Dda {
+            g,
+            sin_cos: (s, c),
+            ix,
+            iy,
+            step_x,
+            step_y,
+            t_max_x,
+            t_max_y,
+            t_delta_x,
+            t_delta_y,
+        }
+    }
+
+    /// Into the next cell (the x-neighbour first at a corner); returns the parameter at which
+    /// the ray enters it.
+    #[inline]
+    pub(crate) fn step(&mut self) -> f64 {
+        if self.t_max_x <= self.t_max_y {
+            let t = self.t_max_x;
+            self.ix += self.step_x;
+            self.t_max_x += self.t_delta_x;
+            t
+        } else {
+            let t = self.t_max_y;
+            self.iy += self.step_y;
+            self.t_max_y += self.t_delta_y;
+            t
+        }
+    }
+}
+
 /// Visits, in order, every grid cell that a ray crosses (Amanatides-Woo exact traversal).
 ///
 /// The ray starts at `origin` (metres) with heading `direction_rad` (0 along +x, counter-clockwise)
@@ -287,55 +393,20 @@ pub fn traverse_ray(
     max_range_m: f64,
     mut visit: impl FnMut(i64, i64, f64) -> bool,
 ) {
-    if !(origin[0].is_finite()
-        && origin[1].is_finite()
-        && direction_rad.is_finite()
-        && max_range_m >= 0.0)
-    {
+    if !direction_rad.is_finite() {
         return;
     }
-    let res = spec.resolution;
-    let gx = (origin[0] - spec.origin[0]) * res;
-    let gy = (origin[1] - spec.origin[1]) * res;
-    // Beyond this distance (cells) the ray is outside the grid for good.
-    let far = {
-        let dx = gx.abs().max((gx - spec.width as f64).abs());
-        let dy = gy.abs().max((gy - spec.height as f64).abs());
-        (dx * dx + dy * dy).sqrt() + 2.0
+    let Some((g, range)) = ray_in_cells(spec, origin, max_range_m) else {
+        return;
     };
-    let range = (max_range_m * res).min(far);
-    let (s, c) = direction_rad.sin_cos();
-    let mut ix = gx.floor() as i64;
-    let mut iy = gy.floor() as i64;
-    let (step_x, mut t_max_x, t_delta_x) = if c > 0.0 {
-        (1, (ix as f64 + 1.0 - gx) / c, 1.0 / c)
-    } else if c < 0.0 {
-        (-1, (gx - ix as f64) / -c, -1.0 / c)
-    } else {
-        (0, f64::INFINITY, f64::INFINITY)
-    };
-    let (step_y, mut t_max_y, t_delta_y) = if s > 0.0 {
-        (1, (iy as f64 + 1.0 - gy) / s, 1.0 / s)
-    } else if s < 0.0 {
-        (-1, (gy - iy as f64) / -s, -1.0 / s)
-    } else {
-        (0, f64::INFINITY, f64::INFINITY)
-    };
-    let inv_res = 1.0 / res;
+    let inv_res = 1.0 / spec.resolution;
+    let mut ray = Dda::at(g, direction_rad.sin_cos(), 0.0);
     let mut t = 0.0;
     loop {
-        if !visit(ix, iy, t * inv_res) {
+        if !visit(ray.ix, ray.iy, t * inv_res) {
             return;
         }
-        if t_max_x <= t_max_y {
-            t = t_max_x;
-            ix += step_x;
-            t_max_x += t_delta_x;
-        } else {
-            t = t_max_y;
-            iy += step_y;
-            t_max_y += t_delta_y;
-        }
+        t = ray.step();
         if t > range {
             return;
         }
