@@ -16,7 +16,7 @@ use appraise_affect::{
 };
 use appraise_gridworld::{RasterOptions, World, load_floor_plan};
 use appraise_idiom::{DecisionModel, IsoGaussian, PlanningModel};
-use appraise_nav::{LidarPerception, NavSettings, planning_model};
+use appraise_nav::{LidarPerception, NavSettings, map_sample_reach, planning_model};
 use appraise_svi::WarmStart;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector2;
@@ -102,7 +102,7 @@ fn bench(c: &mut Criterion) {
                         settings.range_likelihood(),
                         settings.indicator(),
                     )
-                    .with_focus(skip.then(|| (world.position(), 7.0)));
+                    .with_focus(skip.then(|| (world.position(), map_sample_reach(&settings))));
                     let decision = DecisionModel {
                         planning: &model,
                         perception: &perception,

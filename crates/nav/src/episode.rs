@@ -148,7 +148,7 @@ fn lidar<'w>(world: &'w World, settings: &NavSettings) -> LidarPerception<'w> {
 /// How far (per axis, metres) from the robot the map samples of a decision reach: the lidar
 /// range beyond the farthest predicted state (`horizon` steps of at most half the action support,
 /// and 1 m for the state noise and backtracking targets).
-fn map_sample_reach(settings: &NavSettings) -> f64 {
+pub fn map_sample_reach(settings: &NavSettings) -> f64 {
     let step = settings.planning.a_support[0].max(settings.planning.a_support[1]) / 2.0;
     settings.lidar.range + settings.svi.horizon as f64 * step + 1.0
 }
