@@ -185,25 +185,93 @@ pub struct FrontierSearch {
     pub lookahead: f64,
 }
 
+/// What every [`FrontierSearch`] over one belief map needs, computed once: the
+/// [`wall_distance`] of each cell (capped) and the [`frontier_clusters`]. Searches with
+/// different clearances (such as a search and its fallback at the robot's radius alone) share
+/// it: [`FrontierMap::nearest_path`] gives what [`nearest_frontier_path`] gives, without
+/// repeating the two passes over the whole grid.
+#[derive(Clone, Debug)]
+pub struct FrontierMap<'b> {
+    belief: &'b OccupancyGrid,
+    /// `wall_distance(belief, cap)`.
+    wall: Vec<f64>,
+    cap: f64,
+    labels: Vec<u32>,
+    sizes: Vec<usize>,
+}
+
+impl<'b> FrontierMap<'b> {
+    /// The wall distances and frontier clusters of `belief`, enough for every search with
+    /// `prefer` and `clearance` up to `reach` metres.
+    pub fn new(belief: &'b OccupancyGrid, reach: f64) -> Self {
+        let cap = reach + belief.spec.cell_size();
+        let (labels, sizes) = frontier_clusters(belief);
+        Self {
+            belief,
+            wall: wall_distance(belief, cap),
+            cap,
+            labels,
+            sizes,
+        }
+    }
+
+    /// The reach a search needs of its map: the larger of `prefer` and `clearance`.
+    pub fn reach_of(search: &FrontierSearch) -> f64 {
+        search.prefer.max(search.clearance)
+    }
+
+    /// [`nearest_frontier_path`] over this map. A search that needs more than the map's reach
+    /// ([`FrontierMap::reach_of`]) gets a map of its own.
+    pub fn nearest_path(&self, from: [f64; 2], search: &FrontierSearch) -> Option<FrontierPath> {
+        if Self::reach_of(search) + self.belief.spec.cell_size() > self.cap {
+            return nearest_frontier_path(self.belief, from, search);
+        }
+        self.search(from, search)
+    }
+
+    fn search(&self, from: [f64; 2], search: &FrontierSearch) -> Option<FrontierPath> {
+        shortest_way(
+            self.belief,
+            &self.wall,
+            &self.labels,
+            &self.sizes,
+            from,
+            search,
+        )
+    }
+}
+
 /// The cheapest way (see [`FrontierSearch`]) from `from` to the nearest frontier cell of a
 /// cluster of at least `min_cluster_cells` cells over known-free cells at least `clearance` from
 /// known walls; `None` when no such frontier is reachable. When the robot's own cell is too near
-/// a wall, the search starts from the nearest passable cell within `clearance` of it.
+/// a wall, the search starts from the nearest passable cell within `clearance` of it. Several
+/// searches over one map share a [`FrontierMap`].
 pub fn nearest_frontier_path(
     belief: &OccupancyGrid,
     from: [f64; 2],
     search: &FrontierSearch,
 ) -> Option<FrontierPath> {
+    FrontierMap::new(belief, FrontierMap::reach_of(search)).search(from, search)
+}
+
+/// The search of [`nearest_frontier_path`] over the wall distances `wall` (capped at no less
+/// than the search's reach plus a cell: below the cap they do not depend on it) and the frontier
+/// clusters of `belief`.
+fn shortest_way(
+    belief: &OccupancyGrid,
+    wall: &[f64],
+    labels: &[u32],
+    sizes: &[usize],
+    from: [f64; 2],
+    search: &FrontierSearch,
+) -> Option<FrontierPath> {
     let spec = belief.spec;
-    let cap = search.prefer.max(search.clearance) + spec.cell_size();
-    let wall = wall_distance(belief, cap);
     let passable: Vec<bool> = belief
         .cells
         .iter()
-        .zip(&wall)
+        .zip(wall)
         .map(|(&v, &d)| CellClass::of(v) == CellClass::Free && d >= search.clearance)
         .collect();
-    let (labels, sizes) = frontier_clusters(belief);
     let start = start_cell(&spec, &passable, from, search.clearance)?;
     let (w, h) = (spec.width as i64, spec.height as i64);
     let mut dist = vec![f64::INFINITY; spec.len()];
@@ -412,6 +480,35 @@ mod tests {
         assert!(nearest_frontier_path(&g, [0.5, 1.0], &s).is_some());
         s.min_cluster_cells = 6;
         assert!(nearest_frontier_path(&g, [0.5, 1.0], &s).is_none());
+    }
+
+    /// One shared map gives every search what a search of its own gives: the wall distances
+    /// below a cap do not depend on the cap. Also for a search reaching past the map's cap.
+    #[test]
+    fn a_shared_frontier_map_gives_the_ways_of_separate_searches() {
+        for door in [0.2, 0.3, 0.5, 0.8] {
+            let g = room_with_door(door);
+            let map = FrontierMap::new(&g, 0.5);
+            for clearance in [0.04, 0.1, 0.15, 0.2, 0.25, 0.45, 0.7] {
+                for from in [[0.5, 1.0], [0.1, 0.1], [1.9, 1.6]] {
+                    let mut s = search(clearance);
+                    for lookahead in [0.5, 1.0, 3.0] {
+                        s.lookahead = lookahead;
+                        assert_eq!(
+                            map.nearest_path(from, &s),
+                            nearest_frontier_path(&g, from, &s),
+                            "door {door}, clearance {clearance}, from {from:?}"
+                        );
+                    }
+                }
+            }
+        }
+        // Capped wall distances agree below the smaller cap.
+        let g = room_with_door(0.8);
+        let (a, b) = (wall_distance(&g, 0.3), wall_distance(&g, 2.0));
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!(*x, y.min(0.3));
+        }
     }
 
     #[test]

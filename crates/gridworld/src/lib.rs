@@ -75,7 +75,8 @@ pub use error::{GridError, Result};
 pub use floorplan::{BBox, FloorPlan, RasterOptions, load_floor_plan, save_floor_plan};
 pub use free_space::{FreeDistance, traverse_ray_skipping_free};
 pub use frontier::{
-    FrontierPath, FrontierSearch, frontier_clusters, nearest_frontier_path, wall_distance,
+    FrontierMap, FrontierPath, FrontierSearch, frontier_clusters, nearest_frontier_path,
+    wall_distance,
 };
 pub use generator::{
     GeneratorOptions, generate_floor_plan, generate_plan_set, try_generate_floor_plan,

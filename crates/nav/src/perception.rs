@@ -1,8 +1,8 @@
 //! The lidar perception model on the robot's belief map.
 
 use appraise_gridworld::{
-    FreeDistance, FrontierSearch, OccupancyGrid, disc_collides, nearest_frontier_path,
-    traverse_ray, traverse_ray_skipping_free,
+    FreeDistance, FrontierMap, FrontierSearch, OccupancyGrid, disc_collides, traverse_ray,
+    traverse_ray_skipping_free,
 };
 use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
 use appraise_idiom::{DecisionRng, PerceptionModel, Scalar, sample_distinct_indices};
@@ -337,10 +337,11 @@ impl PerceptionModel<2> for LidarPerception<'_> {
     fn way_to_information(&self, from: &SVector<f64, 2>) -> Option<Vec<SVector<f64, 2>>> {
         let f = self.frontier.as_ref()?;
         let from = [from.x, from.y];
-        let path = nearest_frontier_path(self.belief, from, &f.search).or_else(|| {
+        let map = FrontierMap::new(self.belief, FrontierMap::reach_of(&f.search));
+        let path = map.nearest_path(from, &f.search).or_else(|| {
             let mut search = f.search;
             search.clearance = f.fallback_clearance;
-            nearest_frontier_path(self.belief, from, &search)
+            map.nearest_path(from, &search)
         })?;
         let mut way = Vec::new();
         let mut arc = 0.0;
