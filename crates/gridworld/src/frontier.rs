@@ -100,6 +100,11 @@ pub fn wall_distance(belief: &OccupancyGrid, cap: f64) -> Vec<f64> {
 /// `labels[i]` is the cluster index + 1 (0: not a frontier cell); returns the labels and the
 /// size of each cluster.
 pub fn frontier_clusters(belief: &OccupancyGrid) -> (Vec<u32>, Vec<usize>) {
+    clusters_except(belief, None)
+}
+
+/// [`frontier_clusters`] with the cells where `excluded` is true taken as no frontier cells.
+fn clusters_except(belief: &OccupancyGrid, excluded: Option<&[bool]>) -> (Vec<u32>, Vec<usize>) {
     let spec = belief.spec;
     let (w, h) = (spec.width as i64, spec.height as i64);
     let class = |x: i64, y: i64| belief.get_i64(x, y);
@@ -112,7 +117,8 @@ pub fn frontier_clusters(belief: &OccupancyGrid) -> (Vec<u32>, Vec<usize>) {
     let mut frontier = vec![false; spec.len()];
     for iy in 0..h {
         for ix in 0..w {
-            frontier[(iy * w + ix) as usize] = is_frontier(ix, iy);
+            let i = (iy * w + ix) as usize;
+            frontier[i] = is_frontier(ix, iy) && !excluded.is_some_and(|e| e[i]);
         }
     }
     let mut labels = vec![0u32; spec.len()];
@@ -204,8 +210,45 @@ impl<'b> FrontierMap<'b> {
     /// The wall distances and frontier clusters of `belief`, enough for every search with
     /// `prefer` and `clearance` up to `reach` metres.
     pub fn new(belief: &'b OccupancyGrid, reach: f64) -> Self {
+        Self::build(belief, reach, None)
+    }
+
+    /// [`FrontierMap::new`] without the frontier cells whose centre lies within `radius` of one
+    /// of `visited`: frontier cells the robot has stood next to and whose unknown neighbour its
+    /// lidar still did not reveal, so it cannot (in a map recorded from a robot's belief, the
+    /// simulator never reveals the cells that robot did not see; on a real robot, glass or a
+    /// black surface). Clusters are formed from the remaining frontier cells.
+    pub fn without_frontiers_near(
+        belief: &'b OccupancyGrid,
+        reach: f64,
+        visited: &[[f64; 2]],
+        radius: f64,
+    ) -> Self {
+        if visited.is_empty() || radius <= 0.0 {
+            return Self::new(belief, reach);
+        }
+        let spec = belief.spec;
+        let mut near = vec![false; spec.len()];
+        let r_cells = (radius * spec.resolution).ceil() as i64 + 1;
+        for p in visited {
+            let (cx, cy) = spec.cell_of(*p);
+            for y in cy - r_cells..=cy + r_cells {
+                for x in cx - r_cells..=cx + r_cells {
+                    if let Some((ux, uy)) = spec.checked_cell(x, y) {
+                        let c = spec.cell_center(ux, uy);
+                        if (c[0] - p[0]).hypot(c[1] - p[1]) <= radius {
+                            near[spec.index(ux, uy)] = true;
+                        }
+                    }
+                }
+            }
+        }
+        Self::build(belief, reach, Some(&near))
+    }
+
+    fn build(belief: &'b OccupancyGrid, reach: f64, excluded: Option<&[bool]>) -> Self {
         let cap = reach + belief.spec.cell_size();
-        let (labels, sizes) = frontier_clusters(belief);
+        let (labels, sizes) = clusters_except(belief, excluded);
         Self {
             belief,
             wall: wall_distance(belief, cap),
@@ -223,8 +266,10 @@ impl<'b> FrontierMap<'b> {
     /// [`nearest_frontier_path`] over this map. A search that needs more than the map's reach
     /// ([`FrontierMap::reach_of`]) gets a map of its own.
     pub fn nearest_path(&self, from: [f64; 2], search: &FrontierSearch) -> Option<FrontierPath> {
-        if Self::reach_of(search) + self.belief.spec.cell_size() > self.cap {
-            return nearest_frontier_path(self.belief, from, search);
+        let need = Self::reach_of(search) + self.belief.spec.cell_size();
+        if need > self.cap {
+            let wall = wall_distance(self.belief, need);
+            return shortest_way(self.belief, &wall, &self.labels, &self.sizes, from, search);
         }
         self.search(from, search)
     }
@@ -508,6 +553,39 @@ mod tests {
         let (a, b) = (wall_distance(&g, 0.3), wall_distance(&g, 2.0));
         for (x, y) in a.iter().zip(&b) {
             assert_eq!(*x, y.min(0.3));
+        }
+    }
+
+    /// Frontier cells within the radius of a visited position are no frontier cells: the way
+    /// leads past an unknown pocket the robot stood next to, to the next frontier.
+    #[test]
+    fn frontiers_next_to_visited_positions_are_given_up() {
+        let mut g = room_with_door(0.8);
+        // An unknown pocket in the room's corner (0.2 m x 0.2 m).
+        for iy in 0..5 {
+            for ix in 0..5 {
+                g.set(ix, iy, UNKNOWN);
+            }
+        }
+        let s = search(0.1);
+        let from = [0.6, 0.6];
+        let near = nearest_frontier_path(&g, from, &s).expect("a frontier");
+        let end = *near.waypoints.last().unwrap();
+        assert!(
+            end[0] < 0.3 && end[1] < 0.3,
+            "the pocket is nearest: {end:?}"
+        );
+        let map = FrontierMap::without_frontiers_near(&g, 0.5, &[[0.35, 0.35]], 0.4);
+        let far = map.nearest_path(from, &s).expect("the door's frontier");
+        let end = *far.waypoints.last().unwrap();
+        assert!((2.0..2.12).contains(&end[0]), "{end:?}");
+        // A radius that reaches none of the pocket's frontier cells changes nothing, nor does
+        // an empty list of positions.
+        for map in [
+            FrontierMap::without_frontiers_near(&g, 0.5, &[[0.35, 0.35]], 0.05),
+            FrontierMap::without_frontiers_near(&g, 0.5, &[], 0.4),
+        ] {
+            assert_eq!(map.nearest_path(from, &s).as_ref(), Some(&near));
         }
     }
 

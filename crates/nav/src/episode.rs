@@ -130,6 +130,7 @@ fn lidar<'w>(world: &'w World, settings: &NavSettings) -> LidarPerception<'w> {
         settings.indicator(),
     )
     .with_frontier(settings.frontier_search())
+    .with_visited(world.trajectory())
     .with_reading(settings.beam_reading())
     .with_focus(
         settings

@@ -28,6 +28,7 @@ pub struct LidarPerception<'m> {
     /// The constraint indicator.
     pub indicator: LogisticIndicator,
     frontier: Option<FrontierWay>,
+    visited: &'m [[f64; 2]],
     reading: BeamReading,
     /// Cumulative draw weights of the beams for information gain (None: uniform).
     information_weights: Option<Vec<f64>>,
@@ -86,6 +87,9 @@ pub struct FrontierWay {
     pub fallback_clearance: f64,
     /// The distance between the states of the way handed out (metres).
     pub spacing: f64,
+    /// Frontier cells within this distance (metres) of a visited position
+    /// ([`LidarPerception::with_visited`]) are given up; 0: none.
+    pub unobservable_within: f64,
 }
 
 impl<'m> LidarPerception<'m> {
@@ -109,6 +113,7 @@ impl<'m> LidarPerception<'m> {
             likelihood,
             indicator,
             frontier: None,
+            visited: &[],
             reading: BeamReading::default(),
             information_weights: None,
             free: std::sync::OnceLock::new(),
@@ -187,6 +192,13 @@ impl<'m> LidarPerception<'m> {
     /// The same perception with frontier search on (`Some`) or off (beyond the paper).
     pub fn with_frontier(mut self, frontier: Option<FrontierWay>) -> Self {
         self.frontier = frontier;
+        self
+    }
+
+    /// The same perception with the positions the robot has been at, for
+    /// [`FrontierWay::unobservable_within`] (none by default).
+    pub fn with_visited(mut self, visited: &'m [[f64; 2]]) -> Self {
+        self.visited = visited;
         self
     }
 
@@ -337,7 +349,12 @@ impl PerceptionModel<2> for LidarPerception<'_> {
     fn way_to_information(&self, from: &SVector<f64, 2>) -> Option<Vec<SVector<f64, 2>>> {
         let f = self.frontier.as_ref()?;
         let from = [from.x, from.y];
-        let map = FrontierMap::new(self.belief, FrontierMap::reach_of(&f.search));
+        let map = FrontierMap::without_frontiers_near(
+            self.belief,
+            FrontierMap::reach_of(&f.search),
+            self.visited,
+            f.unobservable_within,
+        );
         let path = map.nearest_path(from, &f.search).or_else(|| {
             let mut search = f.search;
             search.clearance = f.fallback_clearance;
@@ -437,6 +454,7 @@ mod frontier_tests {
             },
             fallback_clearance: 0.2,
             spacing: 0.5,
+            unobservable_within: 0.0,
         };
         let p = lidar(&g).with_frontier(Some(way));
         let states = p
@@ -462,6 +480,50 @@ mod frontier_tests {
                 .way_to_information(&from)
                 .is_none()
         );
+    }
+
+    /// With `unobservable_within`, a frontier the robot has stood next to is given up: the way
+    /// leads to the next frontier, or there is none.
+    #[test]
+    fn frontiers_next_to_visited_positions_are_given_up() {
+        let mut g = room();
+        // An unknown pocket inside the room, left of the robot.
+        for iy in 20..25 {
+            for ix in 10..15 {
+                g.set(ix, iy, UNKNOWN);
+            }
+        }
+        let from = SVector::<f64, 2>::new(0.9, 0.9);
+        let way = |within| FrontierWay {
+            search: FrontierSearch {
+                clearance: 0.25,
+                prefer: 0.5,
+                centring: 4.0,
+                min_cluster_cells: 5,
+                lookahead: 0.5,
+            },
+            fallback_clearance: 0.2,
+            spacing: 0.5,
+            unobservable_within: within,
+        };
+        let end = |within, visited: &[[f64; 2]]| {
+            let p = lidar(&g)
+                .with_frontier(Some(way(within)))
+                .with_visited(visited);
+            *p.way_to_information(&from)
+                .expect("a frontier")
+                .last()
+                .unwrap()
+        };
+        let visited = [[0.5, 0.7], [0.9, 0.9]];
+        // The pocket (x in [0.4, 0.6) m) is the nearest frontier ...
+        for (within, visited) in [(0.0, &visited[..]), (0.5, &[][..])] {
+            let e = end(within, visited);
+            assert!(e.x < 0.7, "{within}: {e:?}");
+        }
+        // ... until the robot has stood within 0.5 m of all of its frontier cells.
+        let e = end(0.5, &visited);
+        assert!((1.96..2.0).contains(&e.x), "{e:?}");
     }
 }
 

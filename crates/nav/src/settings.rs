@@ -156,6 +156,18 @@ pub struct FrontierSettings {
     pub min_cluster_cells: usize,
     /// The distance between the states of the way (metres).
     pub spacing: f64,
+    /// Frontier cells within this distance (metres) of a position the robot has been at are
+    /// given up as unobservable: the robot stood next to them and its lidar still did not reveal
+    /// their unknown neighbour (in a map recorded from a robot's belief the simulator never
+    /// reveals what that robot did not see; on a real robot, glass or a black surface). 0 (the
+    /// default): every frontier counts
+    /// ([`FrontierMap::without_frontiers_near`](appraise_gridworld::FrontierMap::without_frontiers_near)).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub unobservable_within: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// A settings field that is out of range.
@@ -309,6 +321,12 @@ impl NavSettings {
                 return Err(err("frontier.min_cluster_cells", "must be at least 1"));
             }
             positive("frontier.spacing", f.spacing)?;
+            if !(f.unobservable_within.is_finite() && f.unobservable_within >= 0.0) {
+                return Err(err(
+                    "frontier.unobservable_within",
+                    "must be a finite number >= 0",
+                ));
+            }
         }
         Ok(())
     }
@@ -361,6 +379,7 @@ impl NavSettings {
             },
             fallback_clearance: self.robot.radius,
             spacing: f.spacing,
+            unobservable_within: f.unobservable_within,
         })
     }
 
