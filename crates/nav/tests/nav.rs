@@ -4,7 +4,9 @@ use appraise_gridworld::{
     FREE, GridSpec, OCCUPIED, OccupancyGrid, RasterOptions, UNKNOWN, World, load_floor_plan,
 };
 use appraise_idiom::{PerceptionModel, stream_rng};
-use appraise_nav::{EpisodeOutcome, LidarPerception, NavSettings, StepReport, run_episode};
+use appraise_nav::{
+    EpisodeOutcome, FrontierSettings, LidarPerception, NavSettings, StepReport, run_episode,
+};
 use nalgebra::Vector2;
 
 /// A walled room `w` x `h` metres at 25 cells per metre.
@@ -369,4 +371,33 @@ fn an_episode_is_the_same_with_and_without_free_space_skipping() {
     let (with, without) = (run(true), run(false));
     assert_eq!(with.0.len(), 9);
     assert_eq!(with, without);
+}
+
+/// `frontier.unobservable_within` is read from JSON (absent: 0, off), and a negative or
+/// non-finite distance is refused with the field's name.
+#[test]
+fn unobservable_within_is_read_and_checked() {
+    let mut s = NavSettings::paper_goal_seeking();
+    s.frontier = Some(FrontierSettings {
+        clearance_margin: 0.05,
+        prefer: 0.6,
+        centring: 4.0,
+        min_cluster_cells: 5,
+        spacing: 0.5,
+        unobservable_within: 0.0,
+    });
+    let mut v = serde_json::to_value(&s).unwrap();
+    assert!(v["frontier"].get("unobservable_within").is_none());
+    let back: NavSettings = serde_json::from_value(v.clone()).unwrap();
+    assert_eq!(back, s);
+    v["frontier"]["unobservable_within"] = 1.0.into();
+    let on: NavSettings = serde_json::from_value(v).unwrap();
+    assert_eq!(on.frontier_search().unwrap().unobservable_within, 1.0);
+    assert!(on.validate().is_ok());
+    for bad in [-0.5, f64::INFINITY] {
+        let mut b = on.clone();
+        b.frontier.as_mut().unwrap().unobservable_within = bad;
+        let e = b.validate().unwrap_err().to_string();
+        assert!(e.contains("frontier.unobservable_within"), "{e}");
+    }
 }
