@@ -134,16 +134,19 @@ fn fast_configs_are_the_beyond_configs_with_fewer_larger_steps() {
 }
 
 /// best.json's AR methods are frontier.json's with the learning rate 0.25, one constraint
-/// midpoint and safe steps, nothing else; reference-run.json runs 100 seeds from the logged start, which is
+/// midpoint, safe steps, the constraint rule off (`p_z_c_lim` 0) and unobservable frontiers
+/// given up within 1 m, nothing else;
+/// reference-run.json runs them too, and 100 seeds from the logged start, which is
 /// collision-free on the logged map for every method.
 #[test]
 fn best_and_reference_run_configs_are_what_their_docs_say() {
     let dir = repo().join("configs/exploration");
     let (best, _, _) = load_explore(Some(&dir.join("best.json"))).unwrap();
+    let (rr, base, _) = load_explore(Some(&dir.join("reference-run.json"))).unwrap();
     let (frontier, _, _) = load_explore(Some(&dir.join("frontier.json"))).unwrap();
     for (b, f) in [
-        ("AR frontier lr0.25", "AR frontier"),
-        ("AR small frontier lr0.25", "AR small frontier"),
+        ("AR frontier safe", "AR frontier"),
+        ("AR small frontier safe", "AR small frontier"),
     ] {
         let m = best.methods.iter().find(|m| m.name == b).unwrap();
         let o = frontier.methods.iter().find(|m| m.name == f).unwrap();
@@ -151,12 +154,23 @@ fn best_and_reference_run_configs_are_what_their_docs_say() {
         assert_eq!(s.svi.initial_lr, 0.25, "{b}");
         assert_eq!(s.appraisal.constraint_midpoints, 1, "{b}");
         assert!(s.safe_steps, "{b}");
+        let rr_method = rr.methods.iter().find(|m| m.name == b).unwrap();
+        assert_eq!(rr_method.settings, m.settings, "{b} in reference-run.json");
+        let (ControllerSpec::AffectiveResponses(r), ControllerSpec::AffectiveResponses(of)) =
+            (&mut s.controller, &o.settings.controller)
+        else {
+            panic!("{b}: not an affective controller");
+        };
+        assert_eq!(r.p_z_c_lim, 0.0, "{b}");
+        r.p_z_c_lim = of.p_z_c_lim;
+        let frontier_settings = s.frontier.as_mut().unwrap();
+        assert_eq!(frontier_settings.unobservable_within, 1.0, "{b}");
+        frontier_settings.unobservable_within = 0.0;
         s.safe_steps = false;
         s.svi.initial_lr = o.settings.svi.initial_lr;
         s.appraisal.constraint_midpoints = o.settings.appraisal.constraint_midpoints;
         assert_eq!(s, o.settings, "{b}");
     }
-    let (rr, base, _) = load_explore(Some(&dir.join("reference-run.json"))).unwrap();
     assert_eq!(rr.repeats, 100);
     assert_eq!(rr.start, Some([1.945687, 1.346796]));
     let plans = plan_list(&rr, &base).unwrap();

@@ -494,6 +494,32 @@ impl Canvas {
     }
 }
 
+/// The width (pixels) of `s` set at `size`.
+fn text_width(font: &FontRef, size: f32, s: &str) -> f32 {
+    let sf = font.as_scaled(PxScale::from(size));
+    let mut w = 0.0;
+    let mut prev = None;
+    for ch in s.chars() {
+        let id = font.glyph_id(ch);
+        if let Some(p) = prev {
+            w += sf.kern(p, id);
+        }
+        w += sf.h_advance(id);
+        prev = Some(id);
+    }
+    w
+}
+
+/// The title's font size: 20 px, smaller when the title would not fit in `width` pixels.
+fn title_size(font: &FontRef, title: &str, width: f64) -> f32 {
+    let w = text_width(font, 20.0, title);
+    if w as f64 <= width || w <= 0.0 {
+        20.0
+    } else {
+        (20.0 * width as f32 / w).max(6.0)
+    }
+}
+
 fn font() -> Result<FontRef<'static>> {
     FontRef::try_from_slice(FONT_BYTES).map_err(|e| GridError::ImageEncode {
         path: "<font>".into(),
@@ -628,11 +654,12 @@ pub fn render_png_bytes(scene: &Scene) -> Result<Vec<u8>> {
     }
     // Title.
     if let Some(t) = &scene.title {
+        let size = title_size(&font, t, l.width as f64 - 2.0 * l.map_x0);
         c.text(
             &font,
             l.map_x0,
             12.0 + l.title_h - 10.0,
-            20.0,
+            size,
             t,
             Rgb(0, 0, 0),
         );
@@ -823,9 +850,12 @@ pub fn render_svg_string(scene: &Scene) -> Result<String> {
     if let Some(t) = &scene.title {
         let _ = writeln!(
             s,
-            r#"<text x="{}" y="{}" font-size="20">{}</text>"#,
+            r#"<text x="{}" y="{}" font-size="{:.1}">{}</text>"#,
             l.map_x0,
             12.0 + l.title_h - 10.0,
+            font()
+                .map(|f| title_size(&f, t, l.width as f64 - 2.0 * l.map_x0))
+                .unwrap_or(20.0),
             xml_escape(t)
         );
     }
@@ -883,4 +913,20 @@ pub fn render_svg(scene: &Scene, path: impl AsRef<Path>) -> Result<()> {
     let path = path.as_ref();
     let text = render_svg_string(scene)?;
     std::fs::write(path, text).map_err(|e| io_err(path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{font, text_width, title_size};
+
+    #[test]
+    fn a_title_too_long_for_the_picture_is_set_smaller_to_fit() {
+        let f = font().unwrap();
+        assert_eq!(title_size(&f, "C_shape", 600.0), 20.0);
+        let long = "84537130: AKS (red) 45 %, AR frontier safe (blue) 45 %, AR small frontier safe (green) 44 %";
+        assert!(text_width(&f, 20.0, long) > 600.0);
+        let s = title_size(&f, long, 600.0);
+        assert!(s < 20.0, "{s}");
+        assert!(text_width(&f, s, long) <= 600.5);
+    }
 }
