@@ -299,6 +299,17 @@ pub struct Chart {
     pub x_integer: bool,
 }
 
+/// The width (pixels) of `text` at `size` in the embedded font (0 if it does not load).
+fn text_width(text: &str, size: f64) -> f64 {
+    let Ok(font) = FontRef::try_from_slice(FONT_BYTES) else {
+        return 0.0;
+    };
+    let sf = font.as_scaled(PxScale::from(size as f32));
+    text.chars()
+        .map(|ch| sf.h_advance(font.glyph_id(ch)) as f64)
+        .sum()
+}
+
 fn nice_ticks(lo: f64, hi: f64, n: usize, min_step: f64) -> Vec<f64> {
     let span = (hi - lo).max(1e-12);
     let raw = (span / n.max(1) as f64).max(min_step);
@@ -360,8 +371,15 @@ impl Chart {
 
     /// Lay the chart out on a canvas.
     pub fn canvas(&self) -> Canvas {
-        let (w, h) = (900.0, 560.0);
-        let (l, r, t, b) = (70.0, 240.0, 50.0, 60.0);
+        // The legend's column is as wide as its longest label needs (at least 240 px).
+        let legend = self
+            .series
+            .iter()
+            .map(|s| text_width(&s.label, 11.0))
+            .fold(0.0, f64::max);
+        let r = (15.0 + 26.0 + legend + 12.0).max(240.0).ceil();
+        let (w, h) = (660.0 + r, 560.0);
+        let (l, t, b) = (70.0, 50.0, 60.0);
         let mut c = Canvas::new(w as usize, h as usize);
         let pts = self.series.iter().flat_map(|s| s.points.iter());
         let (mut x0, mut x1, mut y0, mut y1) = (
@@ -643,5 +661,31 @@ impl BarChart {
     /// PNG bytes.
     pub fn to_png(&self) -> Result<Vec<u8>> {
         self.canvas().to_png()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The legend column widens to its longest label, so no label runs off the picture.
+    #[test]
+    fn the_legend_column_fits_its_longest_label() {
+        let mut c = Chart::new("t", "x", "y");
+        c.line("AKS", BLACK, vec![(0.0, 0.0), (1.0, 1.0)]);
+        assert_eq!(c.canvas().width, 900);
+        let long = "AR small frontier safe (moving average, 100)";
+        c.line(long, BLACK, vec![(0.0, 0.0), (1.0, 1.0)]);
+        let canvas = c.canvas();
+        let end = canvas
+            .ops
+            .iter()
+            .find_map(|op| match op {
+                Op::Text { p, text, .. } if text == long => Some(p.0 + text_width(long, 11.0)),
+                _ => None,
+            })
+            .unwrap();
+        assert!(canvas.width > 900);
+        assert!(end <= canvas.width as f64, "{end} > {}", canvas.width);
     }
 }
