@@ -52,6 +52,18 @@ pub struct ResponseConfig {
     /// aims at most [`SightedBacktracking::step`] along such a way.
     #[serde(default)]
     pub sighted_backtracking: Option<SightedBacktracking>,
+    /// Beyond the paper: when A3 falls back to ConstraintAvoidance because no state of the
+    /// backtracking path qualifies (none desirable above `P_min_backtracking` that passes the
+    /// constraint rule), drop the path, so that the next A3 sets a new one from where the robot
+    /// is (for frontier backtracking: the way from here to the nearest frontier). Default
+    /// `false`, the paper's rule: A3 keeps the path, and while no state on it qualifies it takes
+    /// CA at every decision.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub replan_after_fallback: bool,
+}
+
+fn is_false(v: &bool) -> bool {
+    !*v
 }
 
 /// The parameters of sighted backtracking ([`ResponseConfig::sighted_backtracking`]).
@@ -171,6 +183,7 @@ impl ResponseConfig {
             backtracking_target: BacktrackingTarget::RandomLeaf,
             path_shortcut_radius: 0.0,
             sighted_backtracking: None,
+            replan_after_fallback: false,
         }
     }
 

@@ -689,6 +689,13 @@ impl<const DS: usize> AffectiveController<DS> {
                     (mechanism, false)
                 }
             };
+            if algorithm == Algorithm::A3
+                && fallback
+                && !new_branch
+                && self.config.replan_after_fallback
+            {
+                self.tree.clear_path();
+            }
             let role = cache
                 .get(&chosen)
                 .map(|(p, _)| p.role)

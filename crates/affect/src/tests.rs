@@ -794,6 +794,31 @@ mod controller {
         assert_eq!(d.record.chosen, "SR[bt 4]");
     }
 
+    /// `replan_after_fallback`: when A3 falls back to CA because no path state qualifies, the
+    /// path is dropped and the next A3 sets a new one from where the robot is; by default A3
+    /// keeps the path (and keeps taking CA while no state on it qualifies).
+    #[test]
+    fn a3_falling_back_to_ca_replans_only_when_asked() {
+        for replan in [false, true] {
+            let mut c = AffectiveController::new(ResponseConfig {
+                replan_after_fallback: replan,
+                ..ResponseConfig::paper()
+            })
+            .unwrap();
+            let mut e = explored_line(&mut c, 5);
+            e.set("SR[bt 4]", ap(SAFE, 0.05, 0.0, 0.0), vec![act(14.0)]);
+            e.set("SR[bt 3]", ap(SAFE, 0.05, 0.0, 0.0), vec![act(13.0)]);
+            let d = c.decide_with(&input(5.0, false, 100), &e);
+            assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
+            assert_eq!(d.record.chosen, CA, "replan {replan}");
+            assert_eq!(d.record.backtracking_path.is_empty(), replan);
+            let built = c.tree().paths_built();
+            let d = c.decide_with(&input(5.1, false, 101), &e);
+            assert_eq!(d.record.algorithms[0], Algorithm::A3);
+            assert_eq!(c.tree().paths_built(), built + usize::from(replan));
+        }
+    }
+
     /// Sighted backtracking: the path (here the paper's first one, back to the start at x = 0)
     /// is cut to its farthest state within range whose way is clear, and SR aims at most `step`
     /// along that way; the state stays the target until the robot is within `step` of it.

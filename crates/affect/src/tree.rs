@@ -175,6 +175,11 @@ impl<const DS: usize> StateTree<DS> {
         }
     }
 
+    /// Drop the backtracking path: the next A3 sets a new one.
+    pub fn clear_path(&mut self) {
+        self.path.clear();
+    }
+
     /// `create_new_state_branch()`: clear the backtracking path and open a new, empty branch
     /// growing from the cursor, which becomes the current branch. When the cursor is in the middle
     /// of its branch, that branch is split there first ([`split`](Self::split)); at the end of

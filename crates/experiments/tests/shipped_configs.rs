@@ -134,8 +134,8 @@ fn fast_configs_are_the_beyond_configs_with_fewer_larger_steps() {
 }
 
 /// best.json's AR methods are frontier.json's with the learning rate 0.25, one constraint
-/// midpoint, safe steps, the constraint rule off (`p_z_c_lim` 0) and unobservable frontiers
-/// given up within 1 m, nothing else;
+/// midpoint, safe steps, the constraint rule off (`p_z_c_lim` 0), unobservable frontiers given
+/// up within 1 m and replanning after A3's fallback, nothing else;
 /// reference-run.json runs them too, and 100 seeds from the logged start, which is
 /// collision-free on the logged map for every method.
 #[test]
@@ -163,6 +163,8 @@ fn best_and_reference_run_configs_are_what_their_docs_say() {
         };
         assert_eq!(r.p_z_c_lim, 0.0, "{b}");
         r.p_z_c_lim = of.p_z_c_lim;
+        assert!(r.replan_after_fallback, "{b}");
+        r.replan_after_fallback = false;
         let frontier_settings = s.frontier.as_mut().unwrap();
         assert_eq!(frontier_settings.unobservable_within, 1.0, "{b}");
         frontier_settings.unobservable_within = 0.0;
