@@ -689,11 +689,8 @@ impl<const DS: usize> AffectiveController<DS> {
                     (mechanism, false)
                 }
             };
-            if algorithm == Algorithm::A3
-                && fallback
-                && !new_branch
-                && self.config.replan_after_fallback
-            {
+            // A new branch has cleared the path already.
+            if algorithm == Algorithm::A3 && fallback && self.config.replan_after_fallback {
                 self.tree.clear_path();
             }
             let role = cache

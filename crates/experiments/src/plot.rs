@@ -231,7 +231,7 @@ impl Canvas {
                 } => {
                     let scale = PxScale::from(*size as f32);
                     let sf = font.as_scaled(scale);
-                    let width: f32 = text.chars().map(|ch| sf.h_advance(font.glyph_id(ch))).sum();
+                    let width = advance_width(&font, text, *size as f32);
                     let mut pen = p.0 as f32
                         - match anchor {
                             Anchor::Start => 0.0,
@@ -299,15 +299,10 @@ pub struct Chart {
     pub x_integer: bool,
 }
 
-/// The width (pixels) of `text` at `size` in the embedded font (0 if it does not load).
-fn text_width(text: &str, size: f64) -> f64 {
-    let Ok(font) = FontRef::try_from_slice(FONT_BYTES) else {
-        return 0.0;
-    };
-    let sf = font.as_scaled(PxScale::from(size as f32));
-    text.chars()
-        .map(|ch| sf.h_advance(font.glyph_id(ch)) as f64)
-        .sum()
+/// The advance width (pixels) of `text` set in `font` at `size`, as [`Canvas::to_png`] sets it.
+fn advance_width(font: &FontRef, text: &str, size: f32) -> f32 {
+    let sf = font.as_scaled(PxScale::from(size));
+    text.chars().map(|ch| sf.h_advance(font.glyph_id(ch))).sum()
 }
 
 fn nice_ticks(lo: f64, hi: f64, n: usize, min_step: f64) -> Vec<f64> {
@@ -372,11 +367,12 @@ impl Chart {
     /// Lay the chart out on a canvas.
     pub fn canvas(&self) -> Canvas {
         // The legend's column is as wide as its longest label needs (at least 240 px).
-        let legend = self
-            .series
-            .iter()
-            .map(|s| text_width(&s.label, 11.0))
-            .fold(0.0, f64::max);
+        let legend = FontRef::try_from_slice(FONT_BYTES).map_or(0.0, |font| {
+            self.series
+                .iter()
+                .map(|s| advance_width(&font, &s.label, 11.0) as f64)
+                .fold(0.0, f64::max)
+        });
         let r = (15.0 + 26.0 + legend + 12.0).max(240.0).ceil();
         let (w, h) = (660.0 + r, 560.0);
         let (l, t, b) = (70.0, 50.0, 60.0);
@@ -671,6 +667,7 @@ mod tests {
     /// The legend column widens to its longest label, so no label runs off the picture.
     #[test]
     fn the_legend_column_fits_its_longest_label() {
+        let font = FontRef::try_from_slice(FONT_BYTES).unwrap();
         let mut c = Chart::new("t", "x", "y");
         c.line("AKS", BLACK, vec![(0.0, 0.0), (1.0, 1.0)]);
         assert_eq!(c.canvas().width, 900);
@@ -681,7 +678,9 @@ mod tests {
             .ops
             .iter()
             .find_map(|op| match op {
-                Op::Text { p, text, .. } if text == long => Some(p.0 + text_width(long, 11.0)),
+                Op::Text { p, text, .. } if text == long => {
+                    Some(p.0 + advance_width(&font, long, 11.0) as f64)
+                }
                 _ => None,
             })
             .unwrap();

@@ -438,13 +438,9 @@ mod frontier_tests {
         )
     }
 
-    #[test]
-    fn the_way_to_information_ends_at_the_frontier_in_evenly_spaced_states() {
-        let g = room();
-        let from = SVector::<f64, 2>::new(0.5, 1.0);
-        // Off by default: the paper's perception knows of no such way.
-        assert!(lidar(&g).way_to_information(&from).is_none());
-        let way = FrontierWay {
+    /// The frontier search of the tests: a 0.2 m robot, states 0.5 m apart.
+    fn way(unobservable_within: f64) -> FrontierWay {
+        FrontierWay {
             search: FrontierSearch {
                 clearance: 0.25,
                 prefer: 0.5,
@@ -454,8 +450,17 @@ mod frontier_tests {
             },
             fallback_clearance: 0.2,
             spacing: 0.5,
-            unobservable_within: 0.0,
-        };
+            unobservable_within,
+        }
+    }
+
+    #[test]
+    fn the_way_to_information_ends_at_the_frontier_in_evenly_spaced_states() {
+        let g = room();
+        let from = SVector::<f64, 2>::new(0.5, 1.0);
+        // Off by default: the paper's perception knows of no such way.
+        assert!(lidar(&g).way_to_information(&from).is_none());
+        let way = way(0.0);
         let p = lidar(&g).with_frontier(Some(way));
         let states = p
             .way_to_information(&from)
@@ -494,18 +499,6 @@ mod frontier_tests {
             }
         }
         let from = SVector::<f64, 2>::new(0.9, 0.9);
-        let way = |within| FrontierWay {
-            search: FrontierSearch {
-                clearance: 0.25,
-                prefer: 0.5,
-                centring: 4.0,
-                min_cluster_cells: 5,
-                lookahead: 0.5,
-            },
-            fallback_clearance: 0.2,
-            spacing: 0.5,
-            unobservable_within: within,
-        };
         let end = |within, visited: &[[f64; 2]]| {
             let p = lidar(&g)
                 .with_frontier(Some(way(within)))
