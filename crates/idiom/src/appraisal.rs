@@ -225,7 +225,11 @@ pub fn information_gain<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
     let zv = z.map(|x| x.value());
     let n = params.n;
     let ln_n = (n as f64).ln();
+    let m = params.m;
     let mut memories: Vec<P::MemorySample> = Vec::with_capacity(n);
+    let mut readings: Vec<f64> = Vec::with_capacity(m);
+    // ll_by_memory[j * m + i] = log p(r_i | memory j, z).
+    let mut ll_by_memory: Vec<S> = Vec::with_capacity(n * m);
     let mut ll: Vec<S> = Vec::with_capacity(n);
     let mut best: Option<S> = None;
     for ctx in contexts.iter() {
@@ -233,13 +237,20 @@ pub fn information_gain<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
         for _ in 0..n {
             memories.push(perception.sample_memory(ctx, &zv, rng));
         }
+        // The readings take no other random draw between them, so drawing them all first keeps
+        // the random stream of drawing each before its likelihoods.
+        readings.clear();
+        for _ in 0..m {
+            readings.push(perception.sample_prior_reading(ctx, rng));
+        }
+        ll_by_memory.clear();
+        for mem in &memories {
+            perception.reading_log_likelihoods(&readings, ctx, mem, z, &mut ll_by_memory);
+        }
         let mut info = S::zero();
-        for _ in 0..params.m {
-            let r = perception.sample_prior_reading(ctx, rng);
+        for i in 0..m {
             ll.clear();
-            for mem in &memories {
-                ll.push(perception.reading_log_likelihood(r, ctx, mem, z));
-            }
+            ll.extend((0..n).map(|j| ll_by_memory[j * m + i]));
             let mut mean = ll.iter().fold(S::zero(), |a, &x| a + x) / S::from(n as f64);
             if params.detached_information_mean {
                 mean = S::from(mean.value());

@@ -128,6 +128,27 @@ pub trait PerceptionModel<const DS: usize>: Sync {
         state: &SVector<S, DS>,
     ) -> S;
 
+    /// `log p(r | memory sample, state)` for every reading `r` of `readings`, appended to `out`
+    /// in that order: what the information gain (Eq. 3) needs of one memory sample. The default
+    /// calls [`reading_log_likelihood`](Self::reading_log_likelihood) per reading; an
+    /// application can share the work that depends on the memory sample and state only (the
+    /// robot application computes the distance and the beam model's normaliser once), as long as
+    /// each value is the one `reading_log_likelihood` gives.
+    fn reading_log_likelihoods<S: Scalar>(
+        &self,
+        readings: &[f64],
+        context: &Self::Context,
+        memory: &Self::MemorySample,
+        state: &SVector<S, DS>,
+        out: &mut Vec<S>,
+    ) {
+        out.extend(
+            readings
+                .iter()
+                .map(|&r| self.reading_log_likelihood(r, context, memory, state)),
+        );
+    }
+
     /// A reading drawn from the uninformed prior (in the paper `Uniform(0, range)`).
     fn sample_prior_reading(&self, context: &Self::Context, rng: &mut DecisionRng) -> f64;
 

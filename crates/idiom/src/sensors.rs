@@ -32,30 +32,68 @@ pub struct RangeLikelihood {
     pub p_rand: f64,
 }
 
+/// The terms of `log p(r | d)` that depend on the distance `d` only
+/// ([`RangeLikelihood::at_distance`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AtDistance<S> {
+    /// The distance `d` to the first obstacle.
+    pub d: S,
+    /// `ln(Φ((R − d)/σ) − Φ(−d/σ))`, floored at `ln 1e-300`.
+    pub ln_norm: S,
+    ln_hit_constant: f64,
+    ln_sigma: f64,
+    ln_p_hit: f64,
+    ln_rand: f64,
+}
+
 impl RangeLikelihood {
     /// `log p(r | d)`, differentiable in `d`.
     pub fn log_likelihood<S: Scalar>(&self, r: f64, d: S) -> S {
+        self.log_likelihood_at(r, &self.at_distance(d))
+    }
+
+    /// What `log p(r | d)` shares between all readings `r` at one distance `d`: the truncation
+    /// normaliser `ln(Φ((R − d)/σ) − Φ(−d/σ))` and the constant logarithms. Several readings
+    /// against one memory sample (the `m` readings of the information gain, Eq. 3) compute it
+    /// once; [`log_likelihood_at`](Self::log_likelihood_at) gives exactly the value and
+    /// derivatives of [`log_likelihood`](Self::log_likelihood).
+    pub fn at_distance<S: Scalar>(&self, d: S) -> AtDistance<S> {
         let sigma = S::from(self.sigma_hit);
-        let z = (S::from(r) - d) / sigma;
         let norm = normal_cdf((S::from(self.range) - d) / sigma) - normal_cdf(-d / sigma);
         let norm = if norm.value() > 1e-300 {
             norm
         } else {
             S::from(1e-300)
         };
-        let log_hit = S::from(-0.5 * (2.0 * std::f64::consts::PI).ln())
-            - sigma.ln()
-            - z * z * S::from(0.5)
-            - norm.ln();
-        let log_rand = (self.p_rand / self.range).ln();
-        if self.p_rand <= 0.0 {
-            return S::from(self.p_hit.ln()) + log_hit;
+        AtDistance {
+            d,
+            ln_norm: norm.ln(),
+            // The same operations as written out in log p(r | d), so the values are the same.
+            ln_hit_constant: -0.5 * (2.0 * std::f64::consts::PI).ln(),
+            ln_sigma: self.sigma_hit.ln(),
+            ln_p_hit: self.p_hit.ln(),
+            ln_rand: (self.p_rand / self.range).ln(),
         }
-        // log(P_hit e^{log_hit} + P_rand / R), stably.
-        let a = S::from(self.p_hit.ln()) + log_hit;
-        let b = S::from(log_rand);
-        let m = if a.value() > b.value() { a } else { b };
-        m + ((a - m).exp() + (b - m).exp()).ln()
+    }
+
+    /// `log p(r | d)` from the terms of [`at_distance`](Self::at_distance)`(d)`.
+    pub fn log_likelihood_at<S: Scalar>(&self, r: f64, at: &AtDistance<S>) -> S {
+        let sigma = S::from(self.sigma_hit);
+        let z = (S::from(r) - at.d) / sigma;
+        let log_hit =
+            S::from(at.ln_hit_constant) - S::from(at.ln_sigma) - z * z * S::from(0.5) - at.ln_norm;
+        if self.p_rand <= 0.0 {
+            return S::from(at.ln_p_hit) + log_hit;
+        }
+        // log(P_hit e^{log_hit} + P_rand / R), stably: m + ln(e^{a − m} + e^{b − m}) with m the
+        // larger of the two, whose own term e^0 is 1.
+        let a = S::from(at.ln_p_hit) + log_hit;
+        let b = S::from(at.ln_rand);
+        if a.value() > b.value() {
+            a + (S::one() + (b - a).exp()).ln()
+        } else {
+            b + ((a - b).exp() + S::one()).ln()
+        }
     }
 
     /// A reading sampled given the distance `d`: with probability `P_hit / (P_hit + P_rand)` a

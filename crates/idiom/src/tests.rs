@@ -658,3 +658,77 @@ fn table2_or_and_aks_accumulated_constraints_change_the_attention_term() {
         "{accumulated} vs {per_step}: the first step's constraint counts twice"
     );
 }
+
+/// `log p(r | d)` written out in one piece, as it was before the terms depending on `d` only
+/// were shared between readings: the reference of the sharing test below.
+fn log_likelihood_in_one_piece<S: Scalar>(l: &sensors::RangeLikelihood, r: f64, d: S) -> S {
+    let sigma = S::from(l.sigma_hit);
+    let z = (S::from(r) - d) / sigma;
+    let norm =
+        sensors::normal_cdf((S::from(l.range) - d) / sigma) - sensors::normal_cdf(-d / sigma);
+    let norm = if norm.value() > 1e-300 {
+        norm
+    } else {
+        S::from(1e-300)
+    };
+    let log_hit = S::from(-0.5 * (2.0 * std::f64::consts::PI).ln())
+        - sigma.ln()
+        - z * z * S::from(0.5)
+        - norm.ln();
+    if l.p_rand <= 0.0 {
+        return S::from(l.p_hit.ln()) + log_hit;
+    }
+    let a = S::from(l.p_hit.ln()) + log_hit;
+    let b = S::from((l.p_rand / l.range).ln());
+    let m = if a.value() > b.value() { a } else { b };
+    m + ((a - m).exp() + (b - m).exp()).ln()
+}
+
+/// The beam model's shared terms (`RangeLikelihood::at_distance`) give the value and gradient
+/// of the one-piece formula to the last bit (the sign of a zero derivative aside), readings near and far from the distance (both
+/// branches of the mixture), with and without the random floor, and where the truncation
+/// normaliser is floored.
+#[test]
+fn shared_range_terms_give_the_one_piece_likelihood_bit_for_bit() {
+    let bits = |g: &Grad<2>| {
+        let mut v = vec![g.value().to_bits()];
+        v.extend(g.gradient().iter().map(|x| (x + 0.0).to_bits()));
+        v
+    };
+    let paper = sensors::RangeLikelihood {
+        range: 2.0,
+        sigma_hit: 0.1,
+        p_hit: 0.99999,
+        p_rand: 1e-5,
+    };
+    for l in [
+        paper,
+        sensors::RangeLikelihood {
+            p_rand: 0.0,
+            p_hit: 1.0,
+            ..paper
+        },
+        sensors::RangeLikelihood {
+            range: 4.0,
+            sigma_hit: 0.1,
+            p_hit: 0.99999,
+            p_rand: 1e-5,
+        },
+    ] {
+        for d in [0.0, 0.013, 0.5, 1.7, 2.0, 3.99, 60.0] {
+            let dd =
+                Grad::<2>::variable(d, 0) * Grad::<2>::from(1.5) - Grad::<2>::variable(0.5 * d, 1);
+            let at = l.at_distance(dd);
+            for r in [0.0, 0.01, 0.37, 1.0, 1.99, 3.5] {
+                let shared = l.log_likelihood_at(r, &at);
+                let one_piece = log_likelihood_in_one_piece(&l, r, dd);
+                assert_eq!(bits(&shared), bits(&one_piece), "{l:?} d {d} r {r}");
+                let plain: f64 = l.log_likelihood(r, d);
+                assert_eq!(
+                    plain.to_bits(),
+                    log_likelihood_in_one_piece(&l, r, d).to_bits()
+                );
+            }
+        }
+    }
+}

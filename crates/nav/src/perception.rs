@@ -321,6 +321,34 @@ impl PerceptionModel<2> for LidarPerception<'_> {
         }
     }
 
+    /// The distance and the beam model's normaliser once for all readings (the same values as
+    /// [`reading_log_likelihood`](PerceptionModel::reading_log_likelihood) per reading).
+    fn reading_log_likelihoods<S: Scalar>(
+        &self,
+        readings: &[f64],
+        _ctx: &u16,
+        memory: &Option<[f64; 2]>,
+        state: &SVector<S, 2>,
+        out: &mut Vec<S>,
+    ) {
+        let d = self.distance(memory, state);
+        let likelihood = if self.reading.information_hit_only {
+            RangeLikelihood {
+                p_hit: 1.0,
+                p_rand: 0.0,
+                ..self.likelihood
+            }
+        } else {
+            self.likelihood
+        };
+        let at = likelihood.at_distance(d);
+        out.extend(
+            readings
+                .iter()
+                .map(|&r| likelihood.log_likelihood_at(r, &at)),
+        );
+    }
+
     fn sample_prior_reading(&self, _ctx: &u16, rng: &mut DecisionRng) -> f64 {
         self.likelihood.sample_prior(rng)
     }
@@ -619,6 +647,38 @@ mod reference_reading_tests {
         let near_mix: f64 = mixture.reading_log_likelihood(1.0, &EAST, &memory, &from);
         let near_hit: f64 = hit_only.reading_log_likelihood(1.0, &EAST, &memory, &from);
         assert!((near_mix - near_hit).abs() < 1e-3);
+    }
+
+    /// The likelihoods of several readings against one memory sample (the distance and the
+    /// normaliser computed once) are those of one reading at a time, to the last bit, with the
+    /// mixture and under the hit model alone, for a hit and for no hit within range.
+    #[test]
+    fn readings_against_one_memory_sample_are_each_reading_alone() {
+        use appraise_idiom::{Grad, GradExt};
+        let g = strip();
+        let from = SVector::<Grad<2>, 2>::new(Grad::variable(1.0, 0), Grad::variable(0.5, 1));
+        let readings = [0.0, 0.4, 0.98, 1.0, 1.03, 2.5, 3.99];
+        for hit_only in [false, true] {
+            let p = lidar(
+                &g,
+                BeamReading {
+                    information_hit_only: hit_only,
+                    ..BeamReading::default()
+                },
+            );
+            for memory in [Some([2.02, 0.5]), Some([1.3, 0.9]), None] {
+                let mut together = Vec::new();
+                p.reading_log_likelihoods(&readings, &EAST, &memory, &from, &mut together);
+                assert_eq!(together.len(), readings.len());
+                for (&r, t) in readings.iter().zip(&together) {
+                    let alone = p.reading_log_likelihood(r, &EAST, &memory, &from);
+                    assert_eq!(t.re.to_bits(), alone.re.to_bits(), "{memory:?} r {r}");
+                    for (a, b) in t.gradient().iter().zip(alone.gradient()) {
+                        assert_eq!((a + 0.0).to_bits(), (b + 0.0).to_bits(), "{memory:?} r {r}");
+                    }
+                }
+            }
+        }
     }
 
     /// Corrections 12: progress memory holds the current state first when asked.

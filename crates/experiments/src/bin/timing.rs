@@ -135,6 +135,20 @@ impl<P: PerceptionModel<2>> PerceptionModel<2> for Timed<'_, P> {
             .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
         v
     }
+    fn reading_log_likelihoods<S: Scalar>(
+        &self,
+        readings: &[f64],
+        c: &Self::Context,
+        m: &Self::MemorySample,
+        s: &SVector<S, 2>,
+        out: &mut Vec<S>,
+    ) {
+        let t = Instant::now();
+        self.inner.reading_log_likelihoods(readings, c, m, s, out);
+        self.counters
+            .likelihood_ns
+            .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
+    }
     fn sample_prior_reading(&self, c: &Self::Context, rng: &mut DecisionRng) -> f64 {
         self.inner.sample_prior_reading(c, rng)
     }
