@@ -234,9 +234,7 @@ pub fn information_gain<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
     let mut best: Option<S> = None;
     for ctx in contexts.iter() {
         memories.clear();
-        for _ in 0..n {
-            memories.push(perception.sample_memory(ctx, &zv, rng));
-        }
+        let one_sample = perception.sample_memories(ctx, &zv, n, rng, &mut memories) && n > 0;
         // The readings take no other random draw between them, so drawing them all first keeps
         // the random stream of drawing each before its likelihoods.
         readings.clear();
@@ -244,8 +242,16 @@ pub fn information_gain<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
             readings.push(perception.sample_prior_reading(ctx, rng));
         }
         ll_by_memory.clear();
-        for mem in &memories {
-            perception.reading_log_likelihoods(&readings, ctx, mem, z, &mut ll_by_memory);
+        if one_sample {
+            // n copies of one sample: the same likelihoods n times.
+            perception.reading_log_likelihoods(&readings, ctx, &memories[0], z, &mut ll_by_memory);
+            for _ in 1..n {
+                ll_by_memory.extend_from_within(0..m);
+            }
+        } else {
+            for mem in &memories {
+                perception.reading_log_likelihoods(&readings, ctx, mem, z, &mut ll_by_memory);
+            }
         }
         let mut info = S::zero();
         for i in 0..m {

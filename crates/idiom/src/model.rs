@@ -109,6 +109,26 @@ pub trait PerceptionModel<const DS: usize>: Sync {
         rng: &mut DecisionRng,
     ) -> Self::MemorySample;
 
+    /// `count` memory samples for `context` from `state`, appended to `out`: the `n` samples of
+    /// one context in the information gain (Eq. 3). Returns `true` when the samples are known to
+    /// be one and the same (in the robot application: the beam meets only cells the map is
+    /// certain of, so no random draw decides anything), so their likelihoods may be computed
+    /// once. The default calls [`sample_memory`](Self::sample_memory) `count` times and returns
+    /// `false`; an override must leave the random stream where those calls would.
+    fn sample_memories(
+        &self,
+        context: &Self::Context,
+        state: &SVector<f64, DS>,
+        count: usize,
+        rng: &mut DecisionRng,
+        out: &mut Vec<Self::MemorySample>,
+    ) -> bool {
+        for _ in 0..count {
+            out.push(self.sample_memory(context, state, rng));
+        }
+        false
+    }
+
     /// A reparameterised reading for `context` given the memory sample, from `state` (the
     /// constraint distance: in the robot application the lidar range reading).
     fn sample_reading<S: Scalar>(

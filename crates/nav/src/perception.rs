@@ -256,39 +256,33 @@ impl PerceptionModel<2> for LidarPerception<'_> {
         state: &SVector<f64, 2>,
         rng: &mut DecisionRng,
     ) -> Option<[f64; 2]> {
-        let spec = &self.belief.spec;
-        let mut hit = None;
-        let (sin, cos) = self.sin_cos[*ctx as usize];
-        let wall = self.reading.wall_belief as f32;
-        let visit = |ix: i64, iy: i64, t: f64| {
-            let mut p = self.belief.get_i64(ix, iy);
-            if p <= 0.0 {
-                return true;
-            }
-            if p >= 1.0 {
-                p = wall;
-            }
-            if p >= 1.0 || rng.random::<f32>() < p {
-                hit = Some(if self.reading.distance_to_cell_entry {
-                    [state[0] + t * cos, state[1] + t * sin]
-                } else {
-                    spec.cell_center_i64(ix, iy)
-                });
-                return false;
-            }
-            true
-        };
-        let origin = [state[0], state[1]];
-        let range = self.likelihood.range;
-        if self.focus.is_some() {
-            let free = self
-                .free
-                .get_or_init(|| FreeDistance::of(self.belief, self.focus));
-            traverse_ray_skipping_free(spec, origin, (sin, cos), range, free, visit);
-        } else {
-            traverse_ray(spec, origin, self.directions[*ctx as usize], range, visit);
+        self.sample_memory_drawing(ctx, state, rng).0
+    }
+
+    /// One sample, repeated when the beam met only cells the map is certain of (free, or a
+    /// wall under `wall_belief` 1): then no random draw was taken, and every further sample
+    /// would be the same and take none either.
+    fn sample_memories(
+        &self,
+        ctx: &u16,
+        state: &SVector<f64, 2>,
+        count: usize,
+        rng: &mut DecisionRng,
+        out: &mut Vec<Option<[f64; 2]>>,
+    ) -> bool {
+        if count == 0 {
+            return false;
         }
-        hit
+        let (first, drew) = self.sample_memory_drawing(ctx, state, rng);
+        out.push(first);
+        if !drew {
+            out.extend(std::iter::repeat_n(first, count - 1));
+            return true;
+        }
+        for _ in 1..count {
+            out.push(self.sample_memory(ctx, state, rng));
+        }
+        false
     }
 
     fn sample_reading<S: Scalar>(
@@ -407,6 +401,53 @@ impl PerceptionModel<2> for LidarPerception<'_> {
 }
 
 impl LidarPerception<'_> {
+    /// A map sample along beam `ctx` from `state` (the first cell it samples occupied), and
+    /// whether a random draw was taken on the way.
+    fn sample_memory_drawing(
+        &self,
+        ctx: &u16,
+        state: &SVector<f64, 2>,
+        rng: &mut DecisionRng,
+    ) -> (Option<[f64; 2]>, bool) {
+        let spec = &self.belief.spec;
+        let mut hit = None;
+        let mut drew = false;
+        let (sin, cos) = self.sin_cos[*ctx as usize];
+        let wall = self.reading.wall_belief as f32;
+        let visit = |ix: i64, iy: i64, t: f64| {
+            let mut p = self.belief.get_i64(ix, iy);
+            if p <= 0.0 {
+                return true;
+            }
+            if p >= 1.0 {
+                p = wall;
+            }
+            if p >= 1.0 || {
+                drew = true;
+                rng.random::<f32>() < p
+            } {
+                hit = Some(if self.reading.distance_to_cell_entry {
+                    [state[0] + t * cos, state[1] + t * sin]
+                } else {
+                    spec.cell_center_i64(ix, iy)
+                });
+                return false;
+            }
+            true
+        };
+        let origin = [state[0], state[1]];
+        let range = self.likelihood.range;
+        if self.focus.is_some() {
+            let free = self
+                .free
+                .get_or_init(|| FreeDistance::of(self.belief, self.focus));
+            traverse_ray_skipping_free(spec, origin, (sin, cos), range, free, visit);
+        } else {
+            traverse_ray(spec, origin, self.directions[*ctx as usize], range, visit);
+        }
+        (hit, drew)
+    }
+
     #[inline]
     fn distance<S: Scalar>(&self, memory: &Option<[f64; 2]>, state: &SVector<S, 2>) -> S {
         match memory {
@@ -678,6 +719,47 @@ mod reference_reading_tests {
                     }
                 }
             }
+        }
+    }
+
+    /// A beam that meets only cells the map is certain of gives one sample, repeated and
+    /// flagged, without a random draw; a beam through uncertain cells gives what as many single
+    /// samples would, and leaves the random stream where they would.
+    #[test]
+    fn memory_samples_of_a_certain_beam_are_one_sample_repeated() {
+        use rand::RngExt;
+        let mut g = strip();
+        let from = SVector::<f64, 2>::new(1.0, 0.5);
+        let certain = lidar(&g, BeamReading::default());
+        let mut rng = stream_rng(3, 0);
+        let mut out = Vec::new();
+        assert!(certain.sample_memories(&EAST, &from, 3, &mut rng, &mut out));
+        assert_eq!(out, vec![Some([2.02, 0.5]); 3]);
+        assert_eq!(rng.random::<u64>(), stream_rng(3, 0).random::<u64>());
+        // Under a wall belief below 1 even the known wall is a draw.
+        let doubtful = lidar(
+            &g,
+            BeamReading {
+                wall_belief: 0.99,
+                ..BeamReading::default()
+            },
+        );
+        out.clear();
+        assert!(!doubtful.sample_memories(&EAST, &from, 3, &mut rng, &mut out));
+        // Uncertain cells in front of the wall.
+        for ix in 30..50 {
+            g.set(ix, 12, 0.5);
+        }
+        let uncertain = lidar(&g, BeamReading::default());
+        for seed in 0..50 {
+            let (mut a, mut b) = (stream_rng(seed, 1), stream_rng(seed, 1));
+            out.clear();
+            assert!(!uncertain.sample_memories(&EAST, &from, 3, &mut a, &mut out));
+            let single: Vec<_> = (0..3)
+                .map(|_| uncertain.sample_memory(&EAST, &from, &mut b))
+                .collect();
+            assert_eq!(out, single, "seed {seed}");
+            assert_eq!(a.random::<u64>(), b.random::<u64>(), "seed {seed}");
         }
     }
 

@@ -112,6 +112,24 @@ impl<P: PerceptionModel<2>> PerceptionModel<2> for Timed<'_, P> {
         self.counters.memory_calls.fetch_add(1, Ordering::Relaxed);
         m
     }
+    fn sample_memories(
+        &self,
+        context: &Self::Context,
+        state: &SVector<f64, 2>,
+        count: usize,
+        rng: &mut DecisionRng,
+        out: &mut Vec<Self::MemorySample>,
+    ) -> bool {
+        let t = Instant::now();
+        let one = self.inner.sample_memories(context, state, count, rng, out);
+        self.counters
+            .memory_ns
+            .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
+        self.counters
+            .memory_calls
+            .fetch_add(count as u64, Ordering::Relaxed);
+        one
+    }
     fn sample_reading<S: Scalar>(
         &self,
         c: &Self::Context,
