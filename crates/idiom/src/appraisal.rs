@@ -181,7 +181,7 @@ pub fn constraint<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
     for ctx in contexts.iter() {
         let mut ic = S::zero();
         for _ in 0..params.g {
-            let mem = perception.sample_memory(ctx, &zv, rng);
+            let mem = perception.sample_constraint_memory(ctx, &zv, rng);
             let reading = perception.sample_reading(ctx, &mem, z, rng);
             ic += perception.constraint_indicator(reading);
         }

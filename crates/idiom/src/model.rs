@@ -109,6 +109,20 @@ pub trait PerceptionModel<const DS: usize>: Sync {
         rng: &mut DecisionRng,
     ) -> Self::MemorySample;
 
+    /// The memory sample the constraint appraisal (Eq. 2) reads along `context` from `state`.
+    /// The default is [`sample_memory`](Self::sample_memory). An application whose constraint
+    /// indicator is exactly 1 for every reading beyond some distance may stop the sample there
+    /// (the robot application's `lidar.truncate_constraint_beams`): the indicator's values stay
+    /// the same, but fewer random draws are taken, so the runs change.
+    fn sample_constraint_memory(
+        &self,
+        context: &Self::Context,
+        state: &SVector<f64, DS>,
+        rng: &mut DecisionRng,
+    ) -> Self::MemorySample {
+        self.sample_memory(context, state, rng)
+    }
+
     /// `count` memory samples for `context` from `state`, appended to `out`: the `n` samples of
     /// one context in the information gain (Eq. 3). Returns `true` when the samples are known to
     /// be one and the same (in the robot application: the beam meets only cells the map is

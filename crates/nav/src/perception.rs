@@ -65,6 +65,9 @@ pub struct BeamReading {
     pub distance_to_cell_entry: bool,
     /// The probability that a map sample finds a known wall occupied (Corrections 11).
     pub wall_belief: f64,
+    /// Beyond the paper: how far along a beam the constraint's map sample looks (`None`: the
+    /// lidar range); see [`NavSettings::constraint_reach`](crate::NavSettings::constraint_reach).
+    pub constraint_reach: Option<f64>,
 }
 
 impl Default for BeamReading {
@@ -73,6 +76,7 @@ impl Default for BeamReading {
             information_hit_only: false,
             distance_to_cell_entry: false,
             wall_belief: 1.0,
+            constraint_reach: None,
         }
     }
 }
@@ -256,7 +260,23 @@ impl PerceptionModel<2> for LidarPerception<'_> {
         state: &SVector<f64, 2>,
         rng: &mut DecisionRng,
     ) -> Option<[f64; 2]> {
-        self.sample_memory_drawing(ctx, state, rng).0
+        self.sample_memory_drawing(ctx, state, self.likelihood.range, rng)
+            .0
+    }
+
+    /// Up to [`BeamReading::constraint_reach`] only, when set: past it no obstacle is sought.
+    fn sample_constraint_memory(
+        &self,
+        ctx: &u16,
+        state: &SVector<f64, 2>,
+        rng: &mut DecisionRng,
+    ) -> Option<[f64; 2]> {
+        let range = self.likelihood.range;
+        let reach = self
+            .reading
+            .constraint_reach
+            .map_or(range, |r| r.min(range));
+        self.sample_memory_drawing(ctx, state, reach, rng).0
     }
 
     /// One sample, repeated when the beam met only cells the map is certain of (free, or a
@@ -273,7 +293,7 @@ impl PerceptionModel<2> for LidarPerception<'_> {
         if count == 0 {
             return false;
         }
-        let (first, drew) = self.sample_memory_drawing(ctx, state, rng);
+        let (first, drew) = self.sample_memory_drawing(ctx, state, self.likelihood.range, rng);
         out.push(first);
         if !drew {
             out.extend(std::iter::repeat_n(first, count - 1));
@@ -401,12 +421,13 @@ impl PerceptionModel<2> for LidarPerception<'_> {
 }
 
 impl LidarPerception<'_> {
-    /// A map sample along beam `ctx` from `state` (the first cell it samples occupied), and
-    /// whether a random draw was taken on the way.
+    /// A map sample along beam `ctx` from `state` up to `range` metres (the first cell it samples
+    /// occupied), and whether a random draw was taken on the way.
     fn sample_memory_drawing(
         &self,
         ctx: &u16,
         state: &SVector<f64, 2>,
+        range: f64,
         rng: &mut DecisionRng,
     ) -> (Option<[f64; 2]>, bool) {
         let spec = &self.belief.spec;
@@ -436,7 +457,6 @@ impl LidarPerception<'_> {
             true
         };
         let origin = [state[0], state[1]];
-        let range = self.likelihood.range;
         if self.focus.is_some() {
             let free = self
                 .free
@@ -760,6 +780,56 @@ mod reference_reading_tests {
                 .collect();
             assert_eq!(out, single, "seed {seed}");
             assert_eq!(a.random::<u64>(), b.random::<u64>(), "seed {seed}");
+        }
+    }
+
+    /// `lidar.truncate_constraint_beams`: a constraint's map sample stops at the constraint
+    /// reach, so a wall past it is not found; the constraint indicator of the readings is the
+    /// same (exactly 1) either way, reading by reading; a wall within the reach is found.
+    #[test]
+    fn truncated_constraint_beams_give_the_same_indicator() {
+        use rand::RngExt;
+        let g = strip();
+        let mut settings = NavSettings::paper_goal_seeking();
+        settings.lidar.truncate_constraint_beams = true;
+        let reach = settings.constraint_reach();
+        assert!(
+            (reach - (0.35 + 37.0 / 500.0 + 0.9)).abs() < 1e-12,
+            "{reach}"
+        );
+        let truncated = lidar(&g, settings.beam_reading());
+        let full = lidar(&g, BeamReading::default());
+        let far = SVector::<f64, 2>::new(0.5, 0.5);
+        let near = SVector::<f64, 2>::new(1.0, 0.5);
+        let mut rng = stream_rng(5, 0);
+        assert_eq!(
+            truncated.sample_constraint_memory(&EAST, &far, &mut rng),
+            None
+        );
+        assert_eq!(
+            full.sample_constraint_memory(&EAST, &far, &mut rng),
+            Some([2.02, 0.5])
+        );
+        assert_eq!(
+            truncated.sample_constraint_memory(&EAST, &near, &mut rng),
+            Some([2.02, 0.5])
+        );
+        // The full map sample is still what the information gain reads.
+        assert_eq!(
+            truncated.sample_memory(&EAST, &far, &mut rng),
+            Some([2.02, 0.5])
+        );
+        for seed in 0..3000 {
+            let seed = stream_rng(seed, 2).random::<u64>();
+            let mut a = stream_rng(seed, 0);
+            let mut b = stream_rng(seed, 0);
+            let ra: f64 = truncated.sample_reading(&EAST, &None, &far, &mut a);
+            let rb: f64 = full.sample_reading(&EAST, &Some([2.02, 0.5]), &far, &mut b);
+            let (ia, ib): (f64, f64) = (
+                truncated.constraint_indicator(ra),
+                full.constraint_indicator(rb),
+            );
+            assert_eq!(ia.to_bits(), ib.to_bits(), "seed {seed}: {ra} {rb}");
         }
     }
 

@@ -61,6 +61,13 @@ pub struct LidarSettings {
     /// same (`false` is the plain traversal, kept to measure the difference). Default `true`.
     #[serde(default = "yes")]
     pub skip_free_space: bool,
+    /// Beyond the paper: the constraint's map samples (Eq. 2) stop at
+    /// [`NavSettings::constraint_reach`], the distance past which the constraint indicator is 1
+    /// for every reading but a share of about 1e-19, instead of at the lidar range. The
+    /// constraint's values are the same; fewer random draws are taken, so the runs change.
+    /// Default `false`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub truncate_constraint_beams: bool,
 }
 
 fn one() -> f64 {
@@ -219,6 +226,7 @@ impl NavSettings {
                 wall_belief: 1.0,
                 informative_beams: None,
                 skip_free_space: true,
+                truncate_constraint_beams: false,
             },
             robot: RobotSettings {
                 radius: 0.35,
@@ -389,7 +397,20 @@ impl NavSettings {
             information_hit_only: self.lidar.information_hit_only,
             distance_to_cell_entry: self.lidar.distance_to_cell_entry,
             wall_belief: self.lidar.wall_belief,
+            constraint_reach: self
+                .lidar
+                .truncate_constraint_beams
+                .then(|| self.constraint_reach()),
         }
+    }
+
+    /// How far a constraint's map sample must look: `d_min + 37 / P_z_C_scale + 9 σ_hit`.
+    /// `σ(P_z_C_scale · (r − d_min))` rounds to exactly 1 once `r − d_min > 36.8 / P_z_C_scale`,
+    /// and a hit reading `d + σ_hit ε` falls below that from a distance `d` past the reach only
+    /// when `ε < −9` (probability 1e-19); a random reading does not depend on `d`.
+    pub fn constraint_reach(&self) -> f64 {
+        let i = self.indicator();
+        i.d_min + 37.0 / i.scale + 9.0 * self.lidar.sigma_hit
     }
 
     /// Number of lidar beams.

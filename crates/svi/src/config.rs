@@ -164,6 +164,14 @@ impl SviConfig {
         if !(c.is_finite() && c > 0.0) {
             return bad("guide.init_concentration", "must be a finite number > 0");
         }
+        if let GuideFamily::Beta {
+            quadrature_nodes, ..
+        } = self.guide
+            && quadrature_nodes != 16
+            && quadrature_nodes != 32
+        {
+            return bad("guide.quadrature_nodes", "must be 16 or 32");
+        }
         Ok(())
     }
 }

@@ -64,6 +64,15 @@ pub enum GuideFamily {
     Beta {
         /// Initial `α = β`.
         init_concentration: f64,
+        /// Gauss-Legendre nodes of the reparameterisation quadrature ([`BetaFamily`]): 32 (the
+        /// default, the derivatives to about 1e-12) or 16 (beyond the paper: half the
+        /// quadrature's cost, over ±9 instead of ±14 standard deviations of the mass; the
+        /// derivatives to about 1e-6, tested). Any change of the numbers changes the runs.
+        #[serde(
+            default = "default_quadrature_nodes",
+            skip_serializing_if = "is_default_quadrature_nodes"
+        )]
+        quadrature_nodes: usize,
     },
     /// Logit-normal: `z = σ(μ + s ε)`, `θ = (μ, log s)`; closed-form pathwise gradients.
     /// Initialised at `μ = 0` and the `s` that matches the spread of `Beta(c, c)`.
@@ -78,13 +87,20 @@ impl GuideFamily {
     pub fn paper() -> Self {
         GuideFamily::Beta {
             init_concentration: 500.0,
+            quadrature_nodes: DEFAULT_QUADRATURE_NODES,
         }
     }
 
     /// The family as a trait object.
     pub fn family(&self) -> Box<dyn UnitFamily> {
         match *self {
-            GuideFamily::Beta { init_concentration } => Box::new(BetaFamily { init_concentration }),
+            GuideFamily::Beta {
+                init_concentration,
+                quadrature_nodes,
+            } => Box::new(BetaFamily {
+                init_concentration,
+                quadrature_nodes,
+            }),
             GuideFamily::LogitNormal { init_concentration } => {
                 Box::new(LogitNormalFamily { init_concentration })
             }
@@ -96,7 +112,9 @@ impl GuideFamily {
     /// ([`WarmStart::reset_concentration`](crate::WarmStart::reset_concentration)).
     pub fn recentred(&self, theta: [f64; 2]) -> [f64; 2] {
         match *self {
-            GuideFamily::Beta { init_concentration } => {
+            GuideFamily::Beta {
+                init_concentration, ..
+            } => {
                 // mean = α / (α + β) = σ(log α − log β)
                 let m = (1.0 / (1.0 + (theta[1] - theta[0]).exp())).clamp(1e-3, 1.0 - 1e-3);
                 let total = 2.0 * init_concentration;
@@ -111,10 +129,23 @@ impl GuideFamily {
 
     pub(crate) fn init_concentration(&self) -> f64 {
         match *self {
-            GuideFamily::Beta { init_concentration }
+            GuideFamily::Beta {
+                init_concentration, ..
+            }
             | GuideFamily::LogitNormal { init_concentration } => init_concentration,
         }
     }
+}
+
+/// The paper's (and the default) quadrature: 32 Gauss-Legendre nodes.
+pub const DEFAULT_QUADRATURE_NODES: usize = 32;
+
+fn default_quadrature_nodes() -> usize {
+    DEFAULT_QUADRATURE_NODES
+}
+
+fn is_default_quadrature_nodes(n: &usize) -> bool {
+    *n == DEFAULT_QUADRATURE_NODES
 }
 
 /// `Beta(α, β)` with implicit reparameterisation: for `z ~ Beta(α, β)`,
@@ -129,6 +160,19 @@ impl GuideFamily {
 pub struct BetaFamily {
     /// Initial `α = β`.
     pub init_concentration: f64,
+    /// Gauss-Legendre nodes of the quadrature: 32, or 16 over ±9 standard deviations
+    /// ([`GuideFamily::Beta`]).
+    pub quadrature_nodes: usize,
+}
+
+impl BetaFamily {
+    /// The paper's guide family with the default quadrature.
+    pub fn new(init_concentration: f64) -> Self {
+        Self {
+            init_concentration,
+            quadrature_nodes: DEFAULT_QUADRATURE_NODES,
+        }
+    }
 }
 
 #[allow(clippy::excessive_precision)]
@@ -151,6 +195,18 @@ const GL32: [(f64, f64); 16] = [
     (0.997_263_861_849_481_6, 0.007_018_610_009_470_097),
 ];
 
+#[allow(clippy::excessive_precision)]
+const GL16: [(f64, f64); 8] = [
+    (0.095_012_509_837_637_44, 0.189_450_610_455_068_5),
+    (0.281_603_550_779_258_9, 0.182_603_415_044_923_6),
+    (0.458_016_777_657_227_4, 0.169_156_519_395_002_5),
+    (0.617_876_244_402_643_7, 0.149_595_988_816_576_7),
+    (0.755_404_408_355_003_0, 0.124_628_971_255_533_9),
+    (0.865_631_202_387_831_7, 0.095_158_511_682_492_78),
+    (0.944_575_023_073_232_6, 0.062_253_523_938_647_89),
+    (0.989_400_934_991_649_9, 0.027_152_459_411_754_09),
+];
+
 fn gauss_legendre(a: f64, b: f64, mut f: impl FnMut(f64) -> f64) -> f64 {
     let c = 0.5 * (a + b);
     let h = 0.5 * (b - a);
@@ -165,12 +221,32 @@ impl BetaFamily {
     /// `(∂F/∂α, ∂F/∂β)` at `z`.
     pub fn cdf_shape_derivatives(alpha: f64, beta: f64, z: f64) -> [f64; 2] {
         let c = ShapeConstants::new(alpha, beta);
-        Self::cdf_shape_derivatives_with(&c, z)
+        Self::cdf_shape_derivatives_with(&c, z, &GL32, 14.0)
+    }
+
+    /// [`cdf_shape_derivatives`](Self::cdf_shape_derivatives) with 16 nodes over ±9 standard
+    /// deviations ([`GuideFamily::Beta`]'s `quadrature_nodes` 16).
+    pub fn cdf_shape_derivatives_16(alpha: f64, beta: f64, z: f64) -> [f64; 2] {
+        let c = ShapeConstants::new(alpha, beta);
+        Self::cdf_shape_derivatives_with(&c, z, &GL16, 9.0)
+    }
+
+    fn rule(&self) -> (&'static [(f64, f64)], f64) {
+        if self.quadrature_nodes == 16 {
+            (&GL16, 9.0)
+        } else {
+            (&GL32, 14.0)
+        }
     }
 
     /// [`cdf_shape_derivatives`](Self::cdf_shape_derivatives) with the shape constants computed
     /// once for the sample and its `log q`.
-    fn cdf_shape_derivatives_with(c: &ShapeConstants, z: f64) -> [f64; 2] {
+    fn cdf_shape_derivatives_with(
+        c: &ShapeConstants,
+        z: f64,
+        rule: &[(f64, f64)],
+        sds: f64,
+    ) -> [f64; 2] {
         let (alpha, beta) = (c.alpha, c.beta);
         if alpha < 8.0 || beta < 8.0 {
             let ha = 1e-5 * alpha.max(1.0);
@@ -185,8 +261,8 @@ impl BetaFamily {
         let cb = psi_ab - c.psi_b;
         let mean = alpha / (alpha + beta);
         let sd = (alpha * beta / ((alpha + beta).powi(2) * (alpha + beta + 1.0))).sqrt();
-        let lo = (mean - 14.0 * sd).max(0.0);
-        let hi = (mean + 14.0 * sd).min(1.0);
+        let lo = (mean - sds * sd).max(0.0);
+        let hi = (mean + sds * sd).min(1.0);
         let density = |t: f64| ((alpha - 1.0) * t.ln() + (beta - 1.0) * (1.0 - t).ln() - lnb).exp();
         let (a, b, sign) = if z <= mean {
             (lo, z.max(lo), 1.0)
@@ -201,7 +277,7 @@ impl BetaFamily {
         // Both integrands on the same nodes.
         let c = 0.5 * (a + b);
         let h = 0.5 * (b - a);
-        for &(x, w) in &GL32 {
+        for &(x, w) in rule {
             for t in [c + h * x, c - h * x] {
                 let q = density(t);
                 ia += w * q * (t.ln() + ca);
@@ -244,7 +320,8 @@ impl UnitFamily for BetaFamily {
         let z = z.clamp(1e-12, 1.0 - 1e-12);
         let lq = c.log_prob(z);
         let q = lq.value.exp();
-        let [fa, fb] = Self::cdf_shape_derivatives_with(&c, z);
+        let (rule, sds) = self.rule();
+        let [fa, fb] = Self::cdf_shape_derivatives_with(&c, z, rule, sds);
         // dz/dθ = α dz/dα with θ = log α.
         let dz = if q > 0.0 {
             [-fa / q * alpha, -fb / q * beta]

@@ -64,9 +64,7 @@ fn beta_quantile(a: f64, b: f64, u: f64) -> f64 {
 
 #[test]
 fn beta_implicit_reparameterisation_matches_the_inverse_cdf_derivative() {
-    let fam = BetaFamily {
-        init_concentration: 500.0,
-    };
+    let fam = BetaFamily::new(500.0);
     let mut rng = stream_rng(3, 3);
     for theta in [[500f64.ln(), 500f64.ln()], [300f64.ln(), 700f64.ln()]] {
         for _ in 0..5 {
@@ -112,9 +110,7 @@ fn check_log_prob_derivatives(fam: &dyn UnitFamily, theta: [f64; 2], z: f64) {
 
 #[test]
 fn guide_log_density_derivatives_match_finite_differences() {
-    let beta = BetaFamily {
-        init_concentration: 500.0,
-    };
+    let beta = BetaFamily::new(500.0);
     let ln = LogitNormalFamily {
         init_concentration: 500.0,
     };
@@ -590,9 +586,7 @@ fn warm_start_with_reset_concentration_keeps_the_mean_at_the_initial_concentrati
 #[test]
 fn joint_sample_and_log_prob_equal_separate_calls() {
     use crate::guide::UnitFamily;
-    let beta = BetaFamily {
-        init_concentration: 500.0,
-    };
+    let beta = BetaFamily::new(500.0);
     for theta in [[6.2, 6.2], [8.0, 3.0], [1.5, 2.5], [2.0, 0.5]] {
         let mut a = stream_rng(7, 1);
         let mut b = a.clone();
@@ -604,4 +598,42 @@ fn joint_sample_and_log_prob_equal_separate_calls() {
         assert_eq!(beta.sample_z(theta, &mut c), s.z);
         assert_eq!(rand::Rng::next_u64(&mut a), rand::Rng::next_u64(&mut c));
     }
+}
+
+/// The 16-node quadrature (`guide.quadrature_nodes` 16) gives the 32-node derivatives of the
+/// Beta CDF to about 1e-6 of their scale, over the shapes a fit visits and the whole range of
+/// samples; and a configuration with another node count is refused, naming the field.
+#[test]
+fn sixteen_node_beta_quadrature_is_close_to_thirty_two() {
+    let mut worst: f64 = 0.0;
+    for (a, b) in [
+        (8.5f64, 8.5f64),
+        (20.0, 300.0),
+        (500.0, 500.0),
+        (80.0, 2000.0),
+        (4000.0, 900.0),
+        (30000.0, 30000.0),
+    ] {
+        let mean = a / (a + b);
+        let sd = (a * b / ((a + b) * (a + b) * (a + b + 1.0))).sqrt();
+        for k in -40..=40 {
+            let z = (mean + 0.1 * k as f64 * sd).clamp(1e-9, 1.0 - 1e-9);
+            let g32 = BetaFamily::cdf_shape_derivatives(a, b, z);
+            let g16 = BetaFamily::cdf_shape_derivatives_16(a, b, z);
+            // The scale of ∂F/∂α: the density at the mean times the spread of ln t, ~1/(a + b)
+            // in units of sd.
+            let scale = g32[0].abs().max(g32[1].abs()).max(1e-3 / (a + b));
+            for i in 0..2 {
+                worst = worst.max((g16[i] - g32[i]).abs() / scale);
+            }
+        }
+    }
+    assert!(worst < 1e-5, "worst relative difference {worst:e}");
+    let mut cfg = SviConfig::paper();
+    cfg.guide = GuideFamily::Beta {
+        init_concentration: 500.0,
+        quadrature_nodes: 24,
+    };
+    let err = cfg.validate(2).unwrap_err().to_string();
+    assert!(err.contains("guide.quadrature_nodes"), "{err}");
 }

@@ -112,6 +112,20 @@ impl<P: PerceptionModel<2>> PerceptionModel<2> for Timed<'_, P> {
         self.counters.memory_calls.fetch_add(1, Ordering::Relaxed);
         m
     }
+    fn sample_constraint_memory(
+        &self,
+        context: &Self::Context,
+        state: &SVector<f64, 2>,
+        rng: &mut DecisionRng,
+    ) -> Self::MemorySample {
+        let t = Instant::now();
+        let m = self.inner.sample_constraint_memory(context, state, rng);
+        self.counters
+            .memory_ns
+            .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
+        self.counters.memory_calls.fetch_add(1, Ordering::Relaxed);
+        m
+    }
     fn sample_memories(
         &self,
         context: &Self::Context,
