@@ -84,6 +84,29 @@ fn every_exploration_config_loads_and_lists_its_plans() {
     }
 }
 
+/// beyond-approx.json is beyond.json with the two approximations of the inference (16
+/// quadrature nodes, constraint beams stopped at the constraint reach) and nothing else.
+#[test]
+fn beyond_approx_is_beyond_with_the_two_approximations() {
+    let dir = repo().join("configs/goal_seeking");
+    let (beyond, _) = load_goal_search(Some(&dir.join("beyond.json"))).unwrap();
+    let (approx, _) = load_goal_search(Some(&dir.join("beyond-approx.json"))).unwrap();
+    let mut a = approx.settings.clone();
+    assert_eq!(
+        a.svi.guide,
+        appraise_svi::GuideFamily::Beta {
+            init_concentration: 500.0,
+            quadrature_nodes: 16
+        }
+    );
+    assert!(a.lidar.truncate_constraint_beams);
+    a.svi.guide = beyond.settings.svi.guide;
+    a.lidar.truncate_constraint_beams = false;
+    assert_eq!(a, beyond.settings);
+    assert_eq!(approx.scenarios, beyond.scenarios);
+    assert_eq!((approx.runs, approx.seed), (beyond.runs, beyond.seed));
+}
+
 /// The fast configs are the beyond configs with a third of the epochs at three times the
 /// learning rate and nothing else; no shipped config uses warm start (measured, not kept).
 #[test]

@@ -9,7 +9,9 @@
 //! `*_skip_free` cases build the perception model afresh in every iteration, as an episode does
 //! each decision, with map samples stepping through every cell (`lidar.skip_free_space` false)
 //! or jumping over known-free ones (true, the default; the same decision), at 30 and 200 epochs;
-//! the two-impasse decision is timed both ways too.
+//! the two-impasse decision is timed both ways too. The `*_approx` cases add
+//! `configs/goal_seeking/beyond-approx.json`'s approximations (`svi.guide.quadrature_nodes` 16,
+//! `lidar.truncate_constraint_beams`) at 30 and 200 epochs.
 
 use appraise_affect::{
     AffectiveController, Controller, DecisionInput, ResponseConfig, SviEvaluator,
@@ -17,7 +19,7 @@ use appraise_affect::{
 use appraise_gridworld::{RasterOptions, World, load_floor_plan};
 use appraise_idiom::{DecisionModel, IsoGaussian, PlanningModel};
 use appraise_nav::{LidarPerception, NavSettings, map_sample_reach, planning_model};
-use appraise_svi::WarmStart;
+use appraise_svi::{GuideFamily, WarmStart};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector2;
 use std::hint::black_box;
@@ -117,6 +119,44 @@ fn bench(c: &mut Criterion) {
                 })
             });
         }
+    }
+
+    // beyond-approx.json's approximations at 200 epochs and at the paper's 30: the Beta guide's
+    // derivatives over 16 quadrature nodes, constraint map samples stopped where the indicator
+    // is exactly 1 (perception built per iteration, skipping free space, as an episode does).
+    for (epochs, label) in [(30, ""), (200, "_200_epochs")] {
+        let mut approx = settings.clone();
+        approx.svi.epochs = epochs;
+        approx.svi.guide = GuideFamily::Beta {
+            init_concentration: 500.0,
+            quadrature_nodes: 16,
+        };
+        approx.lidar.truncate_constraint_beams = true;
+        let name = format!("decision_c_shape/first_decision_A1{label}_approx");
+        c.bench_function(&name, |b| {
+            b.iter(|| {
+                seed += 1;
+                let perception = LidarPerception::new(
+                    world.belief(),
+                    approx.beams(),
+                    approx.range_likelihood(),
+                    approx.indicator(),
+                )
+                .with_reading(approx.beam_reading())
+                .with_focus(Some((world.position(), map_sample_reach(&approx))));
+                let decision = DecisionModel {
+                    planning: &model,
+                    perception: &perception,
+                    params: &approx.appraisal,
+                    past_states: &[],
+                };
+                let evaluator = SviEvaluator::new(&decision, approx.svi.clone()).unwrap();
+                let mut controller =
+                    AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
+                let input = DecisionInput { seed, ..input };
+                pool.install(|| black_box(controller.decide(&input, &evaluator).action))
+            })
+        });
     }
 
     // fast.json's budget.
