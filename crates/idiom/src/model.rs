@@ -144,7 +144,10 @@ pub trait PerceptionModel<const DS: usize>: Sync {
     }
 
     /// A reparameterised reading for `context` given the memory sample, from `state` (the
-    /// constraint distance: in the robot application the lidar range reading).
+    /// constraint distance: in the robot application the lidar range reading). Its value and
+    /// random draws must depend on the values of `state` only, whatever the scalar: the
+    /// constraint appraisal (Eq. 2) reads every context on plain values and then the smallest
+    /// one again with derivatives, from the same random state.
     fn sample_reading<S: Scalar>(
         &self,
         context: &Self::Context,

@@ -732,3 +732,69 @@ fn shared_range_terms_give_the_one_piece_likelihood_bit_for_bit() {
         }
     }
 }
+
+/// The constraint appraisal written as before the minimum was read on plain values: every
+/// context with derivatives, combined by `min_by_value`; the reference of the test below.
+fn constraint_all_with_derivatives<S: Scalar, P: PerceptionModel<2>>(
+    params: &AppraisalParams,
+    perception: &P,
+    z: &nalgebra::SVector<S, 2>,
+    rng: &mut DecisionRng,
+) -> S {
+    let mut contexts = Vec::new();
+    perception.sample_contexts(params.constraint_subsampling, rng, &mut contexts);
+    let zv = z.map(|x| x.value());
+    let inv_g = S::from(1.0 / params.g as f64);
+    let mut combined: Option<S> = None;
+    for ctx in &contexts {
+        let mut ic = S::zero();
+        for _ in 0..params.g {
+            let mem = perception.sample_constraint_memory(ctx, &zv, rng);
+            let reading = perception.sample_reading(ctx, &mem, z, rng);
+            ic += perception.constraint_indicator(reading);
+        }
+        let ic = ic * inv_g;
+        combined = Some(match combined {
+            None => ic,
+            Some(c) => appraise_logic::min_by_value(c, ic),
+        });
+    }
+    combined.unwrap_or_else(S::one)
+}
+
+/// The minimum over contexts read on plain values, then the smallest context again with
+/// derivatives, gives the value and gradient of appraising every context with derivatives, to
+/// the last bit, and leaves the random stream in the same place; near walls and uncertain
+/// segments, with one and with three samples per context.
+#[test]
+fn constraint_minimum_on_plain_values_is_the_minimum_with_derivatives() {
+    use rand::RngExt;
+    let w = world();
+    let mut tested_below_one = 0;
+    for g in [1, 3] {
+        let params = AppraisalParams {
+            g,
+            ..AppraisalParams::paper_goal_seeking()
+        };
+        for k in 0..200u64 {
+            let (x, y) = (-1.0 + 0.0105 * k as f64, 1.2 - 0.004 * k as f64);
+            let z = Vector2::new(Grad::<2>::variable(x, 0), Grad::<2>::variable(y, 1));
+            let mut a = stream_rng(k, 9);
+            let mut b = stream_rng(k, 9);
+            let mut ctx = Vec::new();
+            let fast = constraint(&params, &w, &z, &mut a, &mut ctx);
+            let reference = constraint_all_with_derivatives(&params, &w, &z, &mut b);
+            assert_eq!(
+                fast.value().to_bits(),
+                reference.value().to_bits(),
+                "g {g} k {k}"
+            );
+            assert_eq!(fast.gradient(), reference.gradient(), "g {g} k {k}");
+            assert_eq!(a.random::<u64>(), b.random::<u64>(), "g {g} k {k}");
+            if fast.value() < 0.999 {
+                tested_below_one += 1;
+            }
+        }
+    }
+    assert!(tested_below_one > 50, "{tested_below_one}");
+}
