@@ -7,7 +7,7 @@
 //! over such cells. Both are exact: the skipped cells are free, and every other cell is visited
 //! in the same order, with the same entry distance up to rounding, as by `traverse_ray`.
 
-use crate::grid::{Dda, GridSpec, OccupancyGrid, ray_in_cells};
+use crate::grid::{Dda, GridSpec, OccupancyGrid, delta, ray_in_cells};
 
 /// The Chebyshev distance, in cells and capped at 255, from each cell of a rectangular window of
 /// a grid to the nearest cell that is not known free (value `> 0`); cells outside the window, and
@@ -123,7 +123,8 @@ pub fn traverse_ray_skipping_free(
         return;
     };
     let inv_res = 1.0 / spec.resolution;
-    let mut ray = Dda::at(g, (s, c), 0.0);
+    let deltas = (delta(s), delta(c));
+    let mut ray = Dda::at_with(g, (s, c), deltas, 0.0);
     let mut t = 0.0;
     loop {
         let k = free.get(ray.ix, ray.iy);
@@ -132,7 +133,7 @@ pub fn traverse_ray_skipping_free(
             if t + jump > range {
                 return;
             }
-            ray = Dda::at(ray.g, ray.sin_cos, t + jump);
+            ray = Dda::at_with(ray.g, ray.sin_cos, deltas, t + jump);
         } else if k == 0 && !visit(ray.ix, ray.iy, t * inv_res) {
             return;
         }

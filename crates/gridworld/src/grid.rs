@@ -297,22 +297,40 @@ pub(crate) fn ray_in_cells(
     let res = spec.resolution;
     let gx = (origin[0] - spec.origin[0]) * res;
     let gy = (origin[1] - spec.origin[1]) * res;
-    let far = {
-        let dx = gx.abs().max((gx - spec.width as f64).abs());
-        let dy = gy.abs().max((gy - spec.height as f64).abs());
-        (dx * dx + dy * dy).sqrt() + 2.0
-    };
-    Some(([gx, gy], (max_range_m * res).min(far)))
+    let dx = gx.abs().max((gx - spec.width as f64).abs());
+    let dy = gy.abs().max((gy - spec.height as f64).abs());
+    let range = max_range_m * res;
+    // far = sqrt(dx² + dy²) + 2 exceeds max(dx, dy) + 1 even as rounded (for any grid below
+    // 1e15 cells), so a range within that is the minimum without the square root.
+    if range <= dx.max(dy) + 1.0 {
+        return Some(([gx, gy], range));
+    }
+    let far = (dx * dx + dy * dy).sqrt() + 2.0;
+    Some(([gx, gy], range.min(far)))
 }
 
-/// Along one axis, from coordinate `p` in cell `i` with direction component `d`: the step, the
-/// ray parameter of the first cell boundary (counted from `t0`) and the parameter between two.
+/// The ray parameter between two cell boundaries along an axis with direction component `d`
+/// (`|1 / d|`, infinite for 0).
 #[inline]
-fn axis(p: f64, i: i64, d: f64, t0: f64) -> (i64, f64, f64) {
+pub(crate) fn delta(d: f64) -> f64 {
     if d > 0.0 {
-        (1, t0 + (i as f64 + 1.0 - p) / d, 1.0 / d)
+        1.0 / d
     } else if d < 0.0 {
-        (-1, t0 + (p - i as f64) / -d, -1.0 / d)
+        -1.0 / d
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Along one axis, from coordinate `p` in cell `i` with direction component `d` (and
+/// `delta(d)`): the step, the ray parameter of the first cell boundary (counted from `t0`) and
+/// the parameter between two.
+#[inline]
+fn axis(p: f64, i: i64, d: f64, delta_d: f64, t0: f64) -> (i64, f64, f64) {
+    if d > 0.0 {
+        (1, t0 + (i as f64 + 1.0 - p) / d, delta_d)
+    } else if d < 0.0 {
+        (-1, t0 + (p - i as f64) / -d, delta_d)
     } else {
         (0, f64::INFINITY, f64::INFINITY)
     }
@@ -340,10 +358,22 @@ impl Dda {
     /// is in at parameter `t0` (cells) on.
     #[inline]
     pub(crate) fn at(g: [f64; 2], (s, c): (f64, f64), t0: f64) -> Self {
+        Self::at_with(g, (s, c), (delta(s), delta(c)), t0)
+    }
+
+    /// [`at`](Self::at) with the parameters between two boundaries, `(delta(s), delta(c))`,
+    /// computed once for the ray (a traversal that restarts reuses them).
+    #[inline]
+    pub(crate) fn at_with(
+        g: [f64; 2],
+        (s, c): (f64, f64),
+        (delta_s, delta_c): (f64, f64),
+        t0: f64,
+    ) -> Self {
         let (px, py) = (g[0] + t0 * c, g[1] + t0 * s);
         let (ix, iy) = (floor_i64(px), floor_i64(py));
-        let (step_x, t_max_x, t_delta_x) = axis(px, ix, c, t0);
-        let (step_y, t_max_y, t_delta_y) = axis(py, iy, s, t0);
+        let (step_x, t_max_x, t_delta_x) = axis(px, ix, c, delta_c, t0);
+        let (step_y, t_max_y, t_delta_y) = axis(py, iy, s, delta_s, t0);
         Dda {
             g,
             sin_cos: (s, c),
@@ -409,6 +439,31 @@ pub fn traverse_ray(
         t = ray.step();
         if t > range {
             return;
+        }
+    }
+}
+
+#[cfg(test)]
+mod ray_range_tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The range in cells is `min(range, sqrt(dx² + dy²) + 2)` as computed in full, also
+        /// when the square root is skipped (origins inside and far outside the grid, ranges
+        /// from 0 to beyond the grid).
+        #[test]
+        fn ray_range_is_the_full_minimum(
+            x in -50.0..150.0f64,
+            y in -50.0..150.0f64,
+            range in 0.0..400.0f64,
+        ) {
+            let spec = GridSpec { width: 80, height: 50, resolution: 2.5, origin: [-3.0, 1.0] };
+            let (g, r) = ray_in_cells(&spec, [x, y], range).unwrap();
+            let dx = g[0].abs().max((g[0] - 80.0).abs());
+            let dy = g[1].abs().max((g[1] - 50.0).abs());
+            let full = (range * 2.5).min((dx * dx + dy * dy).sqrt() + 2.0);
+            prop_assert_eq!(r.to_bits(), full.to_bits());
         }
     }
 }
