@@ -155,13 +155,14 @@ fn is_default_quadrature_nodes(n: &usize) -> bool {
 /// computed by 32-point Gauss-Legendre quadrature over the shorter of `[0, z]` and `[z, 1]`
 /// (using `∫_0^1 q · score = 0`), truncated to ±14 standard deviations of the mass; for shapes
 /// below 8 a central difference of `F` (statrs `beta_reg`) is used instead. Both are checked
-/// against each other in the tests.
+/// against each other in the tests. With `quadrature_nodes` 16 the rule has 16 nodes over ±9
+/// standard deviations (within 3e-7 of the 32-node derivatives, tested).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BetaFamily {
     /// Initial `α = β`.
     pub init_concentration: f64,
-    /// Gauss-Legendre nodes of the quadrature: 32, or 16 over ±9 standard deviations
-    /// ([`GuideFamily::Beta`]).
+    /// Gauss-Legendre nodes of the quadrature: 16 over ±9 standard deviations, any other value
+    /// 32 over ±14 ([`GuideFamily::Beta`]; a configuration accepts 16 and 32 only).
     pub quadrature_nodes: usize,
 }
 
