@@ -322,17 +322,8 @@ impl PerceptionModel<2> for LidarPerception<'_> {
         memory: &Option<[f64; 2]>,
         state: &SVector<S, 2>,
     ) -> S {
-        let d = self.distance(memory, state);
-        if self.reading.information_hit_only {
-            let hit = RangeLikelihood {
-                p_hit: 1.0,
-                p_rand: 0.0,
-                ..self.likelihood
-            };
-            hit.log_likelihood(reading, d)
-        } else {
-            self.likelihood.log_likelihood(reading, d)
-        }
+        self.information_likelihood()
+            .log_likelihood(reading, self.distance(memory, state))
     }
 
     /// The distance and the beam model's normaliser once for all readings (the same values as
@@ -345,17 +336,8 @@ impl PerceptionModel<2> for LidarPerception<'_> {
         state: &SVector<S, 2>,
         out: &mut Vec<S>,
     ) {
-        let d = self.distance(memory, state);
-        let likelihood = if self.reading.information_hit_only {
-            RangeLikelihood {
-                p_hit: 1.0,
-                p_rand: 0.0,
-                ..self.likelihood
-            }
-        } else {
-            self.likelihood
-        };
-        let at = likelihood.at_distance(d);
+        let likelihood = self.information_likelihood();
+        let at = likelihood.at_distance(self.distance(memory, state));
         out.extend(
             readings
                 .iter()
@@ -421,6 +403,20 @@ impl PerceptionModel<2> for LidarPerception<'_> {
 }
 
 impl LidarPerception<'_> {
+    /// The beam model the information gain scores readings with: the hit model alone under
+    /// `information_hit_only` (Corrections 2), else the mixture.
+    fn information_likelihood(&self) -> RangeLikelihood {
+        if self.reading.information_hit_only {
+            RangeLikelihood {
+                p_hit: 1.0,
+                p_rand: 0.0,
+                ..self.likelihood
+            }
+        } else {
+            self.likelihood
+        }
+    }
+
     /// A map sample along beam `ctx` from `state` up to `range` metres (the first cell it samples
     /// occupied), and whether a random draw was taken on the way.
     fn sample_memory_drawing(
