@@ -176,51 +176,55 @@ pub fn constraint<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
 ) -> S {
     perception.sample_contexts(params.constraint_subsampling, rng, contexts);
     let zv = z.map(|x| x.value());
-    let inv_g = S::from(1.0 / params.g as f64);
-    // The averaged indicator of one context, from the random stream `rng` is in.
-    let context_indicator = |ctx: &P::Context, z: &SVector<S, DS>, rng: &mut DecisionRng| {
-        let mut ic = S::zero();
-        for _ in 0..params.g {
-            let mem = perception.sample_constraint_memory(ctx, &zv, rng);
-            let reading = perception.sample_reading(ctx, &mem, z, rng);
-            ic += perception.constraint_indicator(reading);
-        }
-        ic * inv_g
-    };
     if params.constraint_mode == ConstraintMode::Min {
         // Only the smallest context's indicator carries the value and gradient of the minimum:
         // every context is appraised on plain values, the random stream kept where it was before
         // each, and the smallest one (the first of equals, as `min_by_value`) appraised again
         // with the derivatives from there. Same draws and values as appraising all with them.
-        let inv_gf = 1.0 / params.g as f64;
         let mut smallest: Option<(f64, usize, DecisionRng)> = None;
         for (k, ctx) in contexts.iter().enumerate() {
             let before = rng.clone();
-            let mut ic = 0.0;
-            for _ in 0..params.g {
-                let mem = perception.sample_constraint_memory(ctx, &zv, rng);
-                let reading: f64 = perception.sample_reading(ctx, &mem, &zv, rng);
-                ic += perception.constraint_indicator(reading);
-            }
-            let ic = ic * inv_gf;
+            let ic = context_indicator(params, perception, ctx, &zv, &zv, rng);
             if smallest.as_ref().is_none_or(|s| ic < s.0) {
                 smallest = Some((ic, k, before));
             }
         }
         return match smallest {
-            Some((_, k, mut replay)) => context_indicator(&contexts[k], z, &mut replay),
+            Some((_, k, mut replay)) => {
+                context_indicator(params, perception, &contexts[k], &zv, z, &mut replay)
+            }
             None => S::one(),
         };
     }
     let mut combined: Option<S> = None;
     for ctx in contexts.iter() {
-        let ic = context_indicator(ctx, z, rng);
+        let ic = context_indicator(params, perception, ctx, &zv, z, rng);
         combined = Some(match combined {
             None => ic,
             Some(c) => and(c, ic),
         });
     }
     combined.unwrap_or_else(S::one)
+}
+
+/// The indicator `I_c` of one context averaged over its `G` samples, from the random state `rng`
+/// is in: memory samples from the plain state `zv`, readings and indicators in the scalar of `z`
+/// (plain values or derivatives; the same values and draws either way).
+fn context_indicator<T: Scalar, const DS: usize, P: PerceptionModel<DS>>(
+    params: &AppraisalParams,
+    perception: &P,
+    ctx: &P::Context,
+    zv: &SVector<f64, DS>,
+    z: &SVector<T, DS>,
+    rng: &mut DecisionRng,
+) -> T {
+    let mut ic = T::zero();
+    for _ in 0..params.g {
+        let mem = perception.sample_constraint_memory(ctx, zv, rng);
+        let reading = perception.sample_reading(ctx, &mem, z, rng);
+        ic += perception.constraint_indicator(reading);
+    }
+    ic * T::from(1.0 / params.g as f64)
 }
 
 /// Accumulated constraints `z_Ac` (Eq. 4): `P(⋀_τ z_c^τ = 1) = ∏_τ P(z_c^τ = 1)`.
