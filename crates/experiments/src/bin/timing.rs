@@ -76,6 +76,31 @@ struct Timed<'a, P> {
     counters: &'a Counters,
 }
 
+impl<P> Timed<'_, P> {
+    /// `f` timed as map sampling, counted as `calls` memory samples.
+    fn memory<T>(&self, calls: u64, f: impl FnOnce() -> T) -> T {
+        let t = Instant::now();
+        let v = f();
+        self.counters
+            .memory_ns
+            .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
+        self.counters
+            .memory_calls
+            .fetch_add(calls, Ordering::Relaxed);
+        v
+    }
+
+    /// `f` timed as beam likelihood.
+    fn likelihood<T>(&self, f: impl FnOnce() -> T) -> T {
+        let t = Instant::now();
+        let v = f();
+        self.counters
+            .likelihood_ns
+            .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
+        v
+    }
+}
+
 /// What [`Timed`] measures.
 #[derive(Default)]
 struct Counters {
@@ -104,13 +129,7 @@ impl<P: PerceptionModel<2>> PerceptionModel<2> for Timed<'_, P> {
         state: &SVector<f64, 2>,
         rng: &mut DecisionRng,
     ) -> Self::MemorySample {
-        let t = Instant::now();
-        let m = self.inner.sample_memory(context, state, rng);
-        self.counters
-            .memory_ns
-            .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
-        self.counters.memory_calls.fetch_add(1, Ordering::Relaxed);
-        m
+        self.memory(1, || self.inner.sample_memory(context, state, rng))
     }
     fn sample_constraint_memory(
         &self,
@@ -118,13 +137,9 @@ impl<P: PerceptionModel<2>> PerceptionModel<2> for Timed<'_, P> {
         state: &SVector<f64, 2>,
         rng: &mut DecisionRng,
     ) -> Self::MemorySample {
-        let t = Instant::now();
-        let m = self.inner.sample_constraint_memory(context, state, rng);
-        self.counters
-            .memory_ns
-            .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
-        self.counters.memory_calls.fetch_add(1, Ordering::Relaxed);
-        m
+        self.memory(1, || {
+            self.inner.sample_constraint_memory(context, state, rng)
+        })
     }
     fn sample_memories(
         &self,
@@ -134,15 +149,9 @@ impl<P: PerceptionModel<2>> PerceptionModel<2> for Timed<'_, P> {
         rng: &mut DecisionRng,
         out: &mut Vec<Self::MemorySample>,
     ) -> bool {
-        let t = Instant::now();
-        let one = self.inner.sample_memories(context, state, count, rng, out);
-        self.counters
-            .memory_ns
-            .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
-        self.counters
-            .memory_calls
-            .fetch_add(count as u64, Ordering::Relaxed);
-        one
+        self.memory(count as u64, || {
+            self.inner.sample_memories(context, state, count, rng, out)
+        })
     }
     fn sample_reading<S: Scalar>(
         &self,
@@ -160,12 +169,7 @@ impl<P: PerceptionModel<2>> PerceptionModel<2> for Timed<'_, P> {
         m: &Self::MemorySample,
         s: &SVector<S, 2>,
     ) -> S {
-        let t = Instant::now();
-        let v = self.inner.reading_log_likelihood(r, c, m, s);
-        self.counters
-            .likelihood_ns
-            .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
-        v
+        self.likelihood(|| self.inner.reading_log_likelihood(r, c, m, s))
     }
     fn reading_log_likelihoods<S: Scalar>(
         &self,
@@ -175,11 +179,7 @@ impl<P: PerceptionModel<2>> PerceptionModel<2> for Timed<'_, P> {
         s: &SVector<S, 2>,
         out: &mut Vec<S>,
     ) {
-        let t = Instant::now();
-        self.inner.reading_log_likelihoods(readings, c, m, s, out);
-        self.counters
-            .likelihood_ns
-            .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
+        self.likelihood(|| self.inner.reading_log_likelihoods(readings, c, m, s, out))
     }
     fn sample_prior_reading(&self, c: &Self::Context, rng: &mut DecisionRng) -> f64 {
         self.inner.sample_prior_reading(c, rng)
