@@ -18,7 +18,7 @@ use appraise_affect::{
 };
 use appraise_gridworld::{RasterOptions, World, load_floor_plan};
 use appraise_idiom::{DecisionModel, IsoGaussian, PlanningModel};
-use appraise_nav::{LidarPerception, NavSettings, map_sample_reach, planning_model};
+use appraise_nav::{LidarPerception, NavSettings, lidar_perception, planning_model};
 use appraise_svi::{GuideFamily, WarmStart};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector2;
@@ -86,32 +86,39 @@ fn bench(c: &mut Criterion) {
         });
     }
 
-    // The perception built per decision, plain traversal against free-space skipping.
+    // The perception built per decision as an episode builds it: plain traversal against
+    // free-space skipping, and beyond-approx.json's approximations (the Beta guide's derivatives
+    // over 16 quadrature nodes, constraint map samples stopped where the indicator is exactly 1),
+    // at 30 and 200 epochs.
     for (epochs, label) in [(30, ""), (200, "_200_epochs")] {
-        let mut svi = settings.svi.clone();
-        svi.epochs = epochs;
-        for skip in [false, true] {
-            let name = format!(
-                "decision_c_shape/first_decision_A1{label}_{}",
-                if skip { "skip_free" } else { "plain" }
-            );
+        let mut plain = settings.clone();
+        plain.svi.epochs = epochs;
+        plain.lidar.skip_free_space = false;
+        let mut skip_free = plain.clone();
+        skip_free.lidar.skip_free_space = true;
+        let mut approx = skip_free.clone();
+        approx.svi.guide = GuideFamily::Beta {
+            init_concentration: 500.0,
+            quadrature_nodes: 16,
+        };
+        approx.lidar.truncate_constraint_beams = true;
+        for (case, s) in [
+            ("plain", plain),
+            ("skip_free", skip_free),
+            ("approx", approx),
+        ] {
+            let name = format!("decision_c_shape/first_decision_A1{label}_{case}");
             c.bench_function(&name, |b| {
                 b.iter(|| {
                     seed += 1;
-                    let perception = LidarPerception::new(
-                        world.belief(),
-                        settings.beams(),
-                        settings.range_likelihood(),
-                        settings.indicator(),
-                    )
-                    .with_focus(skip.then(|| (world.position(), map_sample_reach(&settings))));
+                    let perception = lidar_perception(&world, &s);
                     let decision = DecisionModel {
                         planning: &model,
                         perception: &perception,
-                        params: &settings.appraisal,
+                        params: &s.appraisal,
                         past_states: &[],
                     };
-                    let evaluator = SviEvaluator::new(&decision, svi.clone()).unwrap();
+                    let evaluator = SviEvaluator::new(&decision, s.svi.clone()).unwrap();
                     let mut controller =
                         AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
                     let input = DecisionInput { seed, ..input };
@@ -119,44 +126,6 @@ fn bench(c: &mut Criterion) {
                 })
             });
         }
-    }
-
-    // beyond-approx.json's approximations at 200 epochs and at the paper's 30: the Beta guide's
-    // derivatives over 16 quadrature nodes, constraint map samples stopped where the indicator
-    // is exactly 1 (perception built per iteration, skipping free space, as an episode does).
-    for (epochs, label) in [(30, ""), (200, "_200_epochs")] {
-        let mut approx = settings.clone();
-        approx.svi.epochs = epochs;
-        approx.svi.guide = GuideFamily::Beta {
-            init_concentration: 500.0,
-            quadrature_nodes: 16,
-        };
-        approx.lidar.truncate_constraint_beams = true;
-        let name = format!("decision_c_shape/first_decision_A1{label}_approx");
-        c.bench_function(&name, |b| {
-            b.iter(|| {
-                seed += 1;
-                let perception = LidarPerception::new(
-                    world.belief(),
-                    approx.beams(),
-                    approx.range_likelihood(),
-                    approx.indicator(),
-                )
-                .with_reading(approx.beam_reading())
-                .with_focus(Some((world.position(), map_sample_reach(&approx))));
-                let decision = DecisionModel {
-                    planning: &model,
-                    perception: &perception,
-                    params: &approx.appraisal,
-                    past_states: &[],
-                };
-                let evaluator = SviEvaluator::new(&decision, approx.svi.clone()).unwrap();
-                let mut controller =
-                    AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
-                let input = DecisionInput { seed, ..input };
-                pool.install(|| black_box(controller.decide(&input, &evaluator).action))
-            })
-        });
     }
 
     // fast.json's budget.

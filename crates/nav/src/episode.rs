@@ -107,7 +107,7 @@ where
 {
     let position = world.position();
     let model = planning_model(settings, position);
-    let perception = wrap(lidar(world, settings));
+    let perception = wrap(lidar_perception(world, settings));
     let past = progress_memory(settings, &model, history, position);
     agent::decide_with_past(
         controller,
@@ -122,7 +122,10 @@ where
     .expect("settings validated")
 }
 
-fn lidar<'w>(world: &'w World, settings: &NavSettings) -> LidarPerception<'w> {
+/// The perception model of a decision at `world` under `settings`, as an episode builds it: the
+/// belief map, beams, likelihood and indicator, the frontier search, the visited positions, the
+/// reference-code readings, the free-space focus and the informative beams.
+pub fn lidar_perception<'w>(world: &'w World, settings: &NavSettings) -> LidarPerception<'w> {
     LidarPerception::new(
         world.belief(),
         settings.beams(),
@@ -214,7 +217,7 @@ impl Environment<2, 2> for NavEnvironment<'_, '_> {
     }
 
     fn perception(&self) -> LidarPerception<'_> {
-        lidar(self.world, self.settings)
+        lidar_perception(self.world, self.settings)
     }
 
     fn goal(&self) -> Option<IsoGaussian<2>> {

@@ -38,7 +38,8 @@ mod settings;
 
 pub use episode::{
     EpisodeOutcome, NavEnvironment, StepReport, StepSummary, decide, decide_with_perception,
-    map_sample_reach, past_states, planning_model, progress_memory, run_episode, safe_prefix,
+    lidar_perception, map_sample_reach, past_states, planning_model, progress_memory, run_episode,
+    safe_prefix,
 };
 pub use perception::{BeamReading, FrontierWay, InformativeBeams, LidarPerception};
 pub use settings::{
