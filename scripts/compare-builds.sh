@@ -16,7 +16,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 median() {
   "$1" --goal-search "$config" --decisions 40 --threads 1 --out "$tmp/$2" 2>&1 |
-    grep '^| whole decision' | head -1 | awk -F'|' '{print $3}' | awk '{print $1}'
+    awk -F'|' '$2 == " whole decision " {print $3; exit}' | awk '{print $1}'
 }
 echo "A_ms B_ms B/A"
 for _ in $(seq "$pairs"); do

@@ -107,6 +107,7 @@ fn timing_writes_the_figure_7_split_as_json_table_and_chart() {
             "evaluation: appraisal estimation, summed",
             "affective response",
             "whole decision",
+            "whole decision, with the phase timers",
         ] {
             assert!(names.contains(&want), "{names:?}");
         }

@@ -178,20 +178,42 @@ pub fn constraint<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
     let zv = z.map(|x| x.value());
     if params.constraint_mode == ConstraintMode::Min {
         // Only the smallest context's indicator carries the value and gradient of the minimum:
-        // every context is appraised on plain values, the random stream kept where it was before
-        // each, and the smallest one (the first of equals, as `min_by_value`) appraised again
-        // with the derivatives from there. Same draws and values as appraising all with them.
-        let mut smallest: Option<(f64, usize, DecisionRng)> = None;
+        // every context is appraised on plain values, its memory samples kept with the random
+        // state before each reading, and the smallest one (the first of equals, as
+        // `min_by_value`) appraised again with the derivatives from its kept samples and states.
+        // Same draws and values as appraising all with them, and no beam is sampled twice.
+        let mut current: Vec<(P::MemorySample, DecisionRng)> = Vec::with_capacity(params.g);
+        let mut smallest: Option<(f64, usize, Vec<(P::MemorySample, DecisionRng)>)> = None;
         for (k, ctx) in contexts.iter().enumerate() {
-            let before = rng.clone();
-            let ic = context_indicator(params, perception, ctx, &zv, &zv, rng);
+            current.clear();
+            let mut ic = 0.0;
+            for _ in 0..params.g {
+                let mem = perception.sample_constraint_memory(ctx, &zv, rng);
+                current.push((mem, rng.clone()));
+                let reading = perception.sample_reading(ctx, &mem, &zv, rng);
+                ic += perception.constraint_indicator(reading);
+            }
+            let ic = ic * (1.0 / params.g as f64);
             if smallest.as_ref().is_none_or(|s| ic < s.0) {
-                smallest = Some((ic, k, before));
+                let kept = match smallest.take() {
+                    Some((_, _, mut buffer)) => {
+                        std::mem::swap(&mut buffer, &mut current);
+                        buffer
+                    }
+                    None => std::mem::replace(&mut current, Vec::with_capacity(params.g)),
+                };
+                smallest = Some((ic, k, kept));
             }
         }
         return match smallest {
-            Some((_, k, mut replay)) => {
-                context_indicator(params, perception, &contexts[k], &zv, z, &mut replay)
+            Some((_, k, kept)) => {
+                let mut ic = S::zero();
+                for (mem, before_reading) in kept {
+                    let mut replay = before_reading;
+                    let reading = perception.sample_reading(&contexts[k], &mem, z, &mut replay);
+                    ic += perception.constraint_indicator(reading);
+                }
+                ic * S::from(1.0 / params.g as f64)
             }
             None => S::one(),
         };

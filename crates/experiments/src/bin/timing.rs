@@ -201,21 +201,30 @@ struct Sample {
     sample_memory_calls: u64,
     impasses: usize,
     algorithms: Vec<String>,
+    /// The decided action (the timed and the plain run of a decision must agree on it).
+    action: [f64; 2],
 }
 
-/// One decision of `appraise_nav::decide`, with the perception wrapped in [`Timed`].
+/// One decision of `appraise_nav::decide`, with the perception wrapped in [`Timed`] when `timed`
+/// (the application's phase times), or as a run makes it (no timers: the whole decision's true
+/// cost; the application's times are then zero).
 fn timed_decide(
     world: &World,
     settings: &NavSettings,
     controller: &mut dyn Controller<2, 2>,
     history: &[[f64; 2]],
     seed: u64,
+    timed: bool,
 ) -> (appraise_affect::Decision<2, 2>, Sample) {
     let counters = Counters::default();
-    let d = decide_with_perception(world, settings, controller, history, seed, |lidar| Timed {
-        inner: lidar,
-        counters: &counters,
-    });
+    let d = if timed {
+        decide_with_perception(world, settings, controller, history, seed, |lidar| Timed {
+            inner: lidar,
+            counters: &counters,
+        })
+    } else {
+        decide_with_perception(world, settings, controller, history, seed, |lidar| lidar)
+    };
     let r: &DecisionRecord = &d.record;
     let s = Sample {
         record_timings: r.timings,
@@ -224,6 +233,7 @@ fn timed_decide(
         sample_memory_calls: counters.memory_calls.load(Ordering::Relaxed),
         impasses: r.impasses.len(),
         algorithms: r.algorithms.iter().map(|a| a.name().to_string()).collect(),
+        action: [d.action.x, d.action.y],
     };
     (d, s)
 }
@@ -247,10 +257,12 @@ struct Runner<'s> {
     step: u64,
     /// Wall time spent in [`Runner::next`].
     wall: f64,
+    /// Whether the perception is wrapped in [`Timed`].
+    timed: bool,
 }
 
 impl<'s> Runner<'s> {
-    fn new(s: &'s Setting, seed: u64) -> Result<Self> {
+    fn new(s: &'s Setting, seed: u64, timed: bool) -> Result<Self> {
         let world = World::new(
             s.grid.clone(),
             s.settings.world_config(),
@@ -271,6 +283,7 @@ impl<'s> Runner<'s> {
             history: Vec::new(),
             step: 0,
             wall: 0.0,
+            timed,
         })
     }
 
@@ -284,6 +297,7 @@ impl<'s> Runner<'s> {
             self.controller.as_mut(),
             &self.history,
             derive_seed(self.seed, self.step),
+            self.timed,
         );
         self.history.push(pos);
         self.step += 1;
@@ -303,30 +317,52 @@ impl<'s> Runner<'s> {
     }
 }
 
-/// Run `n` decisions along an episode (restarting when it ends); returns the samples and the
-/// wall time.
-fn run_decisions(s: &Setting, n: usize, seed: u64) -> Result<(Vec<Sample>, f64)> {
-    let mut r = Runner::new(s, seed)?;
-    let out = (0..n).map(|_| r.next()).collect::<Result<Vec<_>>>()?;
-    Ok((out, r.wall))
+/// Run `n` decisions along an episode (restarting when it ends), without the phase timers;
+/// returns the wall time.
+fn run_decisions(s: &Setting, n: usize, seed: u64) -> Result<f64> {
+    let mut r = Runner::new(s, seed, false)?;
+    for _ in 0..n {
+        r.next()?;
+    }
+    Ok(r.wall)
 }
 
-/// [`run_decisions`] for several settings at once, their decisions interleaved one by one so
-/// that they share whatever else loads the machine.
-fn run_interleaved(ss: &[&Setting], n: usize, seed: u64) -> Result<Vec<(Vec<Sample>, f64)>> {
-    let mut runners = ss
-        .iter()
-        .map(|s| Runner::new(s, seed))
-        .collect::<Result<Vec<_>>>()?;
-    let mut out: Vec<Vec<Sample>> = vec![Vec::with_capacity(n); ss.len()];
+/// The 1-thread decisions of one setting: with the phase timers, and the same decisions again
+/// without them (the decisions do not depend on the timers).
+struct SingleThread {
+    timed: Vec<Sample>,
+    plain: Vec<Sample>,
+    /// Wall time of the plain run.
+    plain_wall: f64,
+}
+
+/// `n` decisions of each setting along its episode, on this thread, every setting twice: with
+/// the phase timers and without. All of them are interleaved one by one, so that they share
+/// whatever else loads the machine.
+fn run_interleaved(ss: &[&Setting], n: usize, seed: u64) -> Result<Vec<SingleThread>> {
+    let mut runners = Vec::with_capacity(2 * ss.len());
+    for timed in [true, false] {
+        for s in ss {
+            runners.push(Runner::new(s, seed, timed)?);
+        }
+    }
+    let mut out: Vec<Vec<Sample>> = vec![Vec::with_capacity(n); runners.len()];
     for _ in 0..n {
         for (r, o) in runners.iter_mut().zip(out.iter_mut()) {
             o.push(r.next()?);
         }
     }
+    let walls: Vec<f64> = runners.iter().map(|r| r.wall).collect();
+    let plain = out.split_off(ss.len());
     Ok(out
         .into_iter()
-        .zip(runners.iter().map(|r| r.wall))
+        .zip(plain)
+        .zip(&walls[ss.len()..])
+        .map(|((timed, plain), &plain_wall)| SingleThread {
+            timed,
+            plain,
+            plain_wall,
+        })
         .collect())
 }
 
@@ -504,7 +540,7 @@ fn run() -> Result<ExitCode> {
     let all = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
-    let mut single: Vec<Option<(Vec<Sample>, f64)>> = settings.iter().map(|_| None).collect();
+    let mut single: Vec<Option<SingleThread>> = settings.iter().map(|_| None).collect();
     for g in &groups {
         let members: Vec<&Setting> = g.iter().map(|&i| &settings[i]).collect();
         let names: Vec<&str> = members.iter().map(|s| s.name.as_str()).collect();
@@ -521,12 +557,24 @@ fn run() -> Result<ExitCode> {
     }
     let mut reports = Vec::new();
     for (s, one_thread) in settings.iter().zip(single) {
-        let (samples, wall1) = one_thread.expect("every setting is in a group");
+        let SingleThread {
+            timed: samples,
+            plain,
+            plain_wall: wall1,
+        } = one_thread.expect("every setting is in a group");
+        if let Some(i) = (0..samples.len()).find(|&i| {
+            samples[i].action != plain[i].action || samples[i].algorithms != plain[i].algorithms
+        }) {
+            bail!(
+                "{}: decision {i} differs between the timed and the plain run (the phase timers must not change a decision)",
+                s.name
+            );
+        }
         eprintln!(
             "timing: {} ({} decisions, {threads} threads)",
             s.name, cfg.decisions
         );
-        let (_, wall_all) = all.install(|| run_decisions(s, cfg.decisions, cfg.seed))?;
+        let wall_all = all.install(|| run_decisions(s, cfg.decisions, cfg.seed))?;
         let per = cfg.decisions.div_ceil(threads);
         let t0 = Instant::now();
         all.install(|| {
@@ -573,11 +621,21 @@ fn run() -> Result<ExitCode> {
                 "application: beam likelihood",
                 col(&|x| x.beam_likelihood_s),
             ),
-            phase("whole decision", col(&|x| x.record_timings.total_seconds)),
+            phase(
+                "whole decision, with the phase timers",
+                col(&|x| x.record_timings.total_seconds),
+            ),
+            phase(
+                "whole decision",
+                plain
+                    .iter()
+                    .map(|x| 1e3 * x.record_timings.total_seconds)
+                    .collect(),
+            ),
         ];
         let mut by_imp = Vec::new();
-        for k in 0..=samples.iter().map(|x| x.impasses).max().unwrap_or(0) {
-            let v: Vec<f64> = samples
+        for k in 0..=plain.iter().map(|x| x.impasses).max().unwrap_or(0) {
+            let v: Vec<f64> = plain
                 .iter()
                 .filter(|x| x.impasses == k)
                 .map(|x| 1e3 * x.record_timings.total_seconds)
@@ -628,7 +686,7 @@ fn run() -> Result<ExitCode> {
         notes: vec![
             "Phase times of the 1-thread run; median and p10/p90 over the decisions, milliseconds.".into(),
             "Inference and appraisal are summed over the evaluated mechanisms (CPU time); the evaluation wall time is what the decision waited.".into(),
-            "Application methods (sample_memory, beam likelihood) are summed CPU time inside the inference and appraisal phases, measured by wrapping the perception model (timer overhead included).".into(),
+            "Application methods (sample_memory, beam likelihood) are summed CPU time inside the inference and appraisal phases, measured by wrapping the perception model (timer overhead included). The phases come from decisions made with these timers; `whole decision` is the same decisions made again without them (what a run pays), `whole decision, with the phase timers` the timed ones.".into(),
             "total_ms_median_by_impasses: (impasses in the decision, decisions, median total ms).".into(),
             "decisions_per_second_all_threads: one episode, mechanisms evaluated in parallel; parallel_episodes: one episode per thread.".into(),
         ],
