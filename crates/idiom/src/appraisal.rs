@@ -182,8 +182,10 @@ pub fn constraint<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
         // state before each reading, and the smallest one (the first of equals, as
         // `min_by_value`) appraised again with the derivatives from its kept samples and states.
         // Same draws and values as appraising all with them, and no beam is sampled twice.
-        let mut current: Vec<(P::MemorySample, DecisionRng)> = Vec::with_capacity(params.g);
-        let mut smallest: Option<(f64, usize, Vec<(P::MemorySample, DecisionRng)>)> = None;
+        // A context's memory samples, each with the random state before its reading.
+        type Kept<M> = Vec<(M, DecisionRng)>;
+        let mut current: Kept<P::MemorySample> = Vec::with_capacity(params.g);
+        let mut smallest: Option<(f64, usize, Kept<P::MemorySample>)> = None;
         for (k, ctx) in contexts.iter().enumerate() {
             current.clear();
             let mut ic = 0.0;
