@@ -186,16 +186,17 @@ pub fn constraint<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
         type Kept<M> = Vec<(M, DecisionRng)>;
         let mut current: Kept<P::MemorySample> = Vec::with_capacity(params.g);
         let mut smallest: Option<(f64, usize, Kept<P::MemorySample>)> = None;
+        let zp: SVector<S::Plain, DS> = zv.map(<S::Plain as From<f64>>::from);
         for (k, ctx) in contexts.iter().enumerate() {
             current.clear();
-            let mut ic = 0.0;
+            let mut ic = <S::Plain as From<f64>>::from(0.0);
             for _ in 0..params.g {
                 let mem = perception.sample_constraint_memory(ctx, &zv, rng);
                 current.push((mem, rng.clone()));
-                let reading = perception.sample_reading(ctx, &mem, &zv, rng);
+                let reading = perception.sample_reading(ctx, &mem, &zp, rng);
                 ic += perception.constraint_indicator(reading);
             }
-            let ic = ic * (1.0 / params.g as f64);
+            let ic = (ic * <S::Plain as From<f64>>::from(1.0 / params.g as f64)).value();
             if smallest.as_ref().is_none_or(|s| ic < s.0) {
                 let kept = match smallest.take() {
                     Some((_, _, mut buffer)) => {
@@ -279,16 +280,16 @@ pub fn information_gain<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
 ) -> S {
     perception.sample_information_contexts(params.information_gain_subsampling, rng, contexts);
     let zv = z.map(|x| x.value());
-    let n = params.n;
-    let ln_n = (n as f64).ln();
-    let m = params.m;
+    let (n, m) = (params.n, params.m);
     let mut memories: Vec<P::MemorySample> = Vec::with_capacity(n);
     let mut readings: Vec<f64> = Vec::with_capacity(m);
-    // ll_by_memory[j * m + i] = log p(r_i | memory j, z).
-    let mut ll_by_memory: Vec<S> = Vec::with_capacity(n * m);
-    let mut ll: Vec<S> = Vec::with_capacity(n);
-    let mut best: Option<S> = None;
-    for ctx in contexts.iter() {
+    let zp: SVector<S::Plain, DS> = zv.map(<S::Plain as From<f64>>::from);
+    let mut buffers = (Vec::with_capacity(n * m), Vec::with_capacity(n));
+    // Every context on plain values; the largest (the first of equals) carries the value and the
+    // gradient of the maximum: its samples are kept and it alone is computed again in `S`, with no
+    // random draw. Same draws and values as computing every context in `S`.
+    let mut best: Option<KeptContext<P::MemorySample>> = None;
+    for (k, ctx) in contexts.iter().enumerate() {
         memories.clear();
         let one_sample = perception.sample_memories(ctx, &zv, n, rng, &mut memories) && n > 0;
         // The readings take no other random draw between them, so drawing them all first keeps
@@ -297,42 +298,97 @@ pub fn information_gain<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
         for _ in 0..m {
             readings.push(perception.sample_prior_reading(ctx, rng));
         }
-        ll_by_memory.clear();
-        if one_sample {
-            // n copies of one sample: the same likelihoods n times.
-            perception.reading_log_likelihoods(&readings, ctx, &memories[0], z, &mut ll_by_memory);
-            for _ in 1..n {
-                ll_by_memory.extend_from_within(0..m);
-            }
-        } else {
-            for mem in &memories {
-                perception.reading_log_likelihoods(&readings, ctx, mem, z, &mut ll_by_memory);
-            }
+        let info = context_information(
+            params,
+            perception,
+            ctx,
+            &memories,
+            one_sample,
+            &readings,
+            &zp,
+            &mut buffers,
+        )
+        .value();
+        if best.as_ref().is_none_or(|b| info > b.info) {
+            let mut kept = best.take().unwrap_or_else(|| KeptContext {
+                info,
+                index: k,
+                memories: Vec::with_capacity(n),
+                readings: Vec::with_capacity(m),
+                one_sample,
+            });
+            std::mem::swap(&mut kept.memories, &mut memories);
+            std::mem::swap(&mut kept.readings, &mut readings);
+            (kept.info, kept.index, kept.one_sample) = (info, k, one_sample);
+            best = Some(kept);
         }
-        let mut info = S::zero();
-        for i in 0..m {
-            ll.clear();
-            ll.extend((0..n).map(|j| ll_by_memory[j * m + i]));
-            let mut mean = ll.iter().fold(S::zero(), |a, &x| a + x) / S::from(n as f64);
-            if params.detached_information_mean {
-                mean = S::from(mean.value());
-            }
-            info += relu(log_sum_exp(&ll) - S::from(ln_n) - mean);
-        }
-        let info = info / S::from(params.m as f64);
-        best = Some(match best {
-            None => info,
-            Some(b) => {
-                if info.value() > b.value() {
-                    info
-                } else {
-                    b
-                }
-            }
-        });
     }
-    let best = best.unwrap_or_else(S::zero);
+    let best = match best {
+        None => S::zero(),
+        Some(b) if !S::CARRIES_DERIVATIVES => S::from(b.info),
+        Some(b) => context_information(
+            params,
+            perception,
+            &contexts[b.index],
+            &b.memories,
+            b.one_sample,
+            &b.readings,
+            z,
+            &mut (Vec::with_capacity(n * m), Vec::with_capacity(n)),
+        ),
+    };
     S::one() - (-best * S::from(params.info_gain_scale_factor)).exp()
+}
+
+/// The context of the largest information estimate so far, with its samples.
+struct KeptContext<M> {
+    info: f64,
+    index: usize,
+    memories: Vec<M>,
+    readings: Vec<f64>,
+    one_sample: bool,
+}
+
+/// One context's Lautum-information estimate `mean_m max(0, logsumexp_n ℓ_nm − log N −
+/// mean_n ℓ_nm)` from its `N` memory samples (`one_sample`: `N` copies of the first) and `M`
+/// readings, in the scalar of `z`; `buffers` are scratch space.
+#[allow(clippy::too_many_arguments)]
+fn context_information<T: Scalar, const DS: usize, P: PerceptionModel<DS>>(
+    params: &AppraisalParams,
+    perception: &P,
+    ctx: &P::Context,
+    memories: &[P::MemorySample],
+    one_sample: bool,
+    readings: &[f64],
+    z: &SVector<T, DS>,
+    (ll_by_memory, ll): &mut (Vec<T>, Vec<T>),
+) -> T {
+    let (n, m) = (params.n, params.m);
+    let ln_n = (n as f64).ln();
+    // ll_by_memory[j * m + i] = log p(r_i | memory j, z).
+    ll_by_memory.clear();
+    if one_sample {
+        // n copies of one sample: the same likelihoods n times.
+        perception.reading_log_likelihoods(readings, ctx, &memories[0], z, ll_by_memory);
+        for _ in 1..n {
+            ll_by_memory.extend_from_within(0..m);
+        }
+    } else {
+        for mem in memories {
+            perception.reading_log_likelihoods(readings, ctx, mem, z, ll_by_memory);
+        }
+    }
+    let mut info = T::zero();
+    for i in 0..m {
+        ll.clear();
+        ll.extend((0..n).map(|j| ll_by_memory[j * m + i]));
+        let mut mean = ll.iter().fold(T::zero(), |a, &x| a + x) / T::from(n as f64);
+        if params.detached_information_mean {
+            mean = T::from(mean.value());
+        }
+        info += relu(log_sum_exp(ll) - T::from(ln_n) - mean);
+    }
+    info / T::from(m as f64)
 }
 
 /// The expected appraisals of a mechanism's posterior (or one trajectory's appraisals), all

@@ -798,3 +798,84 @@ fn constraint_minimum_on_plain_values_is_the_minimum_with_derivatives() {
     }
     assert!(tested_below_one > 50, "{tested_below_one}");
 }
+
+/// The information gain written as before the maximum was read on plain values: every context
+/// with derivatives, the largest kept by value; the reference of the test below.
+fn information_gain_all_with_derivatives<S: Scalar, P: PerceptionModel<2>>(
+    params: &AppraisalParams,
+    perception: &P,
+    z: &nalgebra::SVector<S, 2>,
+    rng: &mut DecisionRng,
+) -> S {
+    let mut contexts = Vec::new();
+    perception.sample_information_contexts(params.information_gain_subsampling, rng, &mut contexts);
+    let zv = z.map(|x| x.value());
+    let (n, m) = (params.n, params.m);
+    let mut best: Option<S> = None;
+    for ctx in &contexts {
+        let mut memories = Vec::new();
+        let one_sample = perception.sample_memories(ctx, &zv, n, rng, &mut memories) && n > 0;
+        let readings: Vec<f64> = (0..m)
+            .map(|_| perception.sample_prior_reading(ctx, rng))
+            .collect();
+        let mut ll_by_memory = Vec::new();
+        for j in 0..n {
+            let mem = if one_sample {
+                &memories[0]
+            } else {
+                &memories[j]
+            };
+            perception.reading_log_likelihoods(&readings, ctx, mem, z, &mut ll_by_memory);
+        }
+        let mut info = S::zero();
+        for i in 0..m {
+            let ll: Vec<S> = (0..n).map(|j| ll_by_memory[j * m + i]).collect();
+            let mean = ll.iter().fold(S::zero(), |a, &x| a + x) / S::from(n as f64);
+            info += appraise_logic::relu(
+                appraise_logic::log_sum_exp(&ll) - S::from((n as f64).ln()) - mean,
+            );
+        }
+        let info = info / S::from(m as f64);
+        best = Some(match best {
+            Some(b) if info.value() <= b.value() => b,
+            _ => info,
+        });
+    }
+    let best = best.unwrap_or_else(S::zero);
+    S::one() - (-best * S::from(params.info_gain_scale_factor)).exp()
+}
+
+/// The maximum over contexts read on plain values, then the largest context again with
+/// derivatives from its kept samples, gives the value and gradient of computing every context
+/// with derivatives, to the last bit, and leaves the random stream in the same place; facing an
+/// uncertain segment, with the paper's M, N and with others.
+#[test]
+fn information_gain_maximum_on_plain_values_is_the_maximum_with_derivatives() {
+    use rand::RngExt;
+    let w = world();
+    let mut positive = 0;
+    for (m, n) in [(2, 3), (3, 1), (1, 4)] {
+        let params = AppraisalParams {
+            m,
+            n,
+            ..AppraisalParams::paper_goal_seeking()
+        };
+        for k in 0..200u64 {
+            let (x, y) = (-1.0 + 0.0105 * k as f64, 1.2 - 0.013 * k as f64);
+            let z = Vector2::new(Grad::<2>::variable(x, 0), Grad::<2>::variable(y, 1));
+            let mut a = stream_rng(k, 11);
+            let mut b = stream_rng(k, 11);
+            let mut ctx = Vec::new();
+            let fast = information_gain(&params, &w, &z, &mut a, &mut ctx);
+            let reference = information_gain_all_with_derivatives(&params, &w, &z, &mut b);
+            let tag = format!("m {m} n {n} k {k}");
+            assert_eq!(fast.value().to_bits(), reference.value().to_bits(), "{tag}");
+            assert_eq!(fast.gradient(), reference.gradient(), "{tag}");
+            assert_eq!(a.random::<u64>(), b.random::<u64>(), "{tag}");
+            if fast.value() > 0.0 && fast.gradient() != [0.0; 2] {
+                positive += 1;
+            }
+        }
+    }
+    assert!(positive > 100, "{positive}");
+}

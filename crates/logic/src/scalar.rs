@@ -17,9 +17,23 @@ pub trait Scalar: RealField + Copy + From<f64> + Send + Sync {
     /// caller computed in `f64`: returns `f(x)` carrying the gradient `f'(x) · ∇x` (chain rule).
     /// This is how special functions (erf, incomplete beta, ...) join the gradient.
     fn chain(&self, f: f64, df: f64) -> Self;
+
+    /// The cheapest scalar whose values are exactly this one's, operation for operation: `f64`
+    /// for `f64`, the zero-width [`Grad<0>`] for every [`Grad<N>`] (a dual number's value is not
+    /// always the `f64` one: it divides by multiplying with the reciprocal). An appraisal finds
+    /// with it which part of a computation its result depends on (the smallest or largest of its
+    /// contexts), then computes only that part in this scalar, to the same bits.
+    type Plain: Scalar;
+
+    /// Whether the scalar carries derivatives (`false` for plain `f64`): if not, a value found
+    /// in [`Plain`](Self::Plain) is already the result.
+    const CARRIES_DERIVATIVES: bool = true;
 }
 
 impl Scalar for f64 {
+    type Plain = f64;
+    const CARRIES_DERIVATIVES: bool = false;
+
     #[inline]
     fn value(&self) -> f64 {
         *self
@@ -36,6 +50,8 @@ impl Scalar for f64 {
 pub type Grad<const N: usize> = DualSVec64<N>;
 
 impl<const N: usize> Scalar for Grad<N> {
+    type Plain = Grad<0>;
+
     #[inline]
     fn value(&self) -> f64 {
         self.re
