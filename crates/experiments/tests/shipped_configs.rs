@@ -84,27 +84,35 @@ fn every_exploration_config_loads_and_lists_its_plans() {
     }
 }
 
-/// beyond-approx.json is beyond.json with the two approximations of the inference (16
-/// quadrature nodes, constraint beams stopped at the constraint reach) and nothing else.
+/// beyond-approx.json and paper-approx.json are beyond.json and paper.json with the two
+/// approximations of the inference (16 quadrature nodes, constraint beams stopped at the
+/// constraint reach) and nothing else.
 #[test]
-fn beyond_approx_is_beyond_with_the_two_approximations() {
+fn the_approx_configs_are_their_bases_with_the_two_approximations() {
     let dir = repo().join("configs/goal_seeking");
-    let (beyond, _) = load_goal_search(Some(&dir.join("beyond.json"))).unwrap();
-    let (approx, _) = load_goal_search(Some(&dir.join("beyond-approx.json"))).unwrap();
-    let mut a = approx.settings.clone();
-    assert_eq!(
-        a.svi.guide,
-        appraise_svi::GuideFamily::Beta {
-            init_concentration: 500.0,
-            quadrature_nodes: 16
-        }
-    );
-    assert!(a.lidar.truncate_constraint_beams);
-    a.svi.guide = beyond.settings.svi.guide;
-    a.lidar.truncate_constraint_beams = false;
-    assert_eq!(a, beyond.settings);
-    assert_eq!(approx.scenarios, beyond.scenarios);
-    assert_eq!((approx.runs, approx.seed), (beyond.runs, beyond.seed));
+    for (base, approx) in [
+        ("beyond.json", "beyond-approx.json"),
+        ("paper.json", "paper-approx.json"),
+    ] {
+        let (base, _) = load_goal_search(Some(&dir.join(base))).unwrap();
+        let (approx, _) = load_goal_search(Some(&dir.join(approx))).unwrap();
+        let mut a = approx.settings.clone();
+        assert_eq!(
+            a.svi.guide,
+            appraise_svi::GuideFamily::Beta {
+                init_concentration: 500.0,
+                quadrature_nodes: 16
+            },
+            "{}",
+            approx.name
+        );
+        assert!(a.lidar.truncate_constraint_beams, "{}", approx.name);
+        a.svi.guide = base.settings.svi.guide;
+        a.lidar.truncate_constraint_beams = false;
+        assert_eq!(a, base.settings, "{}", approx.name);
+        assert_eq!(approx.scenarios, base.scenarios, "{}", approx.name);
+        assert_eq!((approx.runs, approx.seed), (base.runs, base.seed));
+    }
 }
 
 /// The fast configs are the beyond configs with a third of the epochs at three times the
