@@ -182,34 +182,23 @@ pub fn constraint<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
         // state before each reading, and the smallest one (the first of equals, as
         // `min_by_value`) appraised again with the derivatives from its kept samples and states.
         // Same draws and values as appraising all with them, and no beam is sampled twice.
-        // A context's memory samples, each with the random state before its reading.
-        type Kept<M> = Vec<(M, DecisionRng)>;
-        let mut current: Kept<P::MemorySample> = Vec::with_capacity(params.g);
-        let mut smallest: Option<(f64, usize, Kept<P::MemorySample>)> = None;
         let zp: SVector<S::Plain, DS> = zv.map(<S::Plain as From<f64>>::from);
+        let mut current = Vec::with_capacity(params.g);
+        let mut kept = Vec::with_capacity(params.g);
+        let mut smallest: Option<(f64, usize)> = None;
         for (k, ctx) in contexts.iter().enumerate() {
             current.clear();
-            let mut ic = <S::Plain as From<f64>>::from(0.0);
-            for _ in 0..params.g {
-                let mem = perception.sample_constraint_memory(ctx, &zv, rng);
-                current.push((mem, rng.clone()));
-                let reading = perception.sample_reading(ctx, &mem, &zp, rng);
-                ic += perception.constraint_indicator(reading);
-            }
-            let ic = (ic * <S::Plain as From<f64>>::from(1.0 / params.g as f64)).value();
-            if smallest.as_ref().is_none_or(|s| ic < s.0) {
-                let kept = match smallest.take() {
-                    Some((_, _, mut buffer)) => {
-                        std::mem::swap(&mut buffer, &mut current);
-                        buffer
-                    }
-                    None => std::mem::replace(&mut current, Vec::with_capacity(params.g)),
-                };
-                smallest = Some((ic, k, kept));
+            let ic = context_indicator(params, perception, ctx, &zv, &zp, rng, Some(&mut current))
+                .value();
+            if smallest.is_none_or(|(v, _)| ic < v) {
+                smallest = Some((ic, k));
+                std::mem::swap(&mut kept, &mut current);
             }
         }
         return match smallest {
-            Some((_, k, kept)) => {
+            None => S::one(),
+            Some((ic, _)) if !S::CARRIES_DERIVATIVES => S::from(ic),
+            Some((_, k)) => {
                 let mut ic = S::zero();
                 for (mem, before_reading) in kept {
                     let mut replay = before_reading;
@@ -218,12 +207,11 @@ pub fn constraint<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
                 }
                 ic * S::from(1.0 / params.g as f64)
             }
-            None => S::one(),
         };
     }
     let mut combined: Option<S> = None;
     for ctx in contexts.iter() {
-        let ic = context_indicator(params, perception, ctx, &zv, z, rng);
+        let ic = context_indicator(params, perception, ctx, &zv, z, rng, None);
         combined = Some(match combined {
             None => ic,
             Some(c) => and(c, ic),
@@ -233,8 +221,9 @@ pub fn constraint<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
 }
 
 /// The indicator `I_c` of one context averaged over its `G` samples, from the random state `rng`
-/// is in: memory samples from the plain state `zv`, readings and indicators in the scalar of `z`
-/// (plain values or derivatives; the same values and draws either way).
+/// is in: memory samples from the plain state `zv`, readings and indicators in the scalar of `z`.
+/// With `kept`, each memory sample is appended to it with the random state before its reading,
+/// from which the reading can be drawn again.
 fn context_indicator<T: Scalar, const DS: usize, P: PerceptionModel<DS>>(
     params: &AppraisalParams,
     perception: &P,
@@ -242,10 +231,14 @@ fn context_indicator<T: Scalar, const DS: usize, P: PerceptionModel<DS>>(
     zv: &SVector<f64, DS>,
     z: &SVector<T, DS>,
     rng: &mut DecisionRng,
+    mut kept: Option<&mut Vec<(P::MemorySample, DecisionRng)>>,
 ) -> T {
     let mut ic = T::zero();
     for _ in 0..params.g {
         let mem = perception.sample_constraint_memory(ctx, zv, rng);
+        if let Some(kept) = kept.as_mut() {
+            kept.push((mem, rng.clone()));
+        }
         let reading = perception.sample_reading(ctx, &mem, z, rng);
         ic += perception.constraint_indicator(reading);
     }
@@ -288,7 +281,10 @@ pub fn information_gain<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
     // Every context on plain values; the largest (the first of equals) carries the value and the
     // gradient of the maximum: its samples are kept and it alone is computed again in `S`, with no
     // random draw. Same draws and values as computing every context in `S`.
-    let mut best: Option<KeptContext<P::MemorySample>> = None;
+    let mut kept_memories: Vec<P::MemorySample> = Vec::with_capacity(n);
+    let mut kept_readings: Vec<f64> = Vec::with_capacity(m);
+    // (estimate, context, one_sample) of the largest so far; its samples are the kept ones.
+    let mut largest: Option<(f64, usize, bool)> = None;
     for (k, ctx) in contexts.iter().enumerate() {
         memories.clear();
         let one_sample = perception.sample_memories(ctx, &zv, n, rng, &mut memories) && n > 0;
@@ -309,44 +305,27 @@ pub fn information_gain<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
             &mut buffers,
         )
         .value();
-        if best.as_ref().is_none_or(|b| info > b.info) {
-            let mut kept = best.take().unwrap_or_else(|| KeptContext {
-                info,
-                index: k,
-                memories: Vec::with_capacity(n),
-                readings: Vec::with_capacity(m),
-                one_sample,
-            });
-            std::mem::swap(&mut kept.memories, &mut memories);
-            std::mem::swap(&mut kept.readings, &mut readings);
-            (kept.info, kept.index, kept.one_sample) = (info, k, one_sample);
-            best = Some(kept);
+        if largest.is_none_or(|(v, _, _)| info > v) {
+            largest = Some((info, k, one_sample));
+            std::mem::swap(&mut kept_memories, &mut memories);
+            std::mem::swap(&mut kept_readings, &mut readings);
         }
     }
-    let best = match best {
+    let best = match largest {
         None => S::zero(),
-        Some(b) if !S::CARRIES_DERIVATIVES => S::from(b.info),
-        Some(b) => context_information(
+        Some((info, _, _)) if !S::CARRIES_DERIVATIVES => S::from(info),
+        Some((_, k, one_sample)) => context_information(
             params,
             perception,
-            &contexts[b.index],
-            &b.memories,
-            b.one_sample,
-            &b.readings,
+            &contexts[k],
+            &kept_memories,
+            one_sample,
+            &kept_readings,
             z,
             &mut (Vec::with_capacity(n * m), Vec::with_capacity(n)),
         ),
     };
     S::one() - (-best * S::from(params.info_gain_scale_factor)).exp()
-}
-
-/// The context of the largest information estimate so far, with its samples.
-struct KeptContext<M> {
-    info: f64,
-    index: usize,
-    memories: Vec<M>,
-    readings: Vec<f64>,
-    one_sample: bool,
 }
 
 /// One context's Lautum-information estimate `mean_m max(0, logsumexp_n ℓ_nm − log N −
