@@ -762,13 +762,29 @@ fn constraint_all_with_derivatives<S: Scalar, P: PerceptionModel<2>>(
     combined.unwrap_or_else(S::one)
 }
 
+/// `fast` and `reference`, each from its own copy of `rng`, give the same value to the bit, the
+/// same gradient, and leave the random stream in the same place; returns `fast`'s result.
+fn assert_same_bits_and_draws(
+    tag: &str,
+    rng: DecisionRng,
+    fast: impl FnOnce(&mut DecisionRng) -> Grad<2>,
+    reference: impl FnOnce(&mut DecisionRng) -> Grad<2>,
+) -> Grad<2> {
+    use rand::RngExt;
+    let (mut a, mut b) = (rng.clone(), rng);
+    let (f, r) = (fast(&mut a), reference(&mut b));
+    assert_eq!(f.value().to_bits(), r.value().to_bits(), "{tag}");
+    assert_eq!(f.gradient(), r.gradient(), "{tag}");
+    assert_eq!(a.random::<u64>(), b.random::<u64>(), "{tag}");
+    f
+}
+
 /// The minimum over contexts read on plain values, then the smallest context again with
 /// derivatives, gives the value and gradient of appraising every context with derivatives, to
 /// the last bit, and leaves the random stream in the same place; near walls and uncertain
 /// segments, with one and with three samples per context.
 #[test]
 fn constraint_minimum_on_plain_values_is_the_minimum_with_derivatives() {
-    use rand::RngExt;
     let w = world();
     let mut tested_below_one = 0;
     for g in [1, 3] {
@@ -779,18 +795,12 @@ fn constraint_minimum_on_plain_values_is_the_minimum_with_derivatives() {
         for k in 0..200u64 {
             let (x, y) = (-1.0 + 0.0105 * k as f64, 1.2 - 0.004 * k as f64);
             let z = Vector2::new(Grad::<2>::variable(x, 0), Grad::<2>::variable(y, 1));
-            let mut a = stream_rng(k, 9);
-            let mut b = stream_rng(k, 9);
-            let mut ctx = Vec::new();
-            let fast = constraint(&params, &w, &z, &mut a, &mut ctx);
-            let reference = constraint_all_with_derivatives(&params, &w, &z, &mut b);
-            assert_eq!(
-                fast.value().to_bits(),
-                reference.value().to_bits(),
-                "g {g} k {k}"
+            let fast = assert_same_bits_and_draws(
+                &format!("g {g} k {k}"),
+                stream_rng(k, 9),
+                |rng| constraint(&params, &w, &z, rng, &mut Vec::new()),
+                |rng| constraint_all_with_derivatives(&params, &w, &z, rng),
             );
-            assert_eq!(fast.gradient(), reference.gradient(), "g {g} k {k}");
-            assert_eq!(a.random::<u64>(), b.random::<u64>(), "g {g} k {k}");
             if fast.value() < 0.999 {
                 tested_below_one += 1;
             }
@@ -851,7 +861,6 @@ fn information_gain_all_with_derivatives<S: Scalar, P: PerceptionModel<2>>(
 /// uncertain segment, with the paper's M, N and with others.
 #[test]
 fn information_gain_maximum_on_plain_values_is_the_maximum_with_derivatives() {
-    use rand::RngExt;
     let w = world();
     let mut positive = 0;
     for (m, n) in [(2, 3), (3, 1), (1, 4)] {
@@ -863,15 +872,12 @@ fn information_gain_maximum_on_plain_values_is_the_maximum_with_derivatives() {
         for k in 0..200u64 {
             let (x, y) = (-1.0 + 0.0105 * k as f64, 1.2 - 0.013 * k as f64);
             let z = Vector2::new(Grad::<2>::variable(x, 0), Grad::<2>::variable(y, 1));
-            let mut a = stream_rng(k, 11);
-            let mut b = stream_rng(k, 11);
-            let mut ctx = Vec::new();
-            let fast = information_gain(&params, &w, &z, &mut a, &mut ctx);
-            let reference = information_gain_all_with_derivatives(&params, &w, &z, &mut b);
-            let tag = format!("m {m} n {n} k {k}");
-            assert_eq!(fast.value().to_bits(), reference.value().to_bits(), "{tag}");
-            assert_eq!(fast.gradient(), reference.gradient(), "{tag}");
-            assert_eq!(a.random::<u64>(), b.random::<u64>(), "{tag}");
+            let fast = assert_same_bits_and_draws(
+                &format!("m {m} n {n} k {k}"),
+                stream_rng(k, 11),
+                |rng| information_gain(&params, &w, &z, rng, &mut Vec::new()),
+                |rng| information_gain_all_with_derivatives(&params, &w, &z, rng),
+            );
             if fast.value() > 0.0 && fast.gradient() != [0.0; 2] {
                 positive += 1;
             }
