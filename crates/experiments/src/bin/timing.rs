@@ -352,16 +352,15 @@ fn run_interleaved(ss: &[&Setting], n: usize, seed: u64) -> Result<Vec<SingleThr
             o.push(r.next()?);
         }
     }
-    let walls: Vec<f64> = runners.iter().map(|r| r.wall).collect();
     let plain = out.split_off(ss.len());
     Ok(out
         .into_iter()
         .zip(plain)
-        .zip(&walls[ss.len()..])
-        .map(|((timed, plain), &plain_wall)| SingleThread {
+        .zip(&runners[ss.len()..])
+        .map(|((timed, plain), r)| SingleThread {
             timed,
             plain,
-            plain_wall,
+            plain_wall: r.wall,
         })
         .collect())
 }
@@ -584,8 +583,10 @@ fn run() -> Result<ExitCode> {
                 .collect::<Result<Vec<()>>>()
         })?;
         let wall_par = t0.elapsed().as_secs_f64();
-        let col =
-            |f: &dyn Fn(&Sample) -> f64| samples.iter().map(|x| 1e3 * f(x)).collect::<Vec<f64>>();
+        let ms = |of: &[Sample], f: &dyn Fn(&Sample) -> f64| {
+            of.iter().map(|x| 1e3 * f(x)).collect::<Vec<f64>>()
+        };
+        let col = |f: &dyn Fn(&Sample) -> f64| ms(&samples, f);
         let phase = |name: &str, v: Vec<f64>| Phase {
             name: name.into(),
             median_ms: quantile(&v, 0.5),
@@ -627,10 +628,7 @@ fn run() -> Result<ExitCode> {
             ),
             phase(
                 "whole decision",
-                plain
-                    .iter()
-                    .map(|x| 1e3 * x.record_timings.total_seconds)
-                    .collect(),
+                ms(&plain, &|x| x.record_timings.total_seconds),
             ),
         ];
         let mut by_imp = Vec::new();
