@@ -86,13 +86,16 @@ fn every_exploration_config_loads_and_lists_its_plans() {
 
 /// beyond-approx.json and paper-approx.json are beyond.json and paper.json with the two
 /// approximations of the inference (16 quadrature nodes, constraint beams stopped at the
-/// constraint reach) and nothing else.
+/// constraint reach) and nothing else; the `-asym` configs add the third, the asymptotic Beta
+/// derivatives.
 #[test]
 fn the_approx_configs_are_their_bases_with_the_two_approximations() {
     let dir = repo().join("configs/goal_seeking");
-    for (base, approx) in [
-        ("beyond.json", "beyond-approx.json"),
-        ("paper.json", "paper-approx.json"),
+    for (base, approx, asymptotic) in [
+        ("beyond.json", "beyond-approx.json", false),
+        ("paper.json", "paper-approx.json", false),
+        ("beyond.json", "beyond-approx-asym.json", true),
+        ("paper.json", "paper-approx-asym.json", true),
     ] {
         let (base, _) = load_goal_search(Some(&dir.join(base))).unwrap();
         let (approx, _) = load_goal_search(Some(&dir.join(approx))).unwrap();
@@ -101,7 +104,8 @@ fn the_approx_configs_are_their_bases_with_the_two_approximations() {
             a.svi.guide,
             appraise_svi::GuideFamily::Beta {
                 init_concentration: 500.0,
-                quadrature_nodes: 16
+                quadrature_nodes: 16,
+                asymptotic_derivatives: asymptotic,
             },
             "{}",
             approx.name

@@ -11,7 +11,8 @@
 //! or jumping over known-free ones (true, the default; the same decision), at 30 and 200 epochs;
 //! the two-impasse decision is timed both ways too. The `*_approx` cases add
 //! `configs/goal_seeking/beyond-approx.json`'s approximations (`svi.guide.quadrature_nodes` 16,
-//! `lidar.truncate_constraint_beams`) at 30 and 200 epochs.
+//! `lidar.truncate_constraint_beams`) at 30 and 200 epochs, and the `*_approx_asym` cases
+//! `configs/goal_seeking/beyond-approx-asym.json`'s third (`svi.guide.asymptotic_derivatives`).
 
 use appraise_affect::{
     AffectiveController, Controller, DecisionInput, ResponseConfig, SviEvaluator,
@@ -89,7 +90,7 @@ fn bench(c: &mut Criterion) {
     // The perception built per decision as an episode builds it: plain traversal against
     // free-space skipping, and beyond-approx.json's approximations (the Beta guide's derivatives
     // over 16 quadrature nodes, constraint map samples stopped where the indicator is exactly 1),
-    // at 30 and 200 epochs.
+    // alone and with the asymptotic Beta derivatives, at 30 and 200 epochs.
     for (epochs, label) in [(30, ""), (200, "_200_epochs")] {
         let mut plain = settings.clone();
         plain.svi.epochs = epochs;
@@ -100,12 +101,20 @@ fn bench(c: &mut Criterion) {
         approx.svi.guide = GuideFamily::Beta {
             init_concentration: 500.0,
             quadrature_nodes: 16,
+            asymptotic_derivatives: false,
         };
         approx.lidar.truncate_constraint_beams = true;
+        let mut approx_asym = approx.clone();
+        approx_asym.svi.guide = GuideFamily::Beta {
+            init_concentration: 500.0,
+            quadrature_nodes: 16,
+            asymptotic_derivatives: true,
+        };
         for (case, s) in [
             ("plain", plain),
             ("skip_free", skip_free),
             ("approx", approx),
+            ("approx_asym", approx_asym),
         ] {
             let name = format!("decision_c_shape/first_decision_A1{label}_{case}");
             c.bench_function(&name, |b| {

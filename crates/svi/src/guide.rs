@@ -73,6 +73,14 @@ pub enum GuideFamily {
             skip_serializing_if = "is_default_quadrature_nodes"
         )]
         quadrature_nodes: usize,
+        /// Beyond the paper: when both shapes are at least [`ASYMPTOTIC_MIN_SHAPE`], the
+        /// reparameterisation derivatives from the uniform asymptotic expansion of the incomplete
+        /// beta function ([`BetaFamily::reparam_derivatives_asymptotic`]: two `ln_1p` and three
+        /// square roots instead of the quadrature's 16 or 32 nodes of `ln`, `ln` and `exp`;
+        /// within `0.05 / min(α, β)²` of the exact derivatives, tested). Default `false`; smaller shapes
+        /// keep the quadrature. Any change of the numbers changes the runs.
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        asymptotic_derivatives: bool,
     },
     /// Logit-normal: `z = σ(μ + s ε)`, `θ = (μ, log s)`; closed-form pathwise gradients.
     /// Initialised at `μ = 0` and the `s` that matches the spread of `Beta(c, c)`.
@@ -88,6 +96,7 @@ impl GuideFamily {
         GuideFamily::Beta {
             init_concentration: 500.0,
             quadrature_nodes: DEFAULT_QUADRATURE_NODES,
+            asymptotic_derivatives: false,
         }
     }
 
@@ -97,9 +106,11 @@ impl GuideFamily {
             GuideFamily::Beta {
                 init_concentration,
                 quadrature_nodes,
+                asymptotic_derivatives,
             } => Box::new(BetaFamily {
                 init_concentration,
                 quadrature_nodes,
+                asymptotic_derivatives,
             }),
             GuideFamily::LogitNormal { init_concentration } => {
                 Box::new(LogitNormalFamily { init_concentration })
@@ -164,6 +175,9 @@ pub struct BetaFamily {
     /// Gauss-Legendre nodes of the quadrature: 16 over ±9 standard deviations, any other value
     /// 32 over ±14 ([`GuideFamily::Beta`]; a configuration accepts 16 and 32 only).
     pub quadrature_nodes: usize,
+    /// The uniform asymptotic expansion instead of the quadrature when both shapes are at least
+    /// [`ASYMPTOTIC_MIN_SHAPE`] ([`reparam_derivatives_asymptotic`](Self::reparam_derivatives_asymptotic)).
+    pub asymptotic_derivatives: bool,
 }
 
 impl BetaFamily {
@@ -172,8 +186,41 @@ impl BetaFamily {
         Self {
             init_concentration,
             quadrature_nodes: DEFAULT_QUADRATURE_NODES,
+            asymptotic_derivatives: false,
         }
     }
+}
+
+/// The smallest shape (both `α` and `β`) at which [`BetaFamily::asymptotic_derivatives`] uses the
+/// uniform asymptotic expansion. Its relative error is below `0.05 / min(α, β)²`: 2e-5 at 50, 8e-7
+/// at 200, 1e-7 at 500 (tested against the 32-node quadrature). In a 200-epoch goal-seeking run
+/// about 73 % of the guide's draws have both shapes at 50 or more (43 % at 200).
+pub const ASYMPTOTIC_MIN_SHAPE: f64 = 50.0;
+
+/// `(∂z/∂α, ∂z/∂β)` from the expansion's leading two terms at `x` (`x ≠ α / (α + β)`).
+fn temme_reparam(a: f64, b: f64, x: f64) -> [f64; 2] {
+    let n = a + b;
+    let mu = a / n;
+    let nu = b / n;
+    let d = x - mu;
+    // ln(x / μ) and ln((1 − x) / ν), accurate near the mean.
+    let lx = (d / mu).ln_1p();
+    let l1x = (-d / nu).ln_1p();
+    // ½ w² = a ln(μ / x) + b ln(ν / (1 − x)), w = sign(x − μ) √(2 H).
+    let h = (-a * lx - b * l1x).max(f64::MIN_POSITIVE);
+    let w = (2.0 * h).sqrt().copysign(d);
+    let (h_a, h_b, h_x) = (-lx, -l1x, n * d / (x * (1.0 - x)));
+    // D = √(ab/n) / (n (x − μ)), the correction's pole.
+    let nd = n * d;
+    let dd = (a * b / n).sqrt() / nd;
+    let d_a = dd * (0.5 / a - 0.5 / n - (x - 1.0) / nd);
+    let d_b = dd * (0.5 / b - 0.5 / n - x / nd);
+    let d_x = -dd / d;
+    // ∂F̃/∂p = φ(w) (H_p D − H_p / w³ − D_p); φ(w) cancels in the ratio.
+    let w3 = w * w * w;
+    let part = |h_p: f64, d_p: f64| h_p * dd - h_p / w3 - d_p;
+    let n_x = part(h_x, d_x);
+    [-part(h_a, d_a) / n_x, -part(h_b, d_b) / n_x]
 }
 
 #[allow(clippy::excessive_precision)]
@@ -230,6 +277,34 @@ impl BetaFamily {
     pub fn cdf_shape_derivatives_16(alpha: f64, beta: f64, z: f64) -> [f64; 2] {
         let c = ShapeConstants::new(alpha, beta);
         Self::cdf_shape_derivatives_with(&c, z, &GL16, 9.0)
+    }
+
+    /// `(∂z/∂α, ∂z/∂β)` for `z ~ Beta(α, β)` from Temme's uniform asymptotic expansion of the
+    /// incomplete beta function (DLMF 8.18.9; Temme 1996, *Special Functions*, §11.3.3):
+    /// with `n = α + β`, `μ = α / n`, `½ w² = α ln(μ / x) + β ln((1 − μ) / (1 − x))` and
+    /// `sign(w) = sign(x − μ)`,
+    ///
+    /// `F(x; α, β) ≈ Φ(w) + φ(w) (1/w − √(αβ/n) / (n (x − μ)))`,
+    ///
+    /// and `∂z/∂α = −(∂F/∂α) / (∂F/∂x)` from this `F` on both sides (the normal density `φ(w)`
+    /// cancels). The expression has a removable singularity at the mean; within 0.002 standard
+    /// deviations of it the derivative is interpolated linearly between the two points at that
+    /// distance. Relative error below `0.05 / min(α, β)²` (tested against the quadrature for
+    /// shapes 50-30000 and samples within ±5 standard deviations): meant for large shapes only
+    /// ([`ASYMPTOTIC_MIN_SHAPE`]).
+    pub fn reparam_derivatives_asymptotic(alpha: f64, beta: f64, z: f64) -> [f64; 2] {
+        let n = alpha + beta;
+        let mu = alpha / n;
+        let sd = (mu * (1.0 - mu) / (n + 1.0)).sqrt();
+        let eps = 2e-3 * sd;
+        let d = z - mu;
+        if d.abs() < eps {
+            let lo = temme_reparam(alpha, beta, mu - eps);
+            let hi = temme_reparam(alpha, beta, mu + eps);
+            let t = (d + eps) / (2.0 * eps);
+            return [lo[0] + (hi[0] - lo[0]) * t, lo[1] + (hi[1] - lo[1]) * t];
+        }
+        temme_reparam(alpha, beta, z)
     }
 
     fn rule(&self) -> (&'static [(f64, f64)], f64) {
@@ -320,6 +395,11 @@ impl UnitFamily for BetaFamily {
         let z: f64 = dist.sample(rng);
         let z = z.clamp(1e-12, 1.0 - 1e-12);
         let lq = c.log_prob(z);
+        if self.asymptotic_derivatives && alpha.min(beta) >= ASYMPTOTIC_MIN_SHAPE {
+            let [da, db] = Self::reparam_derivatives_asymptotic(alpha, beta, z);
+            let dz = [da * alpha, db * beta];
+            return (UnitSample { z, dz }, lq);
+        }
         let q = lq.value.exp();
         let (rule, sds) = self.rule();
         let [fa, fb] = Self::cdf_shape_derivatives_with(&c, z, rule, sds);

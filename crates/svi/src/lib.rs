@@ -57,7 +57,10 @@ pub use engine::{
     Evaluation, LossTrace, MAX_GRADIENT_WIDTH, Svi, SviObserver, attention_loss_gradient, evaluate,
     evaluate_warm,
 };
-pub use guide::{BetaFamily, GuideFamily, LogitNormalFamily, UnitFamily, UnitLogProb, UnitSample};
+pub use guide::{
+    ASYMPTOTIC_MIN_SHAPE, BetaFamily, GuideFamily, LogitNormalFamily, UnitFamily, UnitLogProb,
+    UnitSample,
+};
 
 #[cfg(test)]
 mod tests;

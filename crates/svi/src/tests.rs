@@ -633,7 +633,101 @@ fn sixteen_node_beta_quadrature_is_close_to_thirty_two() {
     cfg.guide = GuideFamily::Beta {
         init_concentration: 500.0,
         quadrature_nodes: 24,
+        asymptotic_derivatives: false,
     };
     let err = cfg.validate(2).unwrap_err().to_string();
     assert!(err.contains("guide.quadrature_nodes"), "{err}");
+}
+
+/// The uniform asymptotic expansion (`guide.asymptotic_derivatives`) gives the reparameterisation
+/// derivatives `∂z/∂α = −(∂F/∂α) / q(z)` of the 32-node quadrature to within `0.05 / min(α, β)²`
+/// of their size (2e-5 at 50, 8e-7 at 200), over shapes from [`ASYMPTOTIC_MIN_SHAPE`] to 30000
+/// (even and skewed) and samples within ±5 standard deviations, including the interpolated band
+/// around the mean and its edges.
+#[test]
+fn asymptotic_beta_derivatives_match_the_quadrature() {
+    let mut worst: f64 = 0.0;
+    for (a, b) in [
+        (ASYMPTOTIC_MIN_SHAPE, ASYMPTOTIC_MIN_SHAPE),
+        (ASYMPTOTIC_MIN_SHAPE, 2000.0),
+        (60.0, 200.0),
+        (200.0, 200.0),
+        (500.0, 500.0),
+        (200.0, 4000.0),
+        (900.0, 300.0),
+        (4000.0, 2500.0),
+        (30000.0, 20000.0),
+    ] {
+        let mean = a / (a + b);
+        let sd = (a * b / ((a + b) * (a + b) * (a + b + 1.0))).sqrt();
+        let offsets = (-50..=50)
+            .map(|k| 0.1 * k as f64)
+            .chain([-2.1e-3, -1.9e-3, -1e-6, 0.0, 1e-6, 1.9e-3, 2.1e-3, 0.013]);
+        for k in offsets {
+            let z = mean + k * sd;
+            let c = BetaFamily::cdf_shape_derivatives(a, b, z);
+            let ln_q = (a - 1.0) * z.ln() + (b - 1.0) * (1.0 - z).ln()
+                - (statrs::function::gamma::ln_gamma(a) + statrs::function::gamma::ln_gamma(b)
+                    - statrs::function::gamma::ln_gamma(a + b));
+            let q = ln_q.exp();
+            let exact = [-c[0] / q, -c[1] / q];
+            let approx = BetaFamily::reparam_derivatives_asymptotic(a, b, z);
+            for i in 0..2 {
+                assert!(approx[i].is_finite(), "({a}, {b}) at {k} sd");
+                // Relative error, in units of the bound 0.05 / min(α, β)².
+                let bound = 0.05 / (a.min(b) * a.min(b));
+                worst = worst.max((approx[i] - exact[i]).abs() / exact[i].abs() / bound);
+            }
+        }
+    }
+    assert!(worst < 1.0, "worst error {worst} times the bound");
+}
+
+/// With `asymptotic_derivatives` the guide takes the same random draws and gives the same sample
+/// and `log q`; the derivatives come from the expansion when both shapes are at least
+/// [`ASYMPTOTIC_MIN_SHAPE`], and are the quadrature's bit for bit below it.
+#[test]
+fn asymptotic_beta_derivatives_only_change_the_derivatives_of_large_shapes() {
+    let exact = BetaFamily::new(500.0);
+    let fast = BetaFamily {
+        asymptotic_derivatives: true,
+        ..exact
+    };
+    for (theta, large) in [
+        ([6.2, 6.2], true),
+        ([7.0, 5.5], true),
+        ([4.0, 6.0], true),
+        ([3.9, 3.8], false),
+        ([2.0, 0.5], false),
+    ] {
+        let mut a = stream_rng(11, 2);
+        let mut b = a.clone();
+        let (s, lq) = exact.sample_with_log_prob(theta, &mut a);
+        let (f, flq) = fast.sample_with_log_prob(theta, &mut b);
+        assert_eq!(s.z, f.z);
+        assert_eq!(lq, flq);
+        assert_eq!(rand::Rng::next_u64(&mut a), rand::Rng::next_u64(&mut b));
+        if large {
+            assert_ne!(s.dz, f.dz, "{theta:?}");
+            for i in 0..2 {
+                assert!(
+                    (s.dz[i] - f.dz[i]).abs() <= 2e-5 * s.dz[i].abs(),
+                    "{theta:?}"
+                );
+            }
+        } else {
+            assert_eq!(s.dz, f.dz, "{theta:?}");
+        }
+    }
+    // The configuration's family is this one.
+    let mut cfg = SviConfig::paper();
+    cfg.guide = GuideFamily::Beta {
+        init_concentration: 500.0,
+        quadrature_nodes: 32,
+        asymptotic_derivatives: true,
+    };
+    cfg.validate(2).unwrap();
+    let from_cfg = cfg.guide.family().sample([6.2, 6.2], &mut stream_rng(1, 1));
+    assert_eq!(from_cfg, fast.sample([6.2, 6.2], &mut stream_rng(1, 1)));
+    assert_ne!(from_cfg, exact.sample([6.2, 6.2], &mut stream_rng(1, 1)));
 }
