@@ -128,3 +128,38 @@ fn timing_writes_the_figure_7_split_as_json_table_and_chart() {
             .starts_with(b"\x89PNG")
     );
 }
+
+/// `timing` makes each decision with and without its phase timers and stops when the two differ,
+/// so its timing wrapper must forward every method of the perception model. `best.json`'s
+/// frontier method backtracks along `PerceptionModel::way_to_information` (first at decision 21
+/// on the first generated plan): with that method not forwarded, the timed run took the default
+/// (no way) and `timing` stopped there.
+#[test]
+fn timing_times_a_frontier_method_on_the_decisions_it_makes_untimed() {
+    let d = tmp("timing-frontier");
+    let method = format!(
+        "{}:AR frontier safe",
+        common::repo()
+            .join("configs/exploration/best.json")
+            .display()
+    );
+    let o = Command::new(common::exe("timing", env!("CARGO_BIN_EXE_timing")))
+        .args([
+            "--decisions",
+            "25",
+            "--threads",
+            "1",
+            "--explore",
+            &method,
+            "--out",
+        ])
+        .arg(&d)
+        .output()
+        .unwrap();
+    let out = ok(&o);
+    assert!(out.contains("AR frontier safe"), "{out}");
+    assert!(
+        out.contains("1 impasse(s)"),
+        "the run reaches a backtracking decision: {out}"
+    );
+}

@@ -681,6 +681,26 @@ fn asymptotic_beta_derivatives_match_the_quadrature() {
         }
     }
     assert!(worst < 1.0, "worst error {worst} times the bound");
+    // Finite over the whole clamped range of samples, even far out in the tails.
+    for (a, b) in [(50.0, 50.0), (50.0, 30000.0), (30000.0, 50.0), (1e6, 1e6)] {
+        for z in [
+            1e-12,
+            1e-6,
+            0.01,
+            0.3,
+            0.5,
+            0.7,
+            0.99,
+            1.0 - 1e-6,
+            1.0 - 1e-12,
+        ] {
+            let d = BetaFamily::reparam_derivatives_asymptotic(a, b, z);
+            assert!(
+                d[0].is_finite() && d[1].is_finite(),
+                "({a}, {b}) at {z}: {d:?}"
+            );
+        }
+    }
 }
 
 /// With `asymptotic_derivatives` the guide takes the same random draws and gives the same sample

@@ -190,6 +190,9 @@ impl<P: PerceptionModel<2>> PerceptionModel<2> for Timed<'_, P> {
     fn way_is_clear(&self, from: &SVector<f64, 2>, to: &SVector<f64, 2>) -> bool {
         self.inner.way_is_clear(from, to)
     }
+    fn way_to_information(&self, from: &SVector<f64, 2>) -> Option<Vec<SVector<f64, 2>>> {
+        self.inner.way_to_information(from)
+    }
 }
 
 /// One measured decision.
