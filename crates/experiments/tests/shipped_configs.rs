@@ -168,6 +168,41 @@ fn fast_configs_are_the_beyond_configs_with_fewer_larger_steps() {
     );
 }
 
+/// best-approx-asym.json's methods are best.json's two AR methods with the three approximations
+/// of the inference (asymptotic Beta derivatives, 16 quadrature nodes, constraint beams stopped at
+/// the constraint reach) and nothing else, on the same plans.
+#[test]
+fn best_approx_asym_is_best_with_the_three_approximations() {
+    let dir = repo().join("configs/exploration");
+    let (best, _, _) = load_explore(Some(&dir.join("best.json"))).unwrap();
+    let (approx, _, _) = load_explore(Some(&dir.join("best-approx-asym.json"))).unwrap();
+    assert_eq!(approx.methods.len(), 2);
+    for m in &approx.methods {
+        let base_name = m.name.strip_suffix(" approx asym").unwrap();
+        let b = best.methods.iter().find(|b| b.name == base_name).unwrap();
+        let mut s = m.settings.clone();
+        assert_eq!(
+            s.svi.guide,
+            appraise_svi::GuideFamily::Beta {
+                init_concentration: 500.0,
+                quadrature_nodes: 16,
+                asymptotic_derivatives: true,
+            },
+            "{}",
+            m.name
+        );
+        assert!(s.lidar.truncate_constraint_beams, "{}", m.name);
+        s.svi.guide = b.settings.svi.guide;
+        s.lidar.truncate_constraint_beams = false;
+        assert_eq!(s, b.settings, "{}", m.name);
+    }
+    assert_eq!(approx.seed, best.seed);
+    assert_eq!(
+        serde_json::to_value(&approx.plans).unwrap(),
+        serde_json::to_value(&best.plans).unwrap()
+    );
+}
+
 /// best.json's AR methods are frontier.json's with the learning rate 0.25, one constraint
 /// midpoint, safe steps, the constraint rule off (`p_z_c_lim` 0), unobservable frontiers given
 /// up within 1 m and replanning after A3's fallback, nothing else;
