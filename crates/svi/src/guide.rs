@@ -77,8 +77,8 @@ pub enum GuideFamily {
         /// reparameterisation derivatives from the uniform asymptotic expansion of the incomplete
         /// beta function ([`BetaFamily::reparam_derivatives_asymptotic`]: two `ln_1p` and three
         /// square roots instead of the quadrature's 16 or 32 nodes of `ln`, `ln` and `exp`;
-        /// within `0.05 / min(α, β)²` of the exact derivatives, tested). Default `false`; smaller shapes
-        /// keep the quadrature. Any change of the numbers changes the runs.
+        /// within `0.05 / min(α, β)²` of the exact derivatives, tested). Default `false`;
+        /// smaller shapes keep the quadrature. Any change of the numbers changes the runs.
         #[serde(default, skip_serializing_if = "std::ops::Not::not")]
         asymptotic_derivatives: bool,
     },
@@ -206,7 +206,7 @@ fn temme_reparam(a: f64, b: f64, x: f64) -> [f64; 2] {
     // ln(x / μ) and ln((1 − x) / ν), accurate near the mean.
     let lx = (d / mu).ln_1p();
     let l1x = (-d / nu).ln_1p();
-    // ½ w² = a ln(μ / x) + b ln(ν / (1 − x)), w = sign(x − μ) √(2 H).
+    // H = ½ w² = a ln(μ / x) + b ln(ν / (1 − x)), w = sign(x − μ) √(2 H).
     let h = (-a * lx - b * l1x).max(f64::MIN_POSITIVE);
     let w = (2.0 * h).sqrt().copysign(d);
     let (h_a, h_b, h_x) = (-lx, -l1x, n * d / (x * (1.0 - x)));
@@ -280,16 +280,16 @@ impl BetaFamily {
     }
 
     /// `(∂z/∂α, ∂z/∂β)` for `z ~ Beta(α, β)` from Temme's uniform asymptotic expansion of the
-    /// incomplete beta function (DLMF 8.18.9; Temme 1996, *Special Functions*, §11.3.3):
-    /// with `n = α + β`, `μ = α / n`, `½ w² = α ln(μ / x) + β ln((1 − μ) / (1 − x))` and
-    /// `sign(w) = sign(x − μ)`,
+    /// incomplete beta function (NIST DLMF §8.18(ii)), its first two terms: with `n = α + β`,
+    /// `μ = α / n`, `½ w² = α ln(μ / x) + β ln((1 − μ) / (1 − x))` and `sign(w) = sign(x − μ)`,
     ///
     /// `F(x; α, β) ≈ Φ(w) + φ(w) (1/w − √(αβ/n) / (n (x − μ)))`,
     ///
     /// and `∂z/∂α = −(∂F/∂α) / (∂F/∂x)` from this `F` on both sides (the normal density `φ(w)`
-    /// cancels). The expression has a removable singularity at the mean; within 0.002 standard
-    /// deviations of it the derivative is interpolated linearly between the two points at that
-    /// distance. Relative error below `0.05 / min(α, β)²` (tested against the quadrature for
+    /// cancels; this form of the two terms was checked numerically against the exact function
+    /// when it was written). The expression has a removable singularity at the mean; within
+    /// 0.002 standard deviations of it the derivative is interpolated linearly between the two
+    /// points at that distance. Relative error below `0.05 / min(α, β)²` (tested against the quadrature for
     /// shapes 50-30000 and samples within ±5 standard deviations): meant for large shapes only
     /// ([`ASYMPTOTIC_MIN_SHAPE`]).
     pub fn reparam_derivatives_asymptotic(alpha: f64, beta: f64, z: f64) -> [f64; 2] {
