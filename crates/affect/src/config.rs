@@ -58,12 +58,8 @@ pub struct ResponseConfig {
     /// is (for frontier backtracking: the way from here to the nearest frontier). Default
     /// `false`, the paper's rule: A3 keeps the path, and while no state on it qualifies it takes
     /// CA at every decision.
-    #[serde(default, skip_serializing_if = "is_false")]
+    #[serde(default)]
     pub replan_after_fallback: bool,
-}
-
-fn is_false(v: &bool) -> bool {
-    !*v
 }
 
 /// The parameters of sighted backtracking ([`ResponseConfig::sighted_backtracking`]).

@@ -594,6 +594,51 @@ mod override_tests {
         assert_eq!(all.methods.len(), explore.methods.len());
     }
 
+    /// Options at their defaults are serialised too, so `--set` reaches them (a field left out of
+    /// the serialised form reads as "no field" to an override).
+    #[test]
+    fn overrides_reach_the_options_at_their_defaults() {
+        let (paper, _) = load_goal_search(None).unwrap();
+        let cfg = apply_overrides(
+            &paper,
+            &sets(&[
+                "settings.svi.guide.asymptotic_derivatives=true",
+                "settings.svi.guide.quadrature_nodes=16",
+                "settings.svi.warm_start={\"epochs\": 40, \"reset_concentration\": true}",
+                "settings.lidar.truncate_constraint_beams=true",
+                "settings.controller.affective_responses.replan_after_fallback=true",
+            ]),
+            "paper",
+        )
+        .unwrap();
+        assert_eq!(
+            cfg.settings.svi.guide,
+            appraise_svi::GuideFamily::Beta {
+                init_concentration: 500.0,
+                quadrature_nodes: 16,
+                asymptotic_derivatives: true,
+            }
+        );
+        assert_eq!(cfg.settings.svi.warm_start.map(|w| w.epochs), Some(40));
+        assert!(cfg.settings.lidar.truncate_constraint_beams);
+        let ControllerSpec::AffectiveResponses(r) = &cfg.settings.controller else {
+            panic!("not AR")
+        };
+        assert!(r.replan_after_fallback);
+
+        let frontier = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../configs/exploration/frontier.json");
+        let (explore, _, _) = load_explore(Some(&frontier)).unwrap();
+        let cfg: ExploreConfig = apply_overrides(
+            &explore,
+            &sets(&["methods.1.settings.frontier.unobservable_within=1.0"]),
+            "frontier.json",
+        )
+        .unwrap();
+        let f = cfg.methods[1].settings.frontier.as_ref().unwrap();
+        assert_eq!(f.unobservable_within, 1.0);
+    }
+
     #[test]
     fn bad_overrides_name_the_override_and_the_reason() {
         let (paper, _) = load_goal_search(None).unwrap();

@@ -66,7 +66,7 @@ pub struct LidarSettings {
     /// for every reading but a share of about 1e-19, instead of at the lidar range. The
     /// constraint's values are the same; fewer random draws are taken, so the runs change.
     /// Default `false`.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[serde(default)]
     pub truncate_constraint_beams: bool,
 }
 
@@ -169,12 +169,8 @@ pub struct FrontierSettings {
     /// reveals what that robot did not see; on a real robot, glass or a black surface). 0 (the
     /// default): every frontier counts
     /// ([`FrontierMap::without_frontiers_near`](appraise_gridworld::FrontierMap::without_frontiers_near)).
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default)]
     pub unobservable_within: f64,
-}
-
-fn is_zero(v: &f64) -> bool {
-    *v == 0.0
 }
 
 /// A settings field that is out of range.

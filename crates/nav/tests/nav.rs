@@ -387,7 +387,12 @@ fn unobservable_within_is_read_and_checked() {
         unobservable_within: 0.0,
     });
     let mut v = serde_json::to_value(&s).unwrap();
-    assert!(v["frontier"].get("unobservable_within").is_none());
+    // Serialised (so `--set` reaches it), and read as 0 when absent.
+    assert_eq!(v["frontier"]["unobservable_within"], 0.0);
+    v["frontier"]
+        .as_object_mut()
+        .unwrap()
+        .remove("unobservable_within");
     let back: NavSettings = serde_json::from_value(v.clone()).unwrap();
     assert_eq!(back, s);
     v["frontier"]["unobservable_within"] = 1.0.into();

@@ -52,7 +52,7 @@ pub struct SviConfig {
     /// decision, shifted by the executed step, and fit it for fewer epochs
     /// ([`WarmStart`]). `None` (the default, the paper's rule): every decision starts at the
     /// initial guide (`Beta(500, 500)`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub warm_start: Option<WarmStart>,
 }
 

@@ -68,10 +68,7 @@ pub enum GuideFamily {
         /// default, the derivatives to about 1e-12) or 16 (beyond the paper: half the
         /// quadrature's cost, over ±9 instead of ±14 standard deviations of the mass; the
         /// derivatives to about 1e-6, tested). Any change of the numbers changes the runs.
-        #[serde(
-            default = "default_quadrature_nodes",
-            skip_serializing_if = "is_default_quadrature_nodes"
-        )]
+        #[serde(default = "default_quadrature_nodes")]
         quadrature_nodes: usize,
         /// Beyond the paper: when both shapes are at least [`ASYMPTOTIC_MIN_SHAPE`], the
         /// reparameterisation derivatives from the uniform asymptotic expansion of the incomplete
@@ -79,7 +76,7 @@ pub enum GuideFamily {
         /// square roots instead of the quadrature's 16 or 32 nodes of `ln`, `ln` and `exp`;
         /// within `0.05 / min(α, β)²` of the exact derivatives, tested). Default `false`;
         /// smaller shapes keep the quadrature. Any change of the numbers changes the runs.
-        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        #[serde(default)]
         asymptotic_derivatives: bool,
     },
     /// Logit-normal: `z = σ(μ + s ε)`, `θ = (μ, log s)`; closed-form pathwise gradients.
@@ -153,10 +150,6 @@ pub const DEFAULT_QUADRATURE_NODES: usize = 32;
 
 fn default_quadrature_nodes() -> usize {
     DEFAULT_QUADRATURE_NODES
-}
-
-fn is_default_quadrature_nodes(n: &usize) -> bool {
-    *n == DEFAULT_QUADRATURE_NODES
 }
 
 /// `Beta(α, β)` with implicit reparameterisation: for `z ~ Beta(α, β)`,
