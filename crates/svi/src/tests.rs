@@ -751,3 +751,31 @@ fn asymptotic_beta_derivatives_only_change_the_derivatives_of_large_shapes() {
     assert_eq!(from_cfg, fast.sample([6.2, 6.2], &mut stream_rng(1, 1)));
     assert_ne!(from_cfg, exact.sample([6.2, 6.2], &mut stream_rng(1, 1)));
 }
+
+/// The same bound over random shapes (log-uniform in 50-1e5 each) and samples drawn from the
+/// Beta itself, 20000 draws; past the bound's reach (huge shapes) the quadrature's own error,
+/// about 1e-10 relative, is the floor.
+#[test]
+fn asymptotic_beta_derivatives_hold_over_random_shapes_and_draws() {
+    use rand::RngExt;
+    let mut rng = stream_rng(5, 5);
+    let span = (1e5f64 / ASYMPTOTIC_MIN_SHAPE).ln();
+    for _ in 0..20000 {
+        let a = (rng.random::<f64>() * span).exp() * ASYMPTOTIC_MIN_SHAPE;
+        let b = (rng.random::<f64>() * span).exp() * ASYMPTOTIC_MIN_SHAPE;
+        let dist = rand_distr::Beta::new(a, b).unwrap();
+        let z: f64 = rand_distr::Distribution::sample(&dist, &mut rng);
+        let z = z.clamp(1e-12, 1.0 - 1e-12);
+        let c = BetaFamily::cdf_shape_derivatives(a, b, z);
+        let ln_q =
+            (a - 1.0) * z.ln() + (b - 1.0) * (1.0 - z).ln() - statrs::function::beta::ln_beta(a, b);
+        let q = ln_q.exp();
+        let approx = BetaFamily::reparam_derivatives_asymptotic(a, b, z);
+        let bound = (0.05 / (a.min(b) * a.min(b))).max(1e-9);
+        for i in 0..2 {
+            let exact = -c[i] / q;
+            let rel = (approx[i] - exact).abs() / exact.abs();
+            assert!(rel < bound, "({a}, {b}) at {z}: {rel:e} against {bound:e}");
+        }
+    }
+}
