@@ -639,6 +639,16 @@ fn sixteen_node_beta_quadrature_is_close_to_thirty_two() {
     assert!(err.contains("guide.quadrature_nodes"), "{err}");
 }
 
+/// `(∂z/∂α, ∂z/∂β) = −(∂F/∂α, ∂F/∂β) / q(z)` from the 32-node quadrature: the reference of the
+/// asymptotic derivatives' tests.
+fn quadrature_reparam(a: f64, b: f64, z: f64) -> [f64; 2] {
+    let c = BetaFamily::cdf_shape_derivatives(a, b, z);
+    let ln_q =
+        (a - 1.0) * z.ln() + (b - 1.0) * (1.0 - z).ln() - statrs::function::beta::ln_beta(a, b);
+    let q = ln_q.exp();
+    [-c[0] / q, -c[1] / q]
+}
+
 /// The uniform asymptotic expansion (`guide.asymptotic_derivatives`) gives the reparameterisation
 /// derivatives `∂z/∂α = −(∂F/∂α) / q(z)` of the 32-node quadrature to within `0.05 / min(α, β)²`
 /// of their size (2e-5 at 50, 8e-7 at 200), over shapes from [`ASYMPTOTIC_MIN_SHAPE`] to 30000
@@ -665,12 +675,7 @@ fn asymptotic_beta_derivatives_match_the_quadrature() {
             .chain([-2.1e-3, -1.9e-3, -1e-6, 0.0, 1e-6, 1.9e-3, 2.1e-3, 0.013]);
         for k in offsets {
             let z = mean + k * sd;
-            let c = BetaFamily::cdf_shape_derivatives(a, b, z);
-            let ln_q = (a - 1.0) * z.ln() + (b - 1.0) * (1.0 - z).ln()
-                - (statrs::function::gamma::ln_gamma(a) + statrs::function::gamma::ln_gamma(b)
-                    - statrs::function::gamma::ln_gamma(a + b));
-            let q = ln_q.exp();
-            let exact = [-c[0] / q, -c[1] / q];
+            let exact = quadrature_reparam(a, b, z);
             let approx = BetaFamily::reparam_derivatives_asymptotic(a, b, z);
             for i in 0..2 {
                 assert!(approx[i].is_finite(), "({a}, {b}) at {k} sd");
@@ -766,15 +771,11 @@ fn asymptotic_beta_derivatives_hold_over_random_shapes_and_draws() {
         let dist = rand_distr::Beta::new(a, b).unwrap();
         let z: f64 = rand_distr::Distribution::sample(&dist, &mut rng);
         let z = z.clamp(1e-12, 1.0 - 1e-12);
-        let c = BetaFamily::cdf_shape_derivatives(a, b, z);
-        let ln_q =
-            (a - 1.0) * z.ln() + (b - 1.0) * (1.0 - z).ln() - statrs::function::beta::ln_beta(a, b);
-        let q = ln_q.exp();
+        let exact = quadrature_reparam(a, b, z);
         let approx = BetaFamily::reparam_derivatives_asymptotic(a, b, z);
         let bound = (0.05 / (a.min(b) * a.min(b))).max(1e-9);
         for i in 0..2 {
-            let exact = -c[i] / q;
-            let rel = (approx[i] - exact).abs() / exact.abs();
+            let rel = (approx[i] - exact[i]).abs() / exact[i].abs();
             assert!(rel < bound, "({a}, {b}) at {z}: {rel:e} against {bound:e}");
         }
     }
