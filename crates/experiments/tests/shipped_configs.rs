@@ -3,6 +3,7 @@
 use appraise_affect::{BacktrackingTarget, ControllerSpec, SightedBacktracking};
 use appraise_experiments::config::load_goal_search;
 use appraise_experiments::explore::{load_explore, plan_list};
+use appraise_nav::NavSettings;
 use std::path::{Path, PathBuf};
 
 mod common;
@@ -84,6 +85,31 @@ fn every_exploration_config_loads_and_lists_its_plans() {
     }
 }
 
+/// `approx` is `base` with the approximations of the inference: the Beta guide's derivatives
+/// over 16 quadrature nodes (and from the asymptotic expansion when `asymptotic`), constraint
+/// beams stopped at the constraint reach, and nothing else.
+fn assert_base_with_approximations(
+    approx: &NavSettings,
+    base: &NavSettings,
+    asymptotic: bool,
+    name: &str,
+) {
+    let mut a = approx.clone();
+    assert_eq!(
+        a.svi.guide,
+        appraise_svi::GuideFamily::Beta {
+            init_concentration: 500.0,
+            quadrature_nodes: 16,
+            asymptotic_derivatives: asymptotic,
+        },
+        "{name}"
+    );
+    assert!(a.lidar.truncate_constraint_beams, "{name}");
+    a.svi.guide = base.svi.guide;
+    a.lidar.truncate_constraint_beams = false;
+    assert_eq!(&a, base, "{name}");
+}
+
 /// beyond-approx.json and paper-approx.json are beyond.json and paper.json with the two
 /// approximations of the inference (16 quadrature nodes, constraint beams stopped at the
 /// constraint reach) and nothing else; the `-asym` configs add the third, the asymptotic Beta
@@ -99,21 +125,7 @@ fn the_approx_configs_are_their_bases_with_the_two_approximations() {
     ] {
         let (base, _) = load_goal_search(Some(&dir.join(base))).unwrap();
         let (approx, _) = load_goal_search(Some(&dir.join(approx))).unwrap();
-        let mut a = approx.settings.clone();
-        assert_eq!(
-            a.svi.guide,
-            appraise_svi::GuideFamily::Beta {
-                init_concentration: 500.0,
-                quadrature_nodes: 16,
-                asymptotic_derivatives: asymptotic,
-            },
-            "{}",
-            approx.name
-        );
-        assert!(a.lidar.truncate_constraint_beams, "{}", approx.name);
-        a.svi.guide = base.settings.svi.guide;
-        a.lidar.truncate_constraint_beams = false;
-        assert_eq!(a, base.settings, "{}", approx.name);
+        assert_base_with_approximations(&approx.settings, &base.settings, asymptotic, &approx.name);
         assert_eq!(approx.scenarios, base.scenarios, "{}", approx.name);
         assert_eq!((approx.runs, approx.seed), (base.runs, base.seed));
     }
@@ -180,21 +192,7 @@ fn best_approx_asym_is_best_with_the_three_approximations() {
     for m in &approx.methods {
         let base_name = m.name.strip_suffix(" approx asym").unwrap();
         let b = best.methods.iter().find(|b| b.name == base_name).unwrap();
-        let mut s = m.settings.clone();
-        assert_eq!(
-            s.svi.guide,
-            appraise_svi::GuideFamily::Beta {
-                init_concentration: 500.0,
-                quadrature_nodes: 16,
-                asymptotic_derivatives: true,
-            },
-            "{}",
-            m.name
-        );
-        assert!(s.lidar.truncate_constraint_beams, "{}", m.name);
-        s.svi.guide = b.settings.svi.guide;
-        s.lidar.truncate_constraint_beams = false;
-        assert_eq!(s, b.settings, "{}", m.name);
+        assert_base_with_approximations(&m.settings, &b.settings, true, &m.name);
     }
     assert_eq!(approx.seed, best.seed);
     assert_eq!(
