@@ -604,6 +604,7 @@ mod override_tests {
             &sets(&[
                 "settings.svi.guide.asymptotic_derivatives=true",
                 "settings.svi.guide.quadrature_nodes=16",
+                "settings.svi.guide.asymptotic_min_shape=12.5",
                 "settings.svi.warm_start={\"epochs\": 40, \"reset_concentration\": true}",
                 "settings.lidar.truncate_constraint_beams=true",
                 "settings.controller.affective_responses.replan_after_fallback=true",
@@ -617,6 +618,7 @@ mod override_tests {
                 init_concentration: 500.0,
                 quadrature_nodes: 16,
                 asymptotic_derivatives: true,
+                asymptotic_min_shape: 12.5,
             }
         );
         assert_eq!(cfg.settings.svi.warm_start.map(|w| w.epochs), Some(40));

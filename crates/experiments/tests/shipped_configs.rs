@@ -86,8 +86,8 @@ fn every_exploration_config_loads_and_lists_its_plans() {
 }
 
 /// `approx` is `base` with the approximations of the inference: the Beta guide's derivatives
-/// over 16 quadrature nodes (and from the asymptotic expansion when `asymptotic`), constraint
-/// beams stopped at the constraint reach, and nothing else.
+/// over 16 quadrature nodes (and from the asymptotic expansion from shape 10 on when
+/// `asymptotic`), constraint beams stopped at the constraint reach, and nothing else.
 fn assert_base_with_approximations(
     approx: &NavSettings,
     base: &NavSettings,
@@ -101,6 +101,11 @@ fn assert_base_with_approximations(
             init_concentration: 500.0,
             quadrature_nodes: 16,
             asymptotic_derivatives: asymptotic,
+            asymptotic_min_shape: if asymptotic {
+                10.0
+            } else {
+                appraise_svi::ASYMPTOTIC_MIN_SHAPE
+            },
         },
         "{name}"
     );

@@ -102,6 +102,7 @@ fn bench(c: &mut Criterion) {
             init_concentration: 500.0,
             quadrature_nodes: 16,
             asymptotic_derivatives: false,
+            asymptotic_min_shape: appraise_svi::ASYMPTOTIC_MIN_SHAPE,
         };
         approx.lidar.truncate_constraint_beams = true;
         let mut approx_asym = approx.clone();
@@ -109,6 +110,7 @@ fn bench(c: &mut Criterion) {
             init_concentration: 500.0,
             quadrature_nodes: 16,
             asymptotic_derivatives: true,
+            asymptotic_min_shape: appraise_svi::ASYMPTOTIC_MIN_SHAPE,
         };
         for (case, s) in [
             ("plain", plain),

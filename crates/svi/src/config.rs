@@ -1,6 +1,6 @@
 //! SVI configuration.
 
-use crate::guide::GuideFamily;
+use crate::guide::{GuideFamily, MIN_STIRLING_SHAPE};
 use serde::{Deserialize, Serialize};
 
 /// How the executed action plan is read off the posterior.
@@ -165,12 +165,20 @@ impl SviConfig {
             return bad("guide.init_concentration", "must be a finite number > 0");
         }
         if let GuideFamily::Beta {
-            quadrature_nodes, ..
+            quadrature_nodes,
+            asymptotic_min_shape,
+            ..
         } = self.guide
-            && quadrature_nodes != 16
-            && quadrature_nodes != 32
         {
-            return bad("guide.quadrature_nodes", "must be 16 or 32");
+            if quadrature_nodes != 16 && quadrature_nodes != 32 {
+                return bad("guide.quadrature_nodes", "must be 16 or 32");
+            }
+            if !(asymptotic_min_shape.is_finite() && asymptotic_min_shape >= MIN_STIRLING_SHAPE) {
+                return bad(
+                    "guide.asymptotic_min_shape",
+                    "must be a finite number >= 8 (below, the expansion is not checked)",
+                );
+            }
         }
         Ok(())
     }

@@ -78,6 +78,12 @@ pub enum GuideFamily {
         /// smaller shapes keep the quadrature. Any change of the numbers changes the runs.
         #[serde(default)]
         asymptotic_derivatives: bool,
+        /// The smallest shape (both `α` and `β`) at which `asymptotic_derivatives` applies:
+        /// [`ASYMPTOTIC_MIN_SHAPE`] (50) by default, at least 8 (below, the reference quadrature
+        /// itself hands over to finite differences). The error bound `0.05 / min(α, β)²` holds
+        /// from 8 on (tested): 8e-4 at 8, 5e-4 at 10, 2e-5 at 50.
+        #[serde(default = "default_asymptotic_min_shape")]
+        asymptotic_min_shape: f64,
     },
     /// Logit-normal: `z = σ(μ + s ε)`, `θ = (μ, log s)`; closed-form pathwise gradients.
     /// Initialised at `μ = 0` and the `s` that matches the spread of `Beta(c, c)`.
@@ -94,6 +100,7 @@ impl GuideFamily {
             init_concentration: 500.0,
             quadrature_nodes: DEFAULT_QUADRATURE_NODES,
             asymptotic_derivatives: false,
+            asymptotic_min_shape: ASYMPTOTIC_MIN_SHAPE,
         }
     }
 
@@ -104,10 +111,12 @@ impl GuideFamily {
                 init_concentration,
                 quadrature_nodes,
                 asymptotic_derivatives,
+                asymptotic_min_shape,
             } => Box::new(BetaFamily {
                 init_concentration,
                 quadrature_nodes,
                 asymptotic_derivatives,
+                asymptotic_min_shape,
             }),
             GuideFamily::LogitNormal { init_concentration } => {
                 Box::new(LogitNormalFamily { init_concentration })
@@ -152,6 +161,10 @@ fn default_quadrature_nodes() -> usize {
     DEFAULT_QUADRATURE_NODES
 }
 
+fn default_asymptotic_min_shape() -> f64 {
+    ASYMPTOTIC_MIN_SHAPE
+}
+
 /// `Beta(α, β)` with implicit reparameterisation: for `z ~ Beta(α, β)`,
 /// `∂z/∂α = −(∂F(z; α, β)/∂α) / q(z)` with `F` the regularised incomplete beta function.
 ///
@@ -169,8 +182,10 @@ pub struct BetaFamily {
     /// 32 over ±14 ([`GuideFamily::Beta`]; a configuration accepts 16 and 32 only).
     pub quadrature_nodes: usize,
     /// The uniform asymptotic expansion instead of the quadrature when both shapes are at least
-    /// [`ASYMPTOTIC_MIN_SHAPE`] ([`reparam_derivatives_asymptotic`](Self::reparam_derivatives_asymptotic)).
+    /// `asymptotic_min_shape` ([`reparam_derivatives_asymptotic`](Self::reparam_derivatives_asymptotic)).
     pub asymptotic_derivatives: bool,
+    /// Where `asymptotic_derivatives` starts: [`ASYMPTOTIC_MIN_SHAPE`] by default.
+    pub asymptotic_min_shape: f64,
 }
 
 impl BetaFamily {
@@ -180,15 +195,44 @@ impl BetaFamily {
             init_concentration,
             quadrature_nodes: DEFAULT_QUADRATURE_NODES,
             asymptotic_derivatives: false,
+            asymptotic_min_shape: ASYMPTOTIC_MIN_SHAPE,
         }
     }
 }
 
-/// The smallest shape (both `α` and `β`) at which [`BetaFamily::asymptotic_derivatives`] uses the
+/// The default smallest shape (both `α` and `β`) at which [`BetaFamily::asymptotic_derivatives`] uses the
 /// uniform asymptotic expansion. Its relative error is below `0.05 / min(α, β)²`: 2e-5 at 50, 8e-7
 /// at 200, 1e-7 at 500 (tested against the 32-node quadrature). In a 200-epoch goal-seeking run
 /// about 73 % of the guide's draws have both shapes at 50 or more (43 % at 200).
 pub const ASYMPTOTIC_MIN_SHAPE: f64 = 50.0;
+
+/// The smallest shape [`ln_beta_stirling`] is used for (and the smallest
+/// [`GuideFamily::Beta`]'s `asymptotic_min_shape` accepts).
+pub(crate) const MIN_STIRLING_SHAPE: f64 = 8.0;
+
+/// `ln B(α, β) = ln Γ(α) + ln Γ(β) − ln Γ(α + β)` from Stirling's series,
+/// `ln Γ(x) = (x − ½) ln x − x + ½ ln 2π + 1/(12x) − 1/(360x³) + 1/(1260x⁵) − 1/(1680x⁷)
+/// + 1/(1188x⁹) − 691/(360360x¹¹)` (the `−x` cancel): for shapes of at least
+/// [`MIN_STIRLING_SHAPE`] the series' remainder is below `1/(156 x¹³)` (1e-14 at 8), and the
+/// result agrees with statrs' `ln_beta` to rounding (tested).
+pub(crate) fn ln_beta_stirling(a: f64, b: f64) -> f64 {
+    fn correction(x: f64) -> f64 {
+        let r = 1.0 / x;
+        let r2 = r * r;
+        r * (1.0 / 12.0
+            - r2 * (1.0 / 360.0
+                - r2 * (1.0 / 1260.0
+                    - r2 * (1.0 / 1680.0 - r2 * (1.0 / 1188.0 - r2 * (691.0 / 360_360.0))))))
+    }
+    let n = a + b;
+    // ½ ln 2π
+    const HALF_LN_2PI: f64 = 0.918_938_533_204_672_8;
+    (a - 0.5) * a.ln() + (b - 0.5) * b.ln() - (n - 0.5) * n.ln()
+        + HALF_LN_2PI
+        + correction(a)
+        + correction(b)
+        - correction(n)
+}
 
 /// `(∂z/∂α, ∂z/∂β)` from the expansion's leading two terms at `x` (`x ≠ α / (α + β)`).
 fn temme_reparam(a: f64, b: f64, x: f64) -> [f64; 2] {
@@ -382,13 +426,21 @@ impl UnitFamily for BetaFamily {
         theta: [f64; 2],
         rng: &mut DecisionRng,
     ) -> (UnitSample, UnitLogProb) {
-        let c = ShapeConstants::new(theta[0].exp(), theta[1].exp());
-        let (alpha, beta) = (c.alpha, c.beta);
+        let (alpha, beta) = (theta[0].exp(), theta[1].exp());
+        let asymptotic = self.asymptotic_derivatives
+            && alpha.min(beta) >= self.asymptotic_min_shape.max(MIN_STIRLING_SHAPE);
+        // On the asymptotic path `ln B(α, β)` enters `log q`'s value only, not its derivatives
+        // nor the sample's: Stirling's series, three `ln` instead of statrs' three Lanczos sums.
+        let c = if asymptotic {
+            ShapeConstants::with_ln_beta(alpha, beta, ln_beta_stirling(alpha, beta))
+        } else {
+            ShapeConstants::new(alpha, beta)
+        };
         let dist = rand_distr::Beta::new(alpha, beta).expect("finite positive shapes");
         let z: f64 = dist.sample(rng);
         let z = z.clamp(1e-12, 1.0 - 1e-12);
         let lq = c.log_prob(z);
-        if self.asymptotic_derivatives && alpha.min(beta) >= ASYMPTOTIC_MIN_SHAPE {
+        if asymptotic {
             let [da, db] = Self::reparam_derivatives_asymptotic(alpha, beta, z);
             let dz = [da * alpha, db * beta];
             return (UnitSample { z, dz }, lq);
@@ -423,10 +475,14 @@ struct ShapeConstants {
 
 impl ShapeConstants {
     fn new(alpha: f64, beta: f64) -> Self {
+        Self::with_ln_beta(alpha, beta, ln_beta(alpha, beta))
+    }
+
+    fn with_ln_beta(alpha: f64, beta: f64, ln_beta: f64) -> Self {
         Self {
             alpha,
             beta,
-            ln_beta: ln_beta(alpha, beta),
+            ln_beta,
             psi_a: digamma(alpha),
             psi_b: digamma(beta),
             psi_ab: digamma(alpha + beta),

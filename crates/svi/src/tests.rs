@@ -634,6 +634,7 @@ fn sixteen_node_beta_quadrature_is_close_to_thirty_two() {
         init_concentration: 500.0,
         quadrature_nodes: 24,
         asymptotic_derivatives: false,
+        asymptotic_min_shape: ASYMPTOTIC_MIN_SHAPE,
     };
     let err = cfg.validate(2).unwrap_err().to_string();
     assert!(err.contains("guide.quadrature_nodes"), "{err}");
@@ -730,7 +731,9 @@ fn asymptotic_beta_derivatives_only_change_the_derivatives_of_large_shapes() {
         let (s, lq) = exact.sample_with_log_prob(theta, &mut a);
         let (f, flq) = fast.sample_with_log_prob(theta, &mut b);
         assert_eq!(s.z, f.z);
-        assert_eq!(lq, flq);
+        assert_eq!((lq.d_theta, lq.d_z), (flq.d_theta, flq.d_z));
+        // `ln B(α, β)` from Stirling's series on the asymptotic path: `log q` to rounding.
+        assert!((lq.value - flq.value).abs() <= 1e-12 * lq.value.abs().max(1.0));
         assert_eq!(rand::Rng::next_u64(&mut a), rand::Rng::next_u64(&mut b));
         if large {
             assert_ne!(s.dz, f.dz, "{theta:?}");
@@ -750,11 +753,107 @@ fn asymptotic_beta_derivatives_only_change_the_derivatives_of_large_shapes() {
         init_concentration: 500.0,
         quadrature_nodes: 32,
         asymptotic_derivatives: true,
+        asymptotic_min_shape: ASYMPTOTIC_MIN_SHAPE,
     };
     cfg.validate(2).unwrap();
     let from_cfg = cfg.guide.family().sample([6.2, 6.2], &mut stream_rng(1, 1));
     assert_eq!(from_cfg, fast.sample([6.2, 6.2], &mut stream_rng(1, 1)));
     assert_ne!(from_cfg, exact.sample([6.2, 6.2], &mut stream_rng(1, 1)));
+    // `asymptotic_min_shape` moves the threshold: shapes 12.2 and 20.1 take the expansion from
+    // 10 on, not at the default 50.
+    let theta = [12.2f64.ln(), 20.1f64.ln()];
+    let from10 = BetaFamily {
+        asymptotic_min_shape: 10.0,
+        ..fast
+    };
+    let plain = exact.sample(theta, &mut stream_rng(3, 1));
+    assert_eq!(fast.sample(theta, &mut stream_rng(3, 1)), plain);
+    let moved = from10.sample(theta, &mut stream_rng(3, 1));
+    assert_eq!(moved.z, plain.z);
+    assert_ne!(moved.dz, plain.dz);
+    for i in 0..2 {
+        assert!((moved.dz[i] - plain.dz[i]).abs() <= 7e-4 * plain.dz[i].abs());
+    }
+    // Below 8 the expansion is not checked, so a configuration may not ask for it.
+    for bad in [7.9, f64::NAN, f64::INFINITY] {
+        cfg.guide = GuideFamily::Beta {
+            init_concentration: 500.0,
+            quadrature_nodes: 32,
+            asymptotic_derivatives: true,
+            asymptotic_min_shape: bad,
+        };
+        let err = cfg.validate(2).unwrap_err().to_string();
+        assert!(err.contains("guide.asymptotic_min_shape"), "{err}");
+    }
+}
+
+/// From shape 8 on (the smallest `guide.asymptotic_min_shape`) the expansion's relative error is
+/// below `0.07 / min(α, β)²` (9e-4 at 8, 5e-4 at 10, 2e-4 at 20), over even and skewed shapes and
+/// samples within ±4 standard deviations; from 50 on the tighter `0.05 / min²` of the test above
+/// holds.
+#[test]
+fn asymptotic_beta_derivatives_hold_from_shape_eight() {
+    let mut worst: f64 = 0.0;
+    for (a, b) in [
+        (8.0f64, 8.0f64),
+        (8.0, 40.0),
+        (8.0, 400.0),
+        (30.0, 8.0),
+        (10.0, 10.0),
+        (12.0, 3000.0),
+        (20.0, 20.0),
+        (20.0, 90.0),
+        (35.0, 500.0),
+    ] {
+        let mean = a / (a + b);
+        let sd = (a * b / ((a + b) * (a + b) * (a + b + 1.0))).sqrt();
+        for k in (-40..=40)
+            .map(|k| 0.1 * k as f64)
+            .chain([-1e-6, 1e-6, 0.0021])
+        {
+            let z = mean + k * sd;
+            if !(1e-9..=1.0 - 1e-9).contains(&z) {
+                continue;
+            }
+            let exact = quadrature_reparam(a, b, z);
+            let approx = BetaFamily::reparam_derivatives_asymptotic(a, b, z);
+            let bound = 0.07 / (a.min(b) * a.min(b));
+            for i in 0..2 {
+                assert!(approx[i].is_finite(), "({a}, {b}) at {k} sd");
+                worst = worst.max((approx[i] - exact[i]).abs() / exact[i].abs() / bound);
+            }
+        }
+    }
+    assert!(worst < 1.0, "worst error {worst} times the bound");
+}
+
+/// Stirling's `ln B(α, β)` (the asymptotic path's `log q`) agrees with statrs' `ln_beta` to
+/// rounding from shape 8 on, even and skewed shapes up to 1e6.
+#[test]
+fn stirling_ln_beta_agrees_with_statrs() {
+    use rand::RngExt;
+    let mut rng = stream_rng(8, 8);
+    let span = (1e6f64 / 8.0).ln();
+    let mut worst: f64 = 0.0;
+    for i in 0..20000 {
+        let (a, b) = if i == 0 {
+            (8.0, 8.0)
+        } else {
+            (
+                8.0 * (rng.random::<f64>() * span).exp(),
+                8.0 * (rng.random::<f64>() * span).exp(),
+            )
+        };
+        let exact = statrs::function::beta::ln_beta(a, b);
+        let fast = crate::guide::ln_beta_stirling(a, b);
+        // Both lose about 1e-16 of the largest term, (α + β) ln(α + β).
+        let scale = (a + b) * (a + b).ln();
+        worst = worst.max((fast - exact).abs() / scale);
+    }
+    assert!(
+        worst < 1e-14,
+        "worst difference {worst:e} of (α + β) ln(α + β)"
+    );
 }
 
 /// The same bound over random shapes (log-uniform in 50-1e5 each) and samples drawn from the
