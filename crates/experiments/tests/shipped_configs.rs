@@ -86,7 +86,7 @@ fn every_exploration_config_loads_and_lists_its_plans() {
 }
 
 /// `approx` is `base` with the approximations of the inference: the Beta guide's derivatives
-/// over 16 quadrature nodes (and from the asymptotic expansion from shape 10 on when
+/// over 16 quadrature nodes (and from the asymptotic expansion from shape 3 on when
 /// `asymptotic`), constraint beams stopped at the constraint reach, and nothing else.
 fn assert_base_with_approximations(
     approx: &NavSettings,
@@ -102,7 +102,7 @@ fn assert_base_with_approximations(
             quadrature_nodes: 16,
             asymptotic_derivatives: asymptotic,
             asymptotic_min_shape: if asymptotic {
-                10.0
+                3.0
             } else {
                 appraise_svi::ASYMPTOTIC_MIN_SHAPE
             },

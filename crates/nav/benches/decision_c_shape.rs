@@ -13,7 +13,7 @@
 //! `configs/goal_seeking/beyond-approx.json`'s approximations (`svi.guide.quadrature_nodes` 16,
 //! `lidar.truncate_constraint_beams`) at 30 and 200 epochs, and the `*_approx_asym` cases
 //! `configs/goal_seeking/beyond-approx-asym.json`'s third (`svi.guide.asymptotic_derivatives` from
-//! `svi.guide.asymptotic_min_shape` 10 on).
+//! `svi.guide.asymptotic_min_shape` 3 on).
 
 use appraise_affect::{
     AffectiveController, Controller, DecisionInput, ResponseConfig, SviEvaluator,
@@ -111,7 +111,7 @@ fn bench(c: &mut Criterion) {
             init_concentration: 500.0,
             quadrature_nodes: 16,
             asymptotic_derivatives: true,
-            asymptotic_min_shape: 10.0,
+            asymptotic_min_shape: 3.0,
         };
         for (case, s) in [
             ("plain", plain),

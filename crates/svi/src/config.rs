@@ -1,6 +1,6 @@
 //! SVI configuration.
 
-use crate::guide::{GuideFamily, MIN_STIRLING_SHAPE};
+use crate::guide::{GuideFamily, MIN_ASYMPTOTIC_SHAPE};
 use serde::{Deserialize, Serialize};
 
 /// How the executed action plan is read off the posterior.
@@ -173,10 +173,10 @@ impl SviConfig {
             if quadrature_nodes != 16 && quadrature_nodes != 32 {
                 return bad("guide.quadrature_nodes", "must be 16 or 32");
             }
-            if !(asymptotic_min_shape.is_finite() && asymptotic_min_shape >= MIN_STIRLING_SHAPE) {
+            if !(asymptotic_min_shape.is_finite() && asymptotic_min_shape >= MIN_ASYMPTOTIC_SHAPE) {
                 return bad(
                     "guide.asymptotic_min_shape",
-                    "must be a finite number >= 8 (below, the expansion is not checked)",
+                    "must be a finite number >= 3 (below, the expansion is not checked)",
                 );
             }
         }

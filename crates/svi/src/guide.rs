@@ -79,9 +79,9 @@ pub enum GuideFamily {
         #[serde(default)]
         asymptotic_derivatives: bool,
         /// The smallest shape (both `α` and `β`) at which `asymptotic_derivatives` applies:
-        /// [`ASYMPTOTIC_MIN_SHAPE`] (50) by default, at least 8 (below, the reference quadrature
-        /// itself hands over to finite differences). The error bound `0.05 / min(α, β)²` holds
-        /// from 8 on (tested): 8e-4 at 8, 5e-4 at 10, 2e-5 at 50.
+        /// [`ASYMPTOTIC_MIN_SHAPE`] (50) by default, at least [`MIN_ASYMPTOTIC_SHAPE`] (3). The
+        /// relative error is below `0.08 / min(α, β)²` from 3 on (6e-3 at 3, 5e-4 at 10,
+        /// against mpmath) and below `0.05 / min(α, β)²` from 50 on (2e-5 at 50; tested).
         #[serde(default = "default_asymptotic_min_shape")]
         asymptotic_min_shape: f64,
     },
@@ -206,9 +206,14 @@ impl BetaFamily {
 /// about 73 % of the guide's draws have both shapes at 50 or more (43 % at 200).
 pub const ASYMPTOTIC_MIN_SHAPE: f64 = 50.0;
 
-/// The smallest shape [`ln_beta_stirling`] is used for (and the smallest
-/// [`GuideFamily::Beta`]'s `asymptotic_min_shape` accepts).
-pub(crate) const MIN_STIRLING_SHAPE: f64 = 8.0;
+/// The smallest shape [`ln_beta_stirling`] is used for.
+const MIN_STIRLING_SHAPE: f64 = 8.0;
+
+/// The smallest `asymptotic_min_shape` ([`GuideFamily::Beta`]) a configuration accepts: down to
+/// here the expansion is checked against high-precision values (mpmath), within
+/// `0.08 / min(α, β)²` (6e-3 at 3, 2e-3 at 8; test
+/// `asymptotic_beta_derivatives_hold_against_mpmath_from_shape_three`).
+pub const MIN_ASYMPTOTIC_SHAPE: f64 = 3.0;
 
 /// `ln B(α, β) = ln Γ(α) + ln Γ(β) − ln Γ(α + β)` from Stirling's series,
 /// `ln Γ(x) = (x − ½) ln x − x + ½ ln 2π + 1/(12x) − 1/(360x³) + 1/(1260x⁵) − 1/(1680x⁷)
@@ -427,11 +432,12 @@ impl UnitFamily for BetaFamily {
         rng: &mut DecisionRng,
     ) -> (UnitSample, UnitLogProb) {
         let (alpha, beta) = (theta[0].exp(), theta[1].exp());
+        let smaller = alpha.min(beta);
         let asymptotic = self.asymptotic_derivatives
-            && alpha.min(beta) >= self.asymptotic_min_shape.max(MIN_STIRLING_SHAPE);
+            && smaller >= self.asymptotic_min_shape.max(MIN_ASYMPTOTIC_SHAPE);
         // On the asymptotic path `ln B(α, β)` enters `log q`'s value only, not its derivatives
         // nor the sample's: Stirling's series, three `ln` instead of statrs' three Lanczos sums.
-        let c = if asymptotic {
+        let c = if asymptotic && smaller >= MIN_STIRLING_SHAPE {
             ShapeConstants::with_ln_beta(alpha, beta, ln_beta_stirling(alpha, beta))
         } else {
             ShapeConstants::new(alpha, beta)

@@ -58,8 +58,8 @@ pub use engine::{
     evaluate_warm,
 };
 pub use guide::{
-    ASYMPTOTIC_MIN_SHAPE, BetaFamily, GuideFamily, LogitNormalFamily, UnitFamily, UnitLogProb,
-    UnitSample,
+    ASYMPTOTIC_MIN_SHAPE, BetaFamily, GuideFamily, LogitNormalFamily, MIN_ASYMPTOTIC_SHAPE,
+    UnitFamily, UnitLogProb, UnitSample,
 };
 
 #[cfg(test)]
