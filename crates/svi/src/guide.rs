@@ -184,7 +184,8 @@ pub struct BetaFamily {
     /// The uniform asymptotic expansion instead of the quadrature when both shapes are at least
     /// `asymptotic_min_shape` ([`reparam_derivatives_asymptotic`](Self::reparam_derivatives_asymptotic)).
     pub asymptotic_derivatives: bool,
-    /// Where `asymptotic_derivatives` starts: [`ASYMPTOTIC_MIN_SHAPE`] by default.
+    /// Where `asymptotic_derivatives` starts: [`ASYMPTOTIC_MIN_SHAPE`] by default; a value below
+    /// [`MIN_ASYMPTOTIC_SHAPE`] counts as that (a configuration refuses it).
     pub asymptotic_min_shape: f64,
 }
 
@@ -331,9 +332,10 @@ impl BetaFamily {
     /// cancels; this form of the two terms was checked numerically against the exact function
     /// when it was written). The expression has a removable singularity at the mean; within
     /// 0.002 standard deviations of it the derivative is interpolated linearly between the two
-    /// points at that distance. Relative error below `0.05 / min(α, β)²` (tested against the quadrature for
-    /// shapes 50-30000 and samples within ±5 standard deviations): meant for large shapes only
-    /// ([`ASYMPTOTIC_MIN_SHAPE`]).
+    /// points at that distance. Relative error below `0.05 / min(α, β)²` (tested against the
+    /// quadrature for shapes 50-30000 and samples within ±5 standard deviations) and below
+    /// `0.08 / min(α, β)²` from [`MIN_ASYMPTOTIC_SHAPE`] (3) on (tested against mpmath): meant for
+    /// shapes of at least 3.
     pub fn reparam_derivatives_asymptotic(alpha: f64, beta: f64, z: f64) -> [f64; 2] {
         let n = alpha + beta;
         let mu = alpha / n;
