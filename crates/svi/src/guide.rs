@@ -70,7 +70,7 @@ pub enum GuideFamily {
         /// derivatives to about 1e-6, tested). Any change of the numbers changes the runs.
         #[serde(default = "default_quadrature_nodes")]
         quadrature_nodes: usize,
-        /// Beyond the paper: when both shapes are at least [`ASYMPTOTIC_MIN_SHAPE`], the
+        /// Beyond the paper: when both shapes are at least `asymptotic_min_shape`, the
         /// reparameterisation derivatives from the uniform asymptotic expansion of the incomplete
         /// beta function ([`BetaFamily::reparam_derivatives_asymptotic`]: two `ln_1p` and three
         /// square roots instead of the quadrature's 16 or 32 nodes of `ln`, `ln` and `exp`;

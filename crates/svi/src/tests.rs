@@ -657,35 +657,24 @@ fn quadrature_reparam(a: f64, b: f64, z: f64) -> [f64; 2] {
 /// around the mean and its edges.
 #[test]
 fn asymptotic_beta_derivatives_match_the_quadrature() {
-    let mut worst: f64 = 0.0;
-    for (a, b) in [
-        (ASYMPTOTIC_MIN_SHAPE, ASYMPTOTIC_MIN_SHAPE),
-        (ASYMPTOTIC_MIN_SHAPE, 2000.0),
-        (60.0, 200.0),
-        (200.0, 200.0),
-        (500.0, 500.0),
-        (200.0, 4000.0),
-        (900.0, 300.0),
-        (4000.0, 2500.0),
-        (30000.0, 20000.0),
-    ] {
-        let mean = a / (a + b);
-        let sd = (a * b / ((a + b) * (a + b) * (a + b + 1.0))).sqrt();
-        let offsets = (-50..=50)
+    let worst = worst_expansion_error_against_quadrature(
+        &[
+            (ASYMPTOTIC_MIN_SHAPE, ASYMPTOTIC_MIN_SHAPE),
+            (ASYMPTOTIC_MIN_SHAPE, 2000.0),
+            (60.0, 200.0),
+            (200.0, 200.0),
+            (500.0, 500.0),
+            (200.0, 4000.0),
+            (900.0, 300.0),
+            (4000.0, 2500.0),
+            (30000.0, 20000.0),
+        ],
+        &(-50..=50)
             .map(|k| 0.1 * k as f64)
-            .chain([-2.1e-3, -1.9e-3, -1e-6, 0.0, 1e-6, 1.9e-3, 2.1e-3, 0.013]);
-        for k in offsets {
-            let z = mean + k * sd;
-            let exact = quadrature_reparam(a, b, z);
-            let approx = BetaFamily::reparam_derivatives_asymptotic(a, b, z);
-            for i in 0..2 {
-                assert!(approx[i].is_finite(), "({a}, {b}) at {k} sd");
-                // Relative error, in units of the bound 0.05 / min(α, β)².
-                let bound = 0.05 / (a.min(b) * a.min(b));
-                worst = worst.max((approx[i] - exact[i]).abs() / exact[i].abs() / bound);
-            }
-        }
-    }
+            .chain([-2.1e-3, -1.9e-3, -1e-6, 0.0, 1e-6, 1.9e-3, 2.1e-3, 0.013])
+            .collect::<Vec<_>>(),
+        0.05,
+    );
     assert!(worst < 1.0, "worst error {worst} times the bound");
     // Finite over the whole clamped range of samples, even far out in the tails.
     for (a, b) in [(50.0, 50.0), (50.0, 30000.0), (30000.0, 50.0), (1e6, 1e6)] {
@@ -787,44 +776,61 @@ fn asymptotic_beta_derivatives_only_change_the_derivatives_of_large_shapes() {
     }
 }
 
-/// From shape 8 on (the smallest `guide.asymptotic_min_shape`) the expansion's relative error is
-/// below `0.07 / min(α, β)²` (9e-4 at 8, 5e-4 at 10, 2e-4 at 20), over even and skewed shapes and
+/// From shape 8 on (where the quadrature, the reference here, stops handing over to finite
+/// differences) the expansion's relative error is below `0.07 / min(α, β)²` (9e-4 at 8, 5e-4 at 10, 2e-4 at 20), over even and skewed shapes and
 /// samples within ±4 standard deviations; from 50 on the tighter `0.05 / min²` of the test above
 /// holds.
 #[test]
 fn asymptotic_beta_derivatives_hold_from_shape_eight() {
-    let mut worst: f64 = 0.0;
-    for (a, b) in [
-        (8.0f64, 8.0f64),
-        (8.0, 40.0),
-        (8.0, 400.0),
-        (30.0, 8.0),
-        (10.0, 10.0),
-        (12.0, 3000.0),
-        (20.0, 20.0),
-        (20.0, 90.0),
-        (35.0, 500.0),
-    ] {
-        let mean = a / (a + b);
-        let sd = (a * b / ((a + b) * (a + b) * (a + b + 1.0))).sqrt();
-        for k in (-40..=40)
+    let worst = worst_expansion_error_against_quadrature(
+        &[
+            (8.0, 8.0),
+            (8.0, 40.0),
+            (8.0, 400.0),
+            (30.0, 8.0),
+            (10.0, 10.0),
+            (12.0, 3000.0),
+            (20.0, 20.0),
+            (20.0, 90.0),
+            (35.0, 500.0),
+        ],
+        &(-40..=40)
             .map(|k| 0.1 * k as f64)
             .chain([-1e-6, 1e-6, 0.0021])
-        {
+            .collect::<Vec<_>>(),
+        0.07,
+    );
+    assert!(worst < 1.0, "worst error {worst} times the bound");
+}
+
+/// The largest relative error of the asymptotic derivatives against the 32-node quadrature, in
+/// units of the bound `coefficient / min(α, β)²`, over the shapes `(α, β)` and the samples
+/// `offsets` standard deviations from each mean (those outside `[1e-9, 1 − 1e-9]` left out);
+/// every derivative must be finite.
+fn worst_expansion_error_against_quadrature(
+    shapes: &[(f64, f64)],
+    offsets: &[f64],
+    coefficient: f64,
+) -> f64 {
+    let mut worst: f64 = 0.0;
+    for &(a, b) in shapes {
+        let mean = a / (a + b);
+        let sd = (a * b / ((a + b) * (a + b) * (a + b + 1.0))).sqrt();
+        let bound = coefficient / (a.min(b) * a.min(b));
+        for &k in offsets {
             let z = mean + k * sd;
             if !(1e-9..=1.0 - 1e-9).contains(&z) {
                 continue;
             }
             let exact = quadrature_reparam(a, b, z);
             let approx = BetaFamily::reparam_derivatives_asymptotic(a, b, z);
-            let bound = 0.07 / (a.min(b) * a.min(b));
             for i in 0..2 {
                 assert!(approx[i].is_finite(), "({a}, {b}) at {k} sd");
                 worst = worst.max((approx[i] - exact[i]).abs() / exact[i].abs() / bound);
             }
         }
     }
-    assert!(worst < 1.0, "worst error {worst} times the bound");
+    worst
 }
 
 /// `(α, β, z, ∂z/∂α, ∂z/∂β)` at shapes 3-200, from mpmath at 30 digits:
