@@ -125,11 +125,15 @@ pub fn traverse_ray_skipping_free(
     let inv_res = 1.0 / spec.resolution;
     let deltas = (delta(s), delta(c));
     let mut ray = Dda::at_with(g, (s, c), deltas, 0.0);
+    // A move of `u` along the ray changes each cell index by less than `u · max(|sin|, |cos|)`
+    // plus one: a jump of `(k − 1 − 1e-6) / max(|sin|, |cos|)` stays within Chebyshev
+    // distance `k − 1` of the cell, in the known-free square.
+    let stretch = 1.0 / s.abs().max(c.abs());
     let mut t = 0.0;
     loop {
         let k = free.get(ray.ix, ray.iy);
         if k >= 3 {
-            let jump = (k - 1) as f64 - 1e-6;
+            let jump = ((k - 1) as f64 - 1e-6) * stretch;
             if t + jump > range {
                 return;
             }

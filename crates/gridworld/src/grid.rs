@@ -327,10 +327,11 @@ pub(crate) fn delta(d: f64) -> f64 {
 /// the parameter between two.
 #[inline]
 fn axis(p: f64, i: i64, d: f64, delta_d: f64, t0: f64) -> (i64, f64, f64) {
+    // `delta_d` is `1 / |d|`: a product where a quotient would be (the same up to one rounding).
     if d > 0.0 {
-        (1, t0 + (i as f64 + 1.0 - p) / d, delta_d)
+        (1, t0 + (i as f64 + 1.0 - p) * delta_d, delta_d)
     } else if d < 0.0 {
-        (-1, t0 + (p - i as f64) / -d, delta_d)
+        (-1, t0 + (p - i as f64) * delta_d, delta_d)
     } else {
         (0, f64::INFINITY, f64::INFINITY)
     }

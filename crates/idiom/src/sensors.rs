@@ -15,6 +15,14 @@ pub fn normal_cdf<S: Scalar>(x: S) -> S {
     x.chain(f, df)
 }
 
+/// An exponent below whose negative `e^x` (under 4.3e-18) vanishes against 1: `1 + e^x` rounds to
+/// exactly 1 (for any `x < −37.5`).
+pub(crate) const NEGLIGIBLE_EXPONENT: f64 = 40.0;
+
+/// The number of standard deviations beyond which [`normal_cdf`] is exactly 1 (and below whose
+/// negative it is under 1.2e-19).
+pub(crate) const SATURATED_SD: f64 = 9.0;
+
 /// The likelihood of a range reading `r ∈ [0, R]` given the true distance `d` to the first
 /// obstacle along the beam: a mixture of a "hit", `N(d, σ_hit²)` truncated to `[0, R]`, with
 /// weight `P_hit`, and a "random" reading, `Uniform(0, R)`, with weight `P_rand` (the classic
@@ -40,6 +48,15 @@ pub struct AtDistance<S> {
     pub d: S,
     /// `ln(Φ((R − d)/σ) − Φ(−d/σ))`, floored at `ln 1e-300`.
     pub ln_norm: S,
+    constants: LogConstants,
+}
+
+/// The logarithms of `log p(r | d)` that depend on the beam model's parameters only
+/// ([`RangeLikelihood::log_constants`]): `−ln √(2π)`, `ln σ_hit`, `ln P_hit` and `ln(P_rand / R)`.
+/// A perception model that computes many [`AtDistance`] takes them once
+/// ([`RangeLikelihood::at_distance_with`]), with the same values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LogConstants {
     ln_hit_constant: f64,
     ln_sigma: f64,
     ln_p_hit: f64,
@@ -58,16 +75,12 @@ impl RangeLikelihood {
     /// once; [`log_likelihood_at`](Self::log_likelihood_at) gives exactly the value and
     /// derivatives of [`log_likelihood`](Self::log_likelihood).
     pub fn at_distance<S: Scalar>(&self, d: S) -> AtDistance<S> {
-        let sigma = S::from(self.sigma_hit);
-        let norm = normal_cdf((S::from(self.range) - d) / sigma) - normal_cdf(-d / sigma);
-        let norm = if norm.value() > 1e-300 {
-            norm
-        } else {
-            S::from(1e-300)
-        };
-        AtDistance {
-            d,
-            ln_norm: norm.ln(),
+        self.at_distance_with(d, &self.log_constants())
+    }
+
+    /// The logarithms of the parameters that [`at_distance`](Self::at_distance) takes.
+    pub fn log_constants(&self) -> LogConstants {
+        LogConstants {
             // The same operations as written out in log p(r | d), so the values are the same.
             ln_hit_constant: -0.5 * (2.0 * std::f64::consts::PI).ln(),
             ln_sigma: self.sigma_hit.ln(),
@@ -76,22 +89,60 @@ impl RangeLikelihood {
         }
     }
 
+    /// [`at_distance`](Self::at_distance) with the logarithms `constants` computed before by
+    /// [`log_constants`](Self::log_constants) of this model (the same value).
+    pub fn at_distance_with<S: Scalar>(&self, d: S, constants: &LogConstants) -> AtDistance<S> {
+        let sigma = S::from(self.sigma_hit);
+        let (upper, lower) = ((S::from(self.range) - d) / sigma, -d / sigma);
+        // Beyond 9 standard deviations `Φ` is exactly 1 (and `1 − Φ(−9)`, 1.1e-19, rounds to 1):
+        // the normaliser is 1 and its logarithm 0, which a scalar without derivatives takes
+        // without the two `erfc` (the same value; `normal_cdf_saturates_beyond_nine_sd`).
+        if !S::CARRIES_DERIVATIVES && upper.value() > SATURATED_SD && lower.value() < -SATURATED_SD
+        {
+            return AtDistance {
+                d,
+                ln_norm: S::zero(),
+                constants: *constants,
+            };
+        }
+        let norm = normal_cdf(upper) - normal_cdf(lower);
+        let norm = if norm.value() > 1e-300 {
+            norm
+        } else {
+            S::from(1e-300)
+        };
+        AtDistance {
+            d,
+            ln_norm: norm.ln(),
+            constants: *constants,
+        }
+    }
+
     /// `log p(r | d)` from the terms of [`at_distance`](Self::at_distance)`(d)`.
     pub fn log_likelihood_at<S: Scalar>(&self, r: f64, at: &AtDistance<S>) -> S {
+        let c = &at.constants;
         let sigma = S::from(self.sigma_hit);
         let z = (S::from(r) - at.d) / sigma;
         let log_hit =
-            S::from(at.ln_hit_constant) - S::from(at.ln_sigma) - z * z * S::from(0.5) - at.ln_norm;
+            S::from(c.ln_hit_constant) - S::from(c.ln_sigma) - z * z * S::from(0.5) - at.ln_norm;
         if self.p_rand <= 0.0 {
-            return S::from(at.ln_p_hit) + log_hit;
+            return S::from(c.ln_p_hit) + log_hit;
         }
         // log(P_hit e^{log_hit} + P_rand / R), stably: m + ln(e^{a − m} + e^{b − m}) with m the
         // larger of the two, whose own term e^0 is 1.
-        let a = S::from(at.ln_p_hit) + log_hit;
-        let b = S::from(at.ln_rand);
+        let a = S::from(c.ln_p_hit) + log_hit;
+        let b = S::from(c.ln_rand);
+        // Below −NEGLIGIBLE_EXPONENT, `1 + e^x` rounds to 1 and its logarithm is 0: a scalar
+        // without derivatives has its value without the `exp` and `ln` (the same bits).
         if a.value() > b.value() {
+            if !S::CARRIES_DERIVATIVES && (b - a).value() < -NEGLIGIBLE_EXPONENT {
+                return a;
+            }
             a + (S::one() + (b - a).exp()).ln()
         } else {
+            if !S::CARRIES_DERIVATIVES && (a - b).value() < -NEGLIGIBLE_EXPONENT {
+                return b;
+            }
             b + ((a - b).exp() + S::one()).ln()
         }
     }

@@ -733,6 +733,53 @@ fn shared_range_terms_give_the_one_piece_likelihood_bit_for_bit() {
     }
 }
 
+/// Scalars without derivatives (`f64`, `Grad<0>`) skip the saturated terms of the beam model
+/// (a normaliser beyond 9 standard deviations on both sides; a mixture term below `e^{−40}` of
+/// the other) and get the bits of the one-piece formula: a dense grid of distances and
+/// readings around both thresholds, which takes each shortcut and each full path.
+#[test]
+fn plain_beam_likelihoods_skip_saturated_terms_to_the_same_bits() {
+    let l = sensors::RangeLikelihood {
+        range: 4.0,
+        sigma_hit: 0.1,
+        p_hit: 0.99999,
+        p_rand: 1e-5,
+    };
+    let constants = l.log_constants();
+    assert_eq!(l.at_distance(1.0).ln_norm, 0.0);
+    let (mut saturated, mut full, mut negligible) = (0, 0, 0);
+    for i in 0..=4400 {
+        let d = -0.2 + i as f64 * 1e-3;
+        let (upper, lower) = ((4.0 - d) / 0.1, -d / 0.1);
+        if upper > 9.0 && lower < -9.0 {
+            saturated += 1;
+        } else {
+            full += 1;
+        }
+        let at = l.at_distance_with(d, &constants);
+        let at0 = l.at_distance_with(Grad::<0>::from(d), &constants);
+        for j in 0..=80 {
+            let r = j as f64 * 0.05;
+            let z = (r - d) / 0.1;
+            if 0.5 * z * z > 45.0 {
+                negligible += 1;
+            }
+            let want: f64 = log_likelihood_in_one_piece(&l, r, d);
+            let got = l.log_likelihood_at(r, &at);
+            assert_eq!(got.to_bits(), want.to_bits(), "d {d} r {r}");
+            let want0 = log_likelihood_in_one_piece(&l, r, Grad::<0>::from(d));
+            let got0 = l.log_likelihood_at(r, &at0);
+            assert_eq!(
+                got0.value().to_bits(),
+                want0.value().to_bits(),
+                "d {d} r {r}"
+            );
+        }
+    }
+    assert!(saturated > 1000 && full > 1000, "{saturated} {full}");
+    assert!(negligible > 10000, "{negligible}");
+}
+
 /// The constraint appraisal written as before the minimum was read on plain values: every
 /// context with derivatives, combined by `min_by_value`; the reference of the test below.
 fn constraint_all_with_derivatives<S: Scalar, P: PerceptionModel<2>>(

@@ -67,6 +67,11 @@ pub fn or_all<S: Scalar, I: IntoIterator<Item = S>>(ps: I) -> S {
 #[inline]
 pub fn sigmoid<S: Scalar>(x: S) -> S {
     let v = x.value();
+    // From 40 on, `1 + e^{−x}` rounds to exactly 1 (from 37.5 on): σ is 1 and its derivative
+    // σ(1 − σ) is 0, as the full computation gives, without the `exp`.
+    if v > 40.0 {
+        return x.chain(1.0, 0.0);
+    }
     let s = if v >= 0.0 {
         1.0 / (1.0 + (-v).exp())
     } else {

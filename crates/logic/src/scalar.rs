@@ -51,6 +51,8 @@ pub type Grad<const N: usize> = DualSVec64<N>;
 
 impl<const N: usize> Scalar for Grad<N> {
     type Plain = Grad<0>;
+    /// `Grad<0>` (the [`Plain`](Scalar::Plain) of every `Grad<N>`) carries none.
+    const CARRIES_DERIVATIVES: bool = N > 0;
 
     #[inline]
     fn value(&self) -> f64 {

@@ -71,6 +71,26 @@ proptest! {
     }
 }
 
+/// From 40 on `sigmoid` returns 1 with derivative 0 without the `exp`: the full formula gives
+/// the same bits there (`1 + e^{−x}` is exactly 1 from 37.5 on), for plain values and duals.
+#[test]
+fn sigmoid_beyond_forty_is_the_full_formula_to_the_bit() {
+    let full = |x: f64| 1.0 / (1.0 + (-x).exp());
+    let mut x = 37.5;
+    while x < 1e6 {
+        assert_eq!(full(x).to_bits(), 1.0f64.to_bits(), "{x}");
+        let s = full(x);
+        assert_eq!((s * (1.0 - s)).to_bits(), 0.0f64.to_bits(), "{x}");
+        assert_eq!(sigmoid(x).to_bits(), s.to_bits(), "{x}");
+        let g = sigmoid(Grad::<2>::variable(x, 0) * Grad::<2>::from(3.0));
+        assert_eq!(g.value().to_bits(), s.to_bits(), "{x}");
+        assert_eq!(g.gradient(), [0.0, 0.0], "{x}");
+        x = x * 1.001 + 1e-3;
+    }
+    // Below the shortcut the derivative is still carried.
+    assert!(sigmoid(Grad::<1>::variable(20.0, 0)).gradient()[0] > 0.0);
+}
+
 #[test]
 fn empty_forms_are_the_identities() {
     assert_eq!(and_all(std::iter::empty::<f64>()), 1.0);

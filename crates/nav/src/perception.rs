@@ -4,7 +4,7 @@ use appraise_gridworld::{
     FreeDistance, FrontierMap, FrontierSearch, OccupancyGrid, disc_collides, traverse_ray,
     traverse_ray_skipping_free,
 };
-use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
+use appraise_idiom::sensors::{LogConstants, LogisticIndicator, RangeLikelihood};
 use appraise_idiom::{DecisionRng, PerceptionModel, Scalar, sample_distinct_indices};
 use nalgebra::SVector;
 use rand::RngExt;
@@ -40,6 +40,9 @@ pub struct LidarPerception<'m> {
     /// The belief map's free space within `focus`, built at the first map sample: map samples
     /// jump over known-free cells (the same cells, samples and random draws).
     free: std::sync::OnceLock<FreeDistance>,
+    /// The information gain's beam model and its logarithms, taken at the first likelihood
+    /// (recomputed for a model that no longer equals it).
+    information_constants: std::sync::OnceLock<(RangeLikelihood, LogConstants)>,
 }
 
 /// Beams for information gain drawn towards unknown cells (beyond the paper; see
@@ -121,6 +124,7 @@ impl<'m> LidarPerception<'m> {
             reading: BeamReading::default(),
             information_weights: None,
             free: std::sync::OnceLock::new(),
+            information_constants: std::sync::OnceLock::new(),
         }
     }
 
@@ -337,7 +341,15 @@ impl PerceptionModel<2> for LidarPerception<'_> {
         out: &mut Vec<S>,
     ) {
         let likelihood = self.information_likelihood();
-        let at = likelihood.at_distance(self.distance(memory, state));
+        let (cached, constants) = self
+            .information_constants
+            .get_or_init(|| (likelihood, likelihood.log_constants()));
+        let constants = if *cached == likelihood {
+            *constants
+        } else {
+            likelihood.log_constants()
+        };
+        let at = likelihood.at_distance_with(self.distance(memory, state), &constants);
         out.extend(
             readings
                 .iter()
