@@ -103,9 +103,11 @@ impl FreeDistance {
 /// that `free` knows to be free skipped: `visit(ix, iy, t)` is called, in order, for every other
 /// cell the ray crosses within `max_range_m` (the cells `traverse_ray` would visit, less those
 /// with `free.get(ix, iy) > 0`), with the entry distance `t` in metres. A ray that meets a cell
-/// at distance `k ≥ 3` jumps `k − 1` cells along itself (all cells within that Chebyshev
-/// distance are free) and restarts the traversal there; rays through exact cell corners may
-/// then order two corner cells differently from `traverse_ray` (the same cells are visited).
+/// at distance `k ≥ 3` jumps `(k − 1) / max(|sin|, |cos|)` cells along itself (less a margin;
+/// it stays within Chebyshev distance `k − 1`, where all cells are free) and restarts the
+/// traversal there. Where `traverse_ray` breaks a tie by rounding (a ray exactly through a cell
+/// corner, or a boundary exactly at the range), the restarted traversal may break it the other
+/// way; elsewhere the same cells are visited.
 /// The traversal stops when `visit` returns `false` or the range is used up.
 #[inline]
 pub fn traverse_ray_skipping_free(
