@@ -7,7 +7,7 @@
 //! over such cells. Both are exact: the skipped cells are free, and every other cell is visited
 //! in the same order, with the same entry distance up to rounding, as by `traverse_ray`.
 
-use crate::grid::{Dda, GridSpec, OccupancyGrid, delta, ray_in_cells};
+use crate::grid::{Dda, GridSpec, OccupancyGrid, delta, floor_i64, ray_in_cells};
 
 /// The Chebyshev distance, in cells and capped at 255, from each cell of a rectangular window of
 /// a grid to the nearest cell that is not known free (value `> 0`); cells outside the window, and
@@ -104,8 +104,9 @@ impl FreeDistance {
 /// cell the ray crosses within `max_range_m` (the cells `traverse_ray` would visit, less those
 /// with `free.get(ix, iy) > 0`), with the entry distance `t` in metres. A ray that meets a cell
 /// at distance `k ≥ 3` jumps `(k − 1) / max(|sin|, |cos|)` cells along itself (less a margin;
-/// it stays within Chebyshev distance `k − 1`, where all cells are free) and restarts the
-/// traversal there. Where `traverse_ray` breaks a tie by rounding (a ray exactly through a cell
+/// it stays within Chebyshev distance `k − 1`, where all cells are free), jumps again from the
+/// cell it lands in while that cell's distance is 3 or more, and restarts the cell-by-cell
+/// traversal from the last landing point. Where `traverse_ray` breaks a tie by rounding (a ray exactly through a cell
 /// corner, or a boundary exactly at the range), the restarted traversal may break it the other
 /// way; elsewhere the same cells are visited.
 /// The traversal stops when `visit` returns `false` or the range is used up.
@@ -126,26 +127,40 @@ pub fn traverse_ray_skipping_free(
     };
     let inv_res = 1.0 / spec.resolution;
     let deltas = (delta(s), delta(c));
-    let mut ray = Dda::at_with(g, (s, c), deltas, 0.0);
     // A move of `u` along the ray changes each cell index by less than `u · max(|sin|, |cos|)`
-    // plus one: a jump of `(k − 1 − 1e-6) / max(|sin|, |cos|)` stays within Chebyshev
-    // distance `k − 1` of the cell, in the known-free square.
+    // plus one, from any point of a cell: a jump of `(k − 1 − 1e-6) / max(|sin|, |cos|)` stays
+    // within Chebyshev distance `k − 1` of the cell, in the known-free square.
     let stretch = 1.0 / s.abs().max(c.abs());
     let mut t = 0.0;
+    let (mut ix, mut iy) = (floor_i64(g[0]), floor_i64(g[1]));
+    let mut k = free.get(ix, iy);
     loop {
-        let k = free.get(ray.ix, ray.iy);
-        if k >= 3 {
+        // Jumps from jump point to jump point while the cell's free distance allows, with no
+        // cell boundary computed on the way.
+        while k >= 3 {
             let jump = ((k - 1) as f64 - 1e-6) * stretch;
             if t + jump > range {
                 return;
             }
-            ray = Dda::at_with(ray.g, ray.sin_cos, deltas, t + jump);
-        } else if k == 0 && !visit(ray.ix, ray.iy, t * inv_res) {
-            return;
+            t += jump;
+            (ix, iy) = (floor_i64(g[0] + t * c), floor_i64(g[1] + t * s));
+            k = free.get(ix, iy);
         }
-        t = ray.step();
-        if t > range {
-            return;
+        // Cell by cell from the point at `t` (in the cell `(ix, iy)`), until a cell far enough
+        // from the unknown and occupied ones to jump again.
+        let mut ray = Dda::at_with(g, (s, c), deltas, t);
+        loop {
+            if k == 0 && !visit(ray.ix, ray.iy, t * inv_res) {
+                return;
+            }
+            t = ray.step();
+            if t > range {
+                return;
+            }
+            k = free.get(ray.ix, ray.iy);
+            if k >= 3 {
+                break;
+            }
         }
     }
 }

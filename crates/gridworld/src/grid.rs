@@ -273,7 +273,7 @@ impl OccupancyGrid {
 /// `x.floor() as i64` without a library call (the same value for every finite `x` within
 /// `i64`'s range, and the same saturation beyond).
 #[inline]
-fn floor_i64(x: f64) -> i64 {
+pub(crate) fn floor_i64(x: f64) -> i64 {
     let i = x as i64;
     if (i as f64) > x {
         i.saturating_sub(1)
@@ -340,10 +340,6 @@ fn axis(p: f64, i: i64, d: f64, delta_d: f64, t0: f64) -> (i64, f64, f64) {
 /// The state of an Amanatides-Woo traversal: the cell, and the ray parameters (in cells) at which
 /// the ray crosses the next x and y cell boundaries.
 pub(crate) struct Dda {
-    /// The ray's origin in grid coordinates.
-    pub(crate) g: [f64; 2],
-    /// `(sin, cos)` of its direction.
-    pub(crate) sin_cos: (f64, f64),
     pub(crate) ix: i64,
     pub(crate) iy: i64,
     step_x: i64,
@@ -376,8 +372,6 @@ impl Dda {
         let (step_x, t_max_x, t_delta_x) = axis(px, ix, c, delta_c, t0);
         let (step_y, t_max_y, t_delta_y) = axis(py, iy, s, delta_s, t0);
         Dda {
-            g,
-            sin_cos: (s, c),
             ix,
             iy,
             step_x,
