@@ -221,7 +221,13 @@ pub const MIN_ASYMPTOTIC_SHAPE: f64 = 3.0;
 /// + 1/(1188x⁹) − 691/(360360x¹¹)` (the `−x` cancel): for shapes of at least
 /// [`MIN_STIRLING_SHAPE`] the series' remainder is below `1/(156 x¹³)` (1e-14 at 8), and the
 /// result agrees with statrs' `ln_beta` to rounding (tested).
+#[cfg(test)]
 pub(crate) fn ln_beta_stirling(a: f64, b: f64) -> f64 {
+    ln_beta_stirling_from_ln(a, b, [a.ln(), b.ln(), (a + b).ln()])
+}
+
+/// [`ln_beta_stirling`] from `[ln a, ln b, ln(a + b)]`, which [`digamma_from_ln`] shares.
+fn ln_beta_stirling_from_ln(a: f64, b: f64, [ln_a, ln_b, ln_n]: [f64; 3]) -> f64 {
     fn correction(x: f64) -> f64 {
         let r = 1.0 / x;
         let r2 = r * r;
@@ -233,11 +239,37 @@ pub(crate) fn ln_beta_stirling(a: f64, b: f64) -> f64 {
     let n = a + b;
     // ½ ln 2π
     const HALF_LN_2PI: f64 = 0.918_938_533_204_672_8;
-    (a - 0.5) * a.ln() + (b - 0.5) * b.ln() - (n - 0.5) * n.ln()
+    (a - 0.5) * ln_a + (b - 0.5) * ln_b - (n - 0.5) * ln_n
         + HALF_LN_2PI
         + correction(a)
         + correction(b)
         - correction(n)
+}
+
+/// The shape from which [`digamma_from_ln`] applies: statrs' `digamma` takes no recurrence step
+/// from 12 on.
+const DIGAMMA_ASYMPTOTIC_FROM: f64 = 12.0;
+
+/// statrs' `digamma(x)` for `x ≥ DIGAMMA_ASYMPTOTIC_FROM` (its asymptotic series, the same
+/// operations in the same order, so the same bits) with `ln x` given: the Stirling path of the
+/// guide has it already. Elsewhere statrs' own.
+pub(crate) fn digamma_from_ln(x: f64, ln_x: f64) -> f64 {
+    if !(x >= DIGAMMA_ASYMPTOTIC_FROM && x.is_finite()) {
+        return digamma(x);
+    }
+    let (s3, s4, s5, s6, s7) = (
+        1.0 / 12.0,
+        1.0 / 120.0,
+        1.0 / 252.0,
+        1.0 / 240.0,
+        1.0 / 132.0,
+    );
+    let mut result = 0.0;
+    let mut r = 1.0 / x;
+    result += ln_x - 0.5 * r;
+    r *= r;
+    result -= r * (s3 - r * (s4 - r * (s5 - r * (s6 - r * s7))));
+    result
 }
 
 /// `(∂z/∂α, ∂z/∂β)` from the expansion's leading two terms at `x` (`x ≠ α / (α + β)`).
@@ -440,7 +472,7 @@ impl UnitFamily for BetaFamily {
         // On the asymptotic path `ln B(α, β)` enters `log q`'s value only, not its derivatives
         // nor the sample's: Stirling's series, three `ln` instead of statrs' three Lanczos sums.
         let c = if asymptotic && smaller >= MIN_STIRLING_SHAPE {
-            ShapeConstants::with_ln_beta(alpha, beta, ln_beta_stirling(alpha, beta))
+            ShapeConstants::stirling(alpha, beta)
         } else {
             ShapeConstants::new(alpha, beta)
         };
@@ -484,6 +516,21 @@ struct ShapeConstants {
 impl ShapeConstants {
     fn new(alpha: f64, beta: f64) -> Self {
         Self::with_ln_beta(alpha, beta, ln_beta(alpha, beta))
+    }
+
+    /// With `ln B` from Stirling's series ([`ln_beta_stirling`]) and the digammas sharing its
+    /// three logarithms ([`digamma_from_ln`]): the same digammas as statrs'.
+    fn stirling(alpha: f64, beta: f64) -> Self {
+        let n = alpha + beta;
+        let lns = [alpha.ln(), beta.ln(), n.ln()];
+        Self {
+            alpha,
+            beta,
+            ln_beta: ln_beta_stirling_from_ln(alpha, beta, lns),
+            psi_a: digamma_from_ln(alpha, lns[0]),
+            psi_b: digamma_from_ln(beta, lns[1]),
+            psi_ab: digamma_from_ln(n, lns[2]),
+        }
     }
 
     fn with_ln_beta(alpha: f64, beta: f64, ln_beta: f64) -> Self {

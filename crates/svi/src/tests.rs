@@ -1016,6 +1016,31 @@ fn stirling_ln_beta_agrees_with_statrs() {
     );
 }
 
+/// The digammas of the Stirling path, from the logarithms it shares, are statrs' to the bit: from
+/// 12 (where statrs takes no recurrence step) to 1e9, and statrs' own below 12.
+#[test]
+fn digamma_from_shared_ln_is_statrs_to_the_bit() {
+    let mut x = 1.0;
+    let mut from_twelve = 0;
+    while x < 1e9 {
+        let want = statrs::function::gamma::digamma(x);
+        let got = crate::guide::digamma_from_ln(x, x.ln());
+        assert_eq!(got.to_bits(), want.to_bits(), "{x}");
+        from_twelve += usize::from(x >= 12.0);
+        x *= 1.0 + 1e-4;
+    }
+    assert!(from_twelve > 100_000, "{from_twelve}");
+    // A wrong logarithm shows from 12 on (the shortcut is taken) and not below (it is not).
+    assert_ne!(
+        crate::guide::digamma_from_ln(12.0, 2.5),
+        statrs::function::gamma::digamma(12.0)
+    );
+    assert_eq!(
+        crate::guide::digamma_from_ln(11.9, 0.0).to_bits(),
+        statrs::function::gamma::digamma(11.9).to_bits()
+    );
+}
+
 /// The same bound over random shapes (log-uniform in 50-1e5 each) and samples drawn from the
 /// Beta itself, 20000 draws; past the bound's reach (huge shapes) the quadrature's own error,
 /// about 1e-10 relative, is the floor.
