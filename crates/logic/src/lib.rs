@@ -100,7 +100,16 @@ pub fn log_sum_exp<S: Scalar>(xs: &[S]) -> S {
         return S::from(max);
     }
     let m = S::from(max);
-    let sum = xs.iter().fold(S::zero(), |acc, &x| acc + (x - m).exp());
+    let sum = xs.iter().fold(S::zero(), |acc, &x| {
+        let d = x - m;
+        // Below −746 `e^d` underflows to exactly 0: a scalar without derivatives adds nothing,
+        // as the full computation does, and skips the slow underflow path of `exp`.
+        if !S::CARRIES_DERIVATIVES && d.value() < -746.0 {
+            acc
+        } else {
+            acc + d.exp()
+        }
+    });
     m + sum.ln()
 }
 

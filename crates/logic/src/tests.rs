@@ -91,6 +91,33 @@ fn sigmoid_beyond_forty_is_the_full_formula_to_the_bit() {
     assert!(sigmoid(Grad::<1>::variable(20.0, 0)).gradient()[0] > 0.0);
 }
 
+/// Plain values skip the terms of `log_sum_exp` that underflow: the same bits as the full sum,
+/// for gaps around the underflow (−745.13) and the shortcut (−746).
+#[test]
+fn log_sum_exp_skips_underflowing_terms_to_the_bit() {
+    let full = |xs: &[f64]| {
+        let m = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        m + xs.iter().fold(0.0, |acc, &x| acc + (x - m).exp()).ln()
+    };
+    assert_eq!((-746.0f64).exp(), 0.0);
+    let mut gap = 700.0;
+    while gap < 2000.0 {
+        for xs in [
+            vec![-3.0, -3.0 - gap],
+            vec![-3.0 - gap, 1.5, -2.0],
+            vec![-gap, -0.5 * gap, 0.0, -gap - 1.0],
+        ] {
+            assert_eq!(log_sum_exp(&xs).to_bits(), full(&xs).to_bits(), "{xs:?}");
+            let zero_width: Vec<Grad<0>> = xs.iter().map(|&x| Grad::<0>::from(x)).collect();
+            assert_eq!(
+                log_sum_exp(&zero_width).value().to_bits(),
+                full(&xs).to_bits()
+            );
+        }
+        gap += 0.37;
+    }
+}
+
 #[test]
 fn empty_forms_are_the_identities() {
     assert_eq!(and_all(std::iter::empty::<f64>()), 1.0);
