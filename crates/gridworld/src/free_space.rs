@@ -5,7 +5,9 @@
 //! [`FreeDistance`] stores, for each cell of a window of a grid, the Chebyshev distance (in cells)
 //! to the nearest cell that is not known free; [`traverse_ray_skipping_free`] uses it to jump
 //! over such cells. Both are exact: the skipped cells are free, and every other cell is visited
-//! in the same order, with the same entry distance up to rounding, as by `traverse_ray`.
+//! in the same order, with the same entry distance up to rounding, as by `traverse_ray`, except
+//! where the DDA breaks a tie by rounding (a ray exactly through a cell corner, or a boundary
+//! exactly at the range), which the jumps may break the other way.
 
 use crate::grid::{Dda, GridSpec, OccupancyGrid, delta, floor_i64, ray_in_cells};
 
@@ -106,9 +108,9 @@ impl FreeDistance {
 /// at distance `k ≥ 3` jumps `(k − 1) / max(|sin|, |cos|)` cells along itself (less a margin;
 /// it stays within Chebyshev distance `k − 1`, where all cells are free), jumps again from the
 /// cell it lands in while that cell's distance is 3 or more, and restarts the cell-by-cell
-/// traversal from the last landing point. Where `traverse_ray` breaks a tie by rounding (a ray exactly through a cell
-/// corner, or a boundary exactly at the range), the restarted traversal may break it the other
-/// way; elsewhere the same cells are visited.
+/// traversal from the last landing point. Where `traverse_ray` breaks a tie by rounding (a ray
+/// exactly through a cell corner, or a boundary exactly at the range), the restarted traversal
+/// may break it the other way; elsewhere the same cells are visited.
 /// The traversal stops when `visit` returns `false` or the range is used up.
 #[inline]
 pub fn traverse_ray_skipping_free(

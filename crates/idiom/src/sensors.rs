@@ -96,7 +96,8 @@ impl RangeLikelihood {
         let (upper, lower) = ((S::from(self.range) - d) / sigma, -d / sigma);
         // Beyond 9 standard deviations `Φ` is exactly 1 (and `1 − Φ(−9)`, 1.1e-19, rounds to 1):
         // the normaliser is 1 and its logarithm 0, which a scalar without derivatives takes
-        // without the two `erfc` (the same value; `normal_cdf_saturates_beyond_nine_sd`).
+        // without the two `erfc` (the same value; test
+        // `plain_beam_likelihoods_skip_saturated_terms_to_the_same_bits`).
         if !S::CARRIES_DERIVATIVES && upper.value() > SATURATED_SD && lower.value() < -SATURATED_SD
         {
             return AtDistance {

@@ -38,7 +38,8 @@ pub struct LidarPerception<'m> {
     /// `free` (None: map samples step through every cell).
     focus: Option<([f64; 2], f64)>,
     /// The belief map's free space within `focus`, built at the first map sample: map samples
-    /// jump over known-free cells (the same cells, samples and random draws).
+    /// jump over known-free cells (the same cells, samples and random draws, but for the
+    /// rounding ties of [`traverse_ray_skipping_free`]).
     free: std::sync::OnceLock<FreeDistance>,
     /// The information gain's beam model and its logarithms, taken at the first likelihood
     /// (recomputed for a model that no longer equals it).

@@ -207,7 +207,7 @@ impl BetaFamily {
 /// about 73 % of the guide's draws have both shapes at 50 or more (43 % at 200).
 pub const ASYMPTOTIC_MIN_SHAPE: f64 = 50.0;
 
-/// The smallest shape [`ln_beta_stirling`] is used for.
+/// The smallest shape [`ln_beta_stirling_from_ln`] is used for.
 const MIN_STIRLING_SHAPE: f64 = 8.0;
 
 /// The smallest `asymptotic_min_shape` ([`GuideFamily::Beta`]) a configuration accepts: down to
@@ -216,17 +216,19 @@ const MIN_STIRLING_SHAPE: f64 = 8.0;
 /// `asymptotic_beta_derivatives_hold_against_mpmath_from_shape_three`).
 pub const MIN_ASYMPTOTIC_SHAPE: f64 = 3.0;
 
-/// `ln B(α, β) = ln Γ(α) + ln Γ(β) − ln Γ(α + β)` from Stirling's series,
-/// `ln Γ(x) = (x − ½) ln x − x + ½ ln 2π + 1/(12x) − 1/(360x³) + 1/(1260x⁵) − 1/(1680x⁷)
-/// + 1/(1188x⁹) − 691/(360360x¹¹)` (the `−x` cancel): for shapes of at least
-/// [`MIN_STIRLING_SHAPE`] the series' remainder is below `1/(156 x¹³)` (1e-14 at 8), and the
-/// result agrees with statrs' `ln_beta` to rounding (tested).
+/// [`ln_beta_stirling_from_ln`] taking its own logarithms (the tests' entry point).
 #[cfg(test)]
 pub(crate) fn ln_beta_stirling(a: f64, b: f64) -> f64 {
     ln_beta_stirling_from_ln(a, b, [a.ln(), b.ln(), (a + b).ln()])
 }
 
-/// [`ln_beta_stirling`] from `[ln a, ln b, ln(a + b)]`, which [`digamma_from_ln`] shares.
+/// `ln B(α, β) = ln Γ(α) + ln Γ(β) − ln Γ(α + β)` from Stirling's series,
+/// `ln Γ(x) = (x − ½) ln x − x + ½ ln 2π + 1/(12x) − 1/(360x³) + 1/(1260x⁵) − 1/(1680x⁷)
+/// + 1/(1188x⁹) − 691/(360360x¹¹)` (the `−x` cancel): for shapes of at least
+/// [`MIN_STIRLING_SHAPE`] the series' remainder is below `1/(156 x¹³)` (1e-14 at 8), and the
+/// result agrees with statrs' `ln_beta` to rounding (tested).
+///
+/// It takes `[ln a, ln b, ln(a + b)]`, which [`digamma_from_ln`] shares.
 fn ln_beta_stirling_from_ln(a: f64, b: f64, [ln_a, ln_b, ln_n]: [f64; 3]) -> f64 {
     fn correction(x: f64) -> f64 {
         let r = 1.0 / x;
@@ -515,10 +517,17 @@ struct ShapeConstants {
 
 impl ShapeConstants {
     fn new(alpha: f64, beta: f64) -> Self {
-        Self::with_ln_beta(alpha, beta, ln_beta(alpha, beta))
+        Self {
+            alpha,
+            beta,
+            ln_beta: ln_beta(alpha, beta),
+            psi_a: digamma(alpha),
+            psi_b: digamma(beta),
+            psi_ab: digamma(alpha + beta),
+        }
     }
 
-    /// With `ln B` from Stirling's series ([`ln_beta_stirling`]) and the digammas sharing its
+    /// With `ln B` from Stirling's series ([`ln_beta_stirling_from_ln`]) and the digammas sharing its
     /// three logarithms ([`digamma_from_ln`]): the same digammas as statrs'.
     fn stirling(alpha: f64, beta: f64) -> Self {
         let n = alpha + beta;
@@ -530,17 +539,6 @@ impl ShapeConstants {
             psi_a: digamma_from_ln(alpha, lns[0]),
             psi_b: digamma_from_ln(beta, lns[1]),
             psi_ab: digamma_from_ln(n, lns[2]),
-        }
-    }
-
-    fn with_ln_beta(alpha: f64, beta: f64, ln_beta: f64) -> Self {
-        Self {
-            alpha,
-            beta,
-            ln_beta,
-            psi_a: digamma(alpha),
-            psi_b: digamma(beta),
-            psi_ab: digamma(alpha + beta),
         }
     }
 
