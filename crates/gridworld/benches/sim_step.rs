@@ -1,9 +1,11 @@
 //! `sim_step`: one 1 m step (50 sub-steps, a 360-beam 4 m lidar scan after each) on the C_shape
-//! goal-seeking map, from a freshly reset world.
+//! goal-seeking map, from a freshly reset world; and `free_distance_7m`: the free space
+//! ([`FreeDistance::of`]) a decision's map samples use, within 7 m of the robot (the paper's
+//! settings' reach) after ten such steps.
 
 use std::path::PathBuf;
 
-use appraise_gridworld::{RasterOptions, World, WorldConfig, load_floor_plan};
+use appraise_gridworld::{FreeDistance, RasterOptions, World, WorldConfig, load_floor_plan};
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 
 fn bench(c: &mut Criterion) {
@@ -33,6 +35,14 @@ fn bench(c: &mut Criterion) {
             },
             BatchSize::LargeInput,
         )
+    });
+    let mut walked = world.clone();
+    for _ in 0..10 {
+        walked.step([1.0, 0.0]);
+    }
+    let focus = Some((walked.position(), 7.0));
+    c.bench_function("free_distance_7m", |b| {
+        b.iter(|| std::hint::black_box(FreeDistance::of(walked.belief(), focus)))
     });
 }
 

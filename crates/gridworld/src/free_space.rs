@@ -27,7 +27,9 @@ pub struct FreeDistance {
 
 impl FreeDistance {
     /// The distances over the cells of `grid` within `radius` metres (per axis) of `centre`, or
-    /// over the whole grid with `None`. Cost: three passes over the window's cells.
+    /// over the whole grid with `None`. Cost: a scan of the window's rows for their first and
+    /// last known-free cell, and two passes over the cells between them (the rest are not free
+    /// and stay 0), whose running minima run on vectors of 16 cells ([`running_min_plus_one`]).
     pub fn of(grid: &OccupancyGrid, focus: Option<([f64; 2], f64)>) -> Self {
         let spec = &grid.spec;
         let (w, h) = (spec.width as i64, spec.height as i64);
@@ -44,41 +46,51 @@ impl FreeDistance {
         // The window with a border of one cell at 0 (not free), so the passes need no bounds.
         let pw = width + 2;
         let mut p = vec![0u8; pw * (height + 2)];
+        // The columns (of the bordered window) from the first to the last free cell of each
+        // row, `lo..hi`, empty where the row has none. A cell that is not free keeps 0 in every
+        // pass, so the passes need only these spans: the cells `lo − 1` and `hi` are 0 (not
+        // free, or the border), which is where the running minima start.
+        let mut spans = vec![(1usize, 1usize); height + 2];
         for y in 0..height {
             let row = (y0 as usize + y) * spec.width + x0 as usize;
             let cells = &grid.cells[row..row + width];
-            let out = &mut p[(y + 1) * pw + 1..(y + 1) * pw + 1 + width];
-            for (v, &c) in out.iter_mut().zip(cells) {
+            let Some((first, last)) = free_span(cells) else {
+                continue;
+            };
+            let out = &mut p[(y + 1) * pw + 1 + first..(y + 1) * pw + 2 + last];
+            for (v, &c) in out.iter_mut().zip(&cells[first..=last]) {
                 *v = if c <= 0.0 { u8::MAX } else { 0 };
             }
+            spans[y + 1] = (first + 1, last + 2);
         }
         // Two chamfer passes with unit weights on the 8 neighbours give the exact Chebyshev
         // distance. Each row takes the three neighbours in the row before (after), then its left
         // (right) neighbour as a running minimum.
-        let from_row = |r: &mut [u8], b: &[u8]| {
-            for (v, w) in r[1..=width].iter_mut().zip(b[..pw].windows(3)) {
+        let from_row = |r: &mut [u8], b: &[u8], (lo, hi): (usize, usize)| {
+            for (v, w) in r[lo..hi].iter_mut().zip(b[lo - 1..=hi].windows(3)) {
                 *v = (*v).min(w[0].min(w[1]).min(w[2]).saturating_add(1));
             }
         };
-        // In u32, so that neither the minimum nor the increment branches (`run` never exceeds
-        // the cell's own value, at most 255).
-        let run = |v: &mut u8, run: &mut u32| {
-            *run = u32::from(*v).min(*run + 1);
-            *v = *run as u8;
-        };
+        let mut scratch = Vec::new();
         for y in 1..=height {
-            let (lo, hi) = p.split_at_mut(y * pw);
-            let r = &mut hi[..pw];
-            from_row(r, &lo[(y - 1) * pw..]);
-            let mut m = 0;
-            r[1..=width].iter_mut().for_each(|v| run(v, &mut m));
+            let (lo, hi) = spans[y];
+            if lo == hi {
+                continue;
+            }
+            let (before, rest) = p.split_at_mut(y * pw);
+            let r = &mut rest[..pw];
+            from_row(r, &before[(y - 1) * pw..], (lo, hi));
+            running_min_plus_one(&mut r[lo - 1..hi], false, &mut scratch);
         }
         for y in (1..=height).rev() {
-            let (lo, hi) = p.split_at_mut((y + 1) * pw);
-            let r = &mut lo[y * pw..];
-            from_row(r, &hi[..pw]);
-            let mut m = 0;
-            r[1..=width].iter_mut().rev().for_each(|v| run(v, &mut m));
+            let (lo, hi) = spans[y];
+            if lo == hi {
+                continue;
+            }
+            let (r, after) = p.split_at_mut((y + 1) * pw);
+            let r = &mut r[y * pw..];
+            from_row(r, &after[..pw], (lo, hi));
+            running_min_plus_one(&mut r[lo..=hi], true, &mut scratch);
         }
         FreeDistance {
             x0,
@@ -98,6 +110,102 @@ impl FreeDistance {
             return 0;
         }
         self.d[(y as usize + 1) * (self.width + 2) + x as usize + 1]
+    }
+}
+
+/// The first and last index of a known-free cell (value `<= 0`) of `cells`, if any, skipping
+/// eight cells at a time where none is.
+fn free_span(cells: &[f32]) -> Option<(usize, usize)> {
+    let none = |c: &[f32]| !c.iter().fold(false, |any, &v| any | (v <= 0.0));
+    let mut lo = 0;
+    while lo + 8 <= cells.len() && none(&cells[lo..lo + 8]) {
+        lo += 8;
+    }
+    let first = lo + cells[lo..].iter().position(|&c| c <= 0.0)?;
+    let mut hi = cells.len();
+    while hi >= first + 8 && none(&cells[hi - 8..hi]) {
+        hi -= 8;
+    }
+    let last = first + cells[first..hi].iter().rposition(|&c| c <= 0.0)?;
+    Some((first, last))
+}
+
+/// The block length of [`running_min_plus_one`]: the doubling steps cover `BLOCK − 1` cells.
+const BLOCK: usize = 16;
+
+/// `a[i] = min(a[i], a[i − 1] + 1)` for `i` from 1 in order (`a[0]` as it is), saturating at
+/// 255, that is `a[i] = min_{j ≤ i} a[j] + (i − j)`; with `reverse`, the same from the end:
+/// `a[i] = min(a[i], a[i + 1] + 1)` for `i` from `len − 2` down.
+///
+/// Done serially, this is a chain of one minimum per cell. Here (from 32 cells on) four
+/// doubling steps over the whole slice, `a[i] = min(a[i], a[i − s] + s)` for `s` = 1, 2, 4, 8
+/// (each on the previous step's values, every cell independent of its neighbours), take every
+/// `j` within 15 cells of `i`; then, block of 16 after block of 16, `a[i] = min(a[i], c + i −
+/// b + 1)` with `c` the final value just before the block's start `b` takes every `j` before
+/// the block. Only that carry is serial, once per block, and every loop is a plain loop over
+/// slices, which the compiler turns into vector instructions.
+fn running_min_plus_one(a: &mut [u8], reverse: bool, scratch: &mut Vec<u8>) {
+    let n = a.len();
+    if n < 2 * BLOCK {
+        let mut run = u32::MAX;
+        let mut visit = |v: &mut u8| {
+            // In u32, so that neither the minimum nor the increment branches.
+            run = u32::from(*v).min(run.saturating_add(1));
+            *v = run as u8;
+        };
+        if reverse {
+            a.iter_mut().rev().for_each(&mut visit);
+        } else {
+            a.iter_mut().for_each(&mut visit);
+        }
+        return;
+    }
+    scratch.clear();
+    scratch.resize(n, 0);
+    // Four steps, from `a` to `scratch` and back: the result is in `a`.
+    for s in [1usize, 2, 4, 8] {
+        let (from, to): (&[u8], &mut [u8]) = if s == 1 || s == 4 {
+            (&*a, &mut scratch[..])
+        } else {
+            (&scratch[..], &mut *a)
+        };
+        let add = s as u8;
+        if reverse {
+            to[n - s..].copy_from_slice(&from[n - s..]);
+            for ((t, &v), &w) in to[..n - s].iter_mut().zip(&from[..n - s]).zip(&from[s..]) {
+                *t = v.min(w.saturating_add(add));
+            }
+        } else {
+            to[..s].copy_from_slice(&from[..s]);
+            for ((t, &v), &w) in to[s..].iter_mut().zip(&from[s..]).zip(&from[..n - s]) {
+                *t = v.min(w.saturating_add(add));
+            }
+        }
+    }
+    // The carries, block by block from the first one's end.
+    let ramp: [u8; BLOCK] = std::array::from_fn(|i| i as u8 + 1);
+    if reverse {
+        let mut end = n - BLOCK;
+        while end > 0 {
+            let start = end.saturating_sub(BLOCK);
+            let carry = a[end];
+            let block = &mut a[start..end];
+            let len = block.len();
+            for (v, &r) in block.iter_mut().rev().zip(&ramp[..len]) {
+                *v = (*v).min(carry.saturating_add(r));
+            }
+            end = start;
+        }
+    } else {
+        let mut start = BLOCK;
+        while start < n {
+            let end = (start + BLOCK).min(n);
+            let carry = a[start - 1];
+            for (v, &r) in a[start..end].iter_mut().zip(&ramp) {
+                *v = (*v).min(carry.saturating_add(r));
+            }
+            start = end;
+        }
     }
 }
 
@@ -163,6 +271,142 @@ pub fn traverse_ray_skipping_free(
             if k >= 3 {
                 break;
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::{FREE, OCCUPIED, UNKNOWN};
+    use proptest::prelude::*;
+
+    /// [`FreeDistance::of`] as first written: every cell of the window in both passes, the
+    /// running minima serially. The reference of the test below.
+    fn chamfer_over_the_whole_window(
+        grid: &OccupancyGrid,
+        focus: Option<([f64; 2], f64)>,
+    ) -> FreeDistance {
+        let shape = FreeDistance::of(grid, focus);
+        let (x0, y0, width, height) = (shape.x0, shape.y0, shape.width, shape.height);
+        let spec = &grid.spec;
+        let pw = width + 2;
+        let mut p = vec![0u8; pw * (height + 2)];
+        for y in 0..height {
+            let row = (y0 as usize + y) * spec.width + x0 as usize;
+            for x in 0..width {
+                p[(y + 1) * pw + 1 + x] = if grid.cells[row + x] <= 0.0 { 255 } else { 0 };
+            }
+        }
+        let cell = |p: &[u8], x: usize, y: usize| p[y * pw + x];
+        for y in 1..=height {
+            let mut run = 0u32;
+            for x in 1..=width {
+                let up = cell(&p, x - 1, y - 1)
+                    .min(cell(&p, x, y - 1))
+                    .min(cell(&p, x + 1, y - 1));
+                let v = p[y * pw + x].min(up.saturating_add(1));
+                run = u32::from(v).min(run + 1);
+                p[y * pw + x] = run as u8;
+            }
+        }
+        for y in (1..=height).rev() {
+            let mut run = 0u32;
+            for x in (1..=width).rev() {
+                let down =
+                    cell(&p, x - 1, y + 1)
+                        .min(cell(&p, x, y + 1))
+                        .min(cell(&p, x + 1, y + 1));
+                let v = p[y * pw + x].min(down.saturating_add(1));
+                run = u32::from(v).min(run + 1);
+                p[y * pw + x] = run as u8;
+            }
+        }
+        FreeDistance {
+            x0,
+            y0,
+            width,
+            height,
+            d: p,
+        }
+    }
+
+    /// A grid of `w × h` free cells with `boxes` rectangles of walls, unknown and uncertain
+    /// cells, from `seed`.
+    fn grid(w: usize, h: usize, boxes: usize, seed: u64) -> OccupancyGrid {
+        let spec = GridSpec {
+            width: w,
+            height: h,
+            resolution: 25.0,
+            origin: [0.0, 0.0],
+        };
+        let mut g = OccupancyGrid::filled(spec, FREE);
+        let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        let mut next = move |n: usize| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x % n as u64) as usize
+        };
+        for _ in 0..boxes {
+            let (cx, cy) = (next(w), next(h));
+            let (bw, bh) = (1 + next(w / 4 + 1), 1 + next(h / 4 + 1));
+            let v = [OCCUPIED, UNKNOWN, 0.3, FREE][next(4)];
+            for iy in cy..(cy + bh).min(h) {
+                for ix in cx..(cx + bw).min(w) {
+                    g.set(ix, iy, v);
+                }
+            }
+        }
+        g
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(96))]
+        /// The row spans and the doubling running minima give the distances of the plain
+        /// chamfer passes over the whole window, to the cell: grids up to 700 cells a side
+        /// (free squares beyond the cap of 255, rows of every span length), with and without a
+        /// focus.
+        #[test]
+        fn free_distance_by_spans_and_doubling_is_the_plain_chamfer(
+            w in 1usize..700, h in 1usize..700, boxes in 0usize..12, seed in any::<u64>(),
+            focus in proptest::option::of((0.0f64..28.0, 0.0f64..28.0, 0.0f64..20.0)),
+        ) {
+            let g = grid(w, h, boxes, seed);
+            let focus = focus.map(|(x, y, r)| ([x, y], r));
+            prop_assert_eq!(FreeDistance::of(&g, focus), chamfer_over_the_whole_window(&g, focus));
+        }
+    }
+
+    #[test]
+    fn running_min_plus_one_is_the_serial_chain_at_every_length() {
+        let mut scratch = Vec::new();
+        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        for (n, sparsity) in (1..700).flat_map(|n| [(n, 16), (n, 1 << 20)]) {
+            // Mostly 255 (free runs), some zeros and small values; with the larger sparsity
+            // one run from the 0 at the start to beyond the cap.
+            let mut a: Vec<u8> = (0..n)
+                .map(|i| {
+                    x ^= x << 13;
+                    x ^= x >> 7;
+                    x ^= x << 17;
+                    match (i, x % sparsity) {
+                        (0, _) | (_, 0) => 0,
+                        (_, 1) => (x >> 8) as u8,
+                        _ => 255,
+                    }
+                })
+                .collect();
+            let mut want = a.clone();
+            for i in 1..n {
+                want[i] = want[i].min(want[i - 1].saturating_add(1));
+            }
+            let mut backwards: Vec<u8> = a.iter().rev().copied().collect();
+            running_min_plus_one(&mut a, false, &mut scratch);
+            assert_eq!(a, want, "length {n}");
+            running_min_plus_one(&mut backwards, true, &mut scratch);
+            backwards.reverse();
+            assert_eq!(backwards, want, "length {n}, from the end");
         }
     }
 }
