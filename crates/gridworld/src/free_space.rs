@@ -29,7 +29,7 @@ impl FreeDistance {
     /// The distances over the cells of `grid` within `radius` metres (per axis) of `centre`, or
     /// over the whole grid with `None`. Cost: a scan of the window's rows for their first and
     /// last known-free cell, and two passes over the cells between them (the rest are not free
-    /// and stay 0), whose running minima run on vectors of 16 cells ([`running_min_plus_one`]).
+    /// and stay 0), whose running minima run on vectors of 16 cells.
     pub fn of(grid: &OccupancyGrid, focus: Option<([f64; 2], f64)>) -> Self {
         let spec = &grid.spec;
         let (w, h) = (spec.width as i64, spec.height as i64);
