@@ -29,7 +29,7 @@ impl FreeDistance {
     /// The distances over the cells of `grid` within `radius` metres (per axis) of `centre`, or
     /// over the whole grid with `None`. Cost: a scan of the window's rows for their first and
     /// last known-free cell, and two passes over the cells between them (the rest are not free
-    /// and stay 0), whose running minima run on vectors of 16 cells.
+    /// and stay 0).
     pub fn of(grid: &OccupancyGrid, focus: Option<([f64; 2], f64)>) -> Self {
         let spec = &grid.spec;
         let (w, h) = (spec.width as i64, spec.height as i64);
@@ -67,11 +67,11 @@ impl FreeDistance {
         // distance. Each row takes the three neighbours in the row before (after), then its left
         // (right) neighbour as a running minimum.
         let from_row = |r: &mut [u8], b: &[u8], (lo, hi): (usize, usize)| {
-            for (v, w) in r[lo..hi].iter_mut().zip(b[lo - 1..=hi].windows(3)) {
-                *v = (*v).min(w[0].min(w[1]).min(w[2]).saturating_add(1));
+            let (left, mid, right) = (&b[lo - 1..hi - 1], &b[lo..hi], &b[lo + 1..=hi]);
+            for (((v, &l), &m), &r) in r[lo..hi].iter_mut().zip(left).zip(mid).zip(right) {
+                *v = (*v).min(l.min(m).min(r).saturating_add(1));
             }
         };
-        let mut scratch = Vec::new();
         for y in 1..=height {
             let (lo, hi) = spans[y];
             if lo == hi {
@@ -80,7 +80,7 @@ impl FreeDistance {
             let (before, rest) = p.split_at_mut(y * pw);
             let r = &mut rest[..pw];
             from_row(r, &before[(y - 1) * pw..], (lo, hi));
-            running_min_plus_one(&mut r[lo - 1..hi], false, &mut scratch);
+            running_min_plus_one(&mut r[lo - 1..hi], false);
         }
         for y in (1..=height).rev() {
             let (lo, hi) = spans[y];
@@ -90,7 +90,7 @@ impl FreeDistance {
             let (r, after) = p.split_at_mut((y + 1) * pw);
             let r = &mut r[y * pw..];
             from_row(r, &after[..pw], (lo, hi));
-            running_min_plus_one(&mut r[lo..=hi], true, &mut scratch);
+            running_min_plus_one(&mut r[lo..=hi], true);
         }
         FreeDistance {
             x0,
@@ -130,82 +130,21 @@ fn free_span(cells: &[f32]) -> Option<(usize, usize)> {
     Some((first, last))
 }
 
-/// The block length of [`running_min_plus_one`]: the doubling steps cover `BLOCK − 1` cells.
-const BLOCK: usize = 16;
-
-/// `a[i] = min(a[i], a[i − 1] + 1)` for `i` from 1 in order (`a[0]` as it is), saturating at
-/// 255, that is `a[i] = min_{j ≤ i} a[j] + (i − j)`; with `reverse`, the same from the end:
-/// `a[i] = min(a[i], a[i + 1] + 1)` for `i` from `len − 2` down.
-///
-/// Done serially, this is a chain of one minimum per cell. Here (from 32 cells on) four
-/// doubling steps over the whole slice, `a[i] = min(a[i], a[i − s] + s)` for `s` = 1, 2, 4, 8
-/// (each on the previous step's values, every cell independent of its neighbours), take every
-/// `j` within 15 cells of `i`; then, block of 16 after block of 16, `a[i] = min(a[i], c + i −
-/// b + 1)` with `c` the final value just before the block's start `b` takes every `j` before
-/// the block. Only that carry is serial, once per block, and every loop is a plain loop over
-/// slices, which the compiler turns into vector instructions.
-fn running_min_plus_one(a: &mut [u8], reverse: bool, scratch: &mut Vec<u8>) {
-    let n = a.len();
-    if n < 2 * BLOCK {
-        let mut run = u32::MAX;
-        let mut visit = |v: &mut u8| {
-            // In u32, so that neither the minimum nor the increment branches.
-            run = u32::from(*v).min(run.saturating_add(1));
-            *v = run as u8;
-        };
-        if reverse {
-            a.iter_mut().rev().for_each(&mut visit);
-        } else {
-            a.iter_mut().for_each(&mut visit);
-        }
-        return;
-    }
-    scratch.clear();
-    scratch.resize(n, 0);
-    // Four steps, from `a` to `scratch` and back: the result is in `a`.
-    for s in [1usize, 2, 4, 8] {
-        let (from, to): (&[u8], &mut [u8]) = if s == 1 || s == 4 {
-            (&*a, &mut scratch[..])
-        } else {
-            (&scratch[..], &mut *a)
-        };
-        let add = s as u8;
-        if reverse {
-            to[n - s..].copy_from_slice(&from[n - s..]);
-            for ((t, &v), &w) in to[..n - s].iter_mut().zip(&from[..n - s]).zip(&from[s..]) {
-                *t = v.min(w.saturating_add(add));
-            }
-        } else {
-            to[..s].copy_from_slice(&from[..s]);
-            for ((t, &v), &w) in to[s..].iter_mut().zip(&from[s..]).zip(&from[..n - s]) {
-                *t = v.min(w.saturating_add(add));
-            }
-        }
-    }
-    // The carries, block by block from the first one's end.
-    let ramp: [u8; BLOCK] = std::array::from_fn(|i| i as u8 + 1);
+/// `a[i] = min(a[i], a[i − 1] + 1)` for `i` from 1 in order (`a[0]` as it is), that is
+/// `a[i] = min_{j ≤ i} a[j] + (i − j)`; with `reverse`, the same from the end. In `u32`, so that
+/// neither the minimum nor the increment branches (the running value never exceeds the cell's
+/// own, at most 255). A serial chain of one minimum per cell; vectorised doubling steps (four
+/// over the row, one carry per 16 cells) were measured slower on this machine.
+fn running_min_plus_one(a: &mut [u8], reverse: bool) {
+    let mut run = u32::MAX;
+    let mut visit = |v: &mut u8| {
+        run = u32::from(*v).min(run.saturating_add(1));
+        *v = run as u8;
+    };
     if reverse {
-        let mut end = n - BLOCK;
-        while end > 0 {
-            let start = end.saturating_sub(BLOCK);
-            let carry = a[end];
-            let block = &mut a[start..end];
-            let len = block.len();
-            for (v, &r) in block.iter_mut().rev().zip(&ramp[..len]) {
-                *v = (*v).min(carry.saturating_add(r));
-            }
-            end = start;
-        }
+        a.iter_mut().rev().for_each(&mut visit);
     } else {
-        let mut start = BLOCK;
-        while start < n {
-            let end = (start + BLOCK).min(n);
-            let carry = a[start - 1];
-            for (v, &r) in a[start..end].iter_mut().zip(&ramp) {
-                *v = (*v).min(carry.saturating_add(r));
-            }
-            start = end;
-        }
+        a.iter_mut().for_each(&mut visit);
     }
 }
 
@@ -363,50 +302,18 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(96))]
-        /// The row spans and the doubling running minima give the distances of the plain
+        /// The passes over the rows' spans give the distances of the plain
         /// chamfer passes over the whole window, to the cell: grids up to 700 cells a side
         /// (free squares beyond the cap of 255, rows of every span length), with and without a
         /// focus.
         #[test]
-        fn free_distance_by_spans_and_doubling_is_the_plain_chamfer(
+        fn free_distance_over_the_spans_is_the_plain_chamfer(
             w in 1usize..700, h in 1usize..700, boxes in 0usize..12, seed in any::<u64>(),
             focus in proptest::option::of((0.0f64..28.0, 0.0f64..28.0, 0.0f64..20.0)),
         ) {
             let g = grid(w, h, boxes, seed);
             let focus = focus.map(|(x, y, r)| ([x, y], r));
             prop_assert_eq!(FreeDistance::of(&g, focus), chamfer_over_the_whole_window(&g, focus));
-        }
-    }
-
-    #[test]
-    fn running_min_plus_one_is_the_serial_chain_at_every_length() {
-        let mut scratch = Vec::new();
-        let mut x = 0x2545_F491_4F6C_DD1Du64;
-        for (n, sparsity) in (1..700).flat_map(|n| [(n, 16), (n, 1 << 20)]) {
-            // Mostly 255 (free runs), some zeros and small values; with the larger sparsity
-            // one run from the 0 at the start to beyond the cap.
-            let mut a: Vec<u8> = (0..n)
-                .map(|i| {
-                    x ^= x << 13;
-                    x ^= x >> 7;
-                    x ^= x << 17;
-                    match (i, x % sparsity) {
-                        (0, _) | (_, 0) => 0,
-                        (_, 1) => (x >> 8) as u8,
-                        _ => 255,
-                    }
-                })
-                .collect();
-            let mut want = a.clone();
-            for i in 1..n {
-                want[i] = want[i].min(want[i - 1].saturating_add(1));
-            }
-            let mut backwards: Vec<u8> = a.iter().rev().copied().collect();
-            running_min_plus_one(&mut a, false, &mut scratch);
-            assert_eq!(a, want, "length {n}");
-            running_min_plus_one(&mut backwards, true, &mut scratch);
-            backwards.reverse();
-            assert_eq!(backwards, want, "length {n}, from the end");
         }
     }
 }
