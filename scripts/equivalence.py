@@ -16,12 +16,18 @@ import sys
 
 def load(path):
     by_scenario = {}
-    with open(path) as f:
+    try:
+        f = open(path)
+    except OSError as e:
+        sys.exit(f"{path}: cannot read: {e.strerror}")
+    with f:
         for n, line in enumerate(f, 1):
             try:
                 r = json.loads(line)
             except json.JSONDecodeError as e:
                 sys.exit(f"{path}:{n}: not JSON: {e}")
+            if not isinstance(r, dict):
+                sys.exit(f"{path}:{n}: not a run (a JSON object)")
             for field in ("scenario", "run", "reached", "distance"):
                 if field not in r:
                     sys.exit(f"{path}:{n}: no field `{field}`")
@@ -51,9 +57,13 @@ def table(a, b, first):
         na, ka, ma, sa = stats(ra)
         nb, kb, mb, sb = stats(rb)
         diff, se = mb - ma, math.hypot(sa, sb)
+
+        def ratio(x, y):
+            return f"{x / y:.2f}" if y > 0 else "-"
+
         print(f"| {name} | {na} / {nb} | {100 * ka / na:.0f} %, {ma:.2f} ± {sa:.2f} "
               f"| {100 * kb / nb:.0f} %, {mb:.2f} ± {sb:.2f} | {diff:+.2f} ± {se:.2f} "
-              f"| {abs(diff) / se:.2f} | {abs(diff) / sa:.2f} |")
+              f"| {ratio(abs(diff), se)} | {ratio(abs(diff), sa)} |")
 
 
 def main():
