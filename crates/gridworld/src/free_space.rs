@@ -133,18 +133,24 @@ fn free_span(cells: &[f32]) -> Option<(usize, usize)> {
 /// `a[i] = min(a[i], a[i − 1] + 1)` for `i` from 1 in order (`a[0]` as it is), that is
 /// `a[i] = min_{j ≤ i} a[j] + (i − j)`; with `reverse`, the same from the end. In `u32`, so that
 /// neither the minimum nor the increment branches (the running value never exceeds the cell's
-/// own, at most 255). A serial chain of one minimum per cell; vectorised doubling steps (four
-/// over the row, one carry per 16 cells) were measured slower on this machine.
+/// own, at most 255, so `+ 1` needs no saturation). A serial chain of an increment and a
+/// minimum per cell. Measured slower (docs/DEVIATIONS.md): vectorised doubling steps (four over
+/// the row, one carry per 16 cells), a running minimum of `a[j] − j`, and a saturating
+/// increment from `u32::MAX` in place of the first cell's value.
 fn running_min_plus_one(a: &mut [u8], reverse: bool) {
-    let mut run = u32::MAX;
+    let n = a.len();
+    if n == 0 {
+        return;
+    }
+    let mut run = u32::from(if reverse { a[n - 1] } else { a[0] });
     let mut visit = |v: &mut u8| {
-        run = u32::from(*v).min(run.saturating_add(1));
+        run = u32::from(*v).min(run + 1);
         *v = run as u8;
     };
     if reverse {
-        a.iter_mut().rev().for_each(&mut visit);
+        a[..n - 1].iter_mut().rev().for_each(&mut visit);
     } else {
-        a.iter_mut().for_each(&mut visit);
+        a[1..].iter_mut().for_each(&mut visit);
     }
 }
 
