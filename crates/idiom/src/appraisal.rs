@@ -174,6 +174,62 @@ pub fn constraint<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
     rng: &mut DecisionRng,
     contexts: &mut Vec<P::Context>,
 ) -> S {
+    let mut scratch = AppraisalScratch::default();
+    std::mem::swap(&mut scratch.contexts, contexts);
+    let v = constraint_in(params, perception, z, rng, &mut scratch);
+    std::mem::swap(&mut scratch.contexts, contexts);
+    v
+}
+
+/// The buffers of [`constraint`] and [`information_gain`] for contexts `C`, memory samples `M`
+/// and scalar `S`: passed to every rollout of a fit
+/// ([`DecisionModel::log_attention_in`](crate::DecisionModel::log_attention_in),
+/// [`appraise_in`](crate::DecisionModel::appraise_in)), the appraisals reuse them instead of
+/// allocating their own at every call (the same values and random draws). Create one with
+/// `Default`; see [`RolloutScratch`](crate::RolloutScratch) for the type of a decision model's.
+pub struct AppraisalScratch<C, M, S: Scalar> {
+    /// The contexts of the last appraisal.
+    pub(crate) contexts: Vec<C>,
+    /// A context's memory samples, each with the random state before its reading: the current
+    /// one's and the smallest so far ([`constraint`]).
+    drawn: Vec<(M, DecisionRng)>,
+    kept_drawn: Vec<(M, DecisionRng)>,
+    /// A context's memory samples and readings: the current one's and the largest so far
+    /// ([`information_gain`]).
+    memories: Vec<M>,
+    kept_memories: Vec<M>,
+    readings: Vec<f64>,
+    kept_readings: Vec<f64>,
+    /// [`context_information`]'s buffers, on plain values and in `S`.
+    plain: (Vec<S::Plain>, Vec<S::Plain>),
+    full: (Vec<S>, Vec<S>),
+}
+
+impl<C, M, S: Scalar> Default for AppraisalScratch<C, M, S> {
+    fn default() -> Self {
+        Self {
+            contexts: Vec::new(),
+            drawn: Vec::new(),
+            kept_drawn: Vec::new(),
+            memories: Vec::new(),
+            kept_memories: Vec::new(),
+            readings: Vec::new(),
+            kept_readings: Vec::new(),
+            plain: (Vec::new(), Vec::new()),
+            full: (Vec::new(), Vec::new()),
+        }
+    }
+}
+
+/// [`constraint`] with its buffers (and contexts) in `scratch`.
+pub(crate) fn constraint_in<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
+    params: &AppraisalParams,
+    perception: &P,
+    z: &SVector<S, DS>,
+    rng: &mut DecisionRng,
+    scratch: &mut AppraisalScratch<P::Context, P::MemorySample, S>,
+) -> S {
+    let contexts = &mut scratch.contexts;
     perception.sample_contexts(params.constraint_subsampling, rng, contexts);
     let zv = z.map(|x| x.value());
     if params.constraint_mode == ConstraintMode::Min {
@@ -183,16 +239,16 @@ pub fn constraint<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
         // `min_by_value`) appraised again with the derivatives from its kept samples and states.
         // Same draws and values as appraising all with them, and no beam is sampled twice.
         let zp: SVector<S::Plain, DS> = zv.map(<S::Plain as From<f64>>::from);
-        let mut current = Vec::with_capacity(params.g);
-        let mut kept = Vec::with_capacity(params.g);
+        let (current, kept) = (&mut scratch.drawn, &mut scratch.kept_drawn);
+        kept.clear();
         let mut smallest: Option<(f64, usize)> = None;
         for (k, ctx) in contexts.iter().enumerate() {
             current.clear();
-            let ic = context_indicator(params, perception, ctx, &zv, &zp, rng, Some(&mut current))
+            let ic = context_indicator(params, perception, ctx, &zv, &zp, rng, Some(&mut *current))
                 .value();
             if smallest.is_none_or(|(v, _)| ic < v) {
                 smallest = Some((ic, k));
-                std::mem::swap(&mut kept, &mut current);
+                std::mem::swap(kept, current);
             }
         }
         return match smallest {
@@ -200,9 +256,9 @@ pub fn constraint<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
             Some((ic, _)) if !S::CARRIES_DERIVATIVES => S::from(ic),
             Some((_, k)) => {
                 let mut ic = S::zero();
-                for (mem, before_reading) in kept {
-                    let mut replay = before_reading;
-                    let reading = perception.sample_reading(&contexts[k], &mem, z, &mut replay);
+                for (mem, before_reading) in kept.iter() {
+                    let mut replay = before_reading.clone();
+                    let reading = perception.sample_reading(&contexts[k], mem, z, &mut replay);
                     ic += perception.constraint_indicator(reading);
                 }
                 ic * S::from(1.0 / params.g as f64)
@@ -271,23 +327,45 @@ pub fn information_gain<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
     rng: &mut DecisionRng,
     contexts: &mut Vec<P::Context>,
 ) -> S {
+    let mut scratch = AppraisalScratch::default();
+    std::mem::swap(&mut scratch.contexts, contexts);
+    let v = information_gain_in(params, perception, z, rng, &mut scratch);
+    std::mem::swap(&mut scratch.contexts, contexts);
+    v
+}
+
+/// [`information_gain`] with its buffers (and contexts) in `scratch`.
+pub(crate) fn information_gain_in<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
+    params: &AppraisalParams,
+    perception: &P,
+    z: &SVector<S, DS>,
+    rng: &mut DecisionRng,
+    scratch: &mut AppraisalScratch<P::Context, P::MemorySample, S>,
+) -> S {
+    let AppraisalScratch {
+        contexts,
+        memories,
+        kept_memories,
+        readings,
+        kept_readings,
+        plain,
+        full,
+        ..
+    } = scratch;
     perception.sample_information_contexts(params.information_gain_subsampling, rng, contexts);
     let zv = z.map(|x| x.value());
     let (n, m) = (params.n, params.m);
-    let mut memories: Vec<P::MemorySample> = Vec::with_capacity(n);
-    let mut readings: Vec<f64> = Vec::with_capacity(m);
     let zp: SVector<S::Plain, DS> = zv.map(<S::Plain as From<f64>>::from);
-    let mut buffers = (Vec::with_capacity(n * m), Vec::with_capacity(n));
     // Every context on plain values; the largest (the first of equals) carries the value and the
     // gradient of the maximum: its samples are kept and it alone is computed again in `S`, with no
     // random draw. Same draws and values as computing every context in `S`.
-    let mut kept_memories: Vec<P::MemorySample> = Vec::with_capacity(n);
-    let mut kept_readings: Vec<f64> = Vec::with_capacity(m);
+    kept_memories.clear();
+    kept_readings.clear();
     // (estimate, context, one_sample) of the largest so far; its samples are the kept ones.
     let mut largest: Option<(f64, usize, bool)> = None;
     for (k, ctx) in contexts.iter().enumerate() {
         memories.clear();
-        let one_sample = perception.sample_memories(ctx, &zv, n, rng, &mut memories) && n > 0;
+        let one_sample = perception.sample_memories(ctx, &zv, n, rng, memories) && n > 0;
         // The readings take no other random draw between them, so drawing them all first keeps
         // the random stream of drawing each before its likelihoods.
         readings.clear();
@@ -295,20 +373,13 @@ pub fn information_gain<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
             readings.push(perception.sample_prior_reading(ctx, rng));
         }
         let info = context_information(
-            params,
-            perception,
-            ctx,
-            &memories,
-            one_sample,
-            &readings,
-            &zp,
-            &mut buffers,
+            params, perception, ctx, memories, one_sample, readings, &zp, plain,
         )
         .value();
         if largest.is_none_or(|(v, _, _)| info > v) {
             largest = Some((info, k, one_sample));
-            std::mem::swap(&mut kept_memories, &mut memories);
-            std::mem::swap(&mut kept_readings, &mut readings);
+            std::mem::swap(kept_memories, memories);
+            std::mem::swap(kept_readings, readings);
         }
     }
     let best = match largest {
@@ -318,11 +389,11 @@ pub fn information_gain<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
             params,
             perception,
             &contexts[k],
-            &kept_memories,
+            kept_memories,
             one_sample,
-            &kept_readings,
+            kept_readings,
             z,
-            &mut (Vec::with_capacity(n * m), Vec::with_capacity(n)),
+            full,
         ),
     };
     S::one() - (-best * S::from(params.info_gain_scale_factor)).exp()

@@ -2,8 +2,8 @@
 //! by an attention mechanism.
 
 use crate::appraisal::{
-    Appraisals, Target, constraint, desirability, gate_open, goal_desirability, information_gain,
-    progress,
+    AppraisalScratch, Appraisals, Target, constraint_in, desirability, gate_open,
+    goal_desirability, information_gain_in, progress,
 };
 use crate::mechanism::{AttentionMechanism, Phi};
 use crate::model::{PerceptionModel, PlanningModel};
@@ -33,6 +33,13 @@ impl<M, P, const DS: usize, const DA: usize> Clone for DecisionModel<'_, M, P, D
     }
 }
 impl<M, P, const DS: usize, const DA: usize> Copy for DecisionModel<'_, M, P, DS, DA> {}
+
+/// The appraisal buffers of a rollout of perception `P`, in scalar `S`.
+pub type RolloutScratch<S, P, const DS: usize> = AppraisalScratch<
+    <P as PerceptionModel<DS>>::Context,
+    <P as PerceptionModel<DS>>::MemorySample,
+    S,
+>;
 
 /// The appraisals at one step of a rollout, computed lazily and cached.
 struct StepAppraiser<'m, 'a, S: Scalar, M, P: PerceptionModel<DS>, const DS: usize, const DA: usize>
@@ -68,11 +75,11 @@ where
         v
     }
 
-    fn information_gain(&mut self, rng: &mut DecisionRng, ctx: &mut Vec<P::Context>) -> S {
+    fn information_gain(&mut self, rng: &mut DecisionRng, ctx: &mut RolloutScratch<S, P, DS>) -> S {
         if let Some(v) = self.information_gain {
             return v;
         }
-        let v = information_gain(self.model.params, self.model.perception, &self.z, rng, ctx);
+        let v = information_gain_in(self.model.params, self.model.perception, &self.z, rng, ctx);
         self.information_gain = Some(v);
         v
     }
@@ -96,7 +103,12 @@ where
     /// `log P(Φ)`, evaluated in log space through conjunctions and gates (`log ∏ p = Σ log p`),
     /// so the floor [`safe_ln`] applies per factor: one factor underflowing to 0 (e.g. no
     /// information in reach) does not erase the gradient of the others.
-    fn eval_log(&mut self, phi: &Phi, rng: &mut DecisionRng, ctx: &mut Vec<P::Context>) -> S {
+    fn eval_log(
+        &mut self,
+        phi: &Phi,
+        rng: &mut DecisionRng,
+        ctx: &mut RolloutScratch<S, P, DS>,
+    ) -> S {
         match phi {
             Phi::And(v) => {
                 let mut acc = S::zero();
@@ -119,7 +131,7 @@ where
         }
     }
 
-    fn eval(&mut self, phi: &Phi, rng: &mut DecisionRng, ctx: &mut Vec<P::Context>) -> S {
+    fn eval(&mut self, phi: &Phi, rng: &mut DecisionRng, ctx: &mut RolloutScratch<S, P, DS>) -> S {
         match phi {
             Phi::AccumulatedConstraints => self.p_ac,
             Phi::Constraint if self.model.params.aks_accumulated_constraints => self.p_ac,
@@ -227,20 +239,44 @@ where
         eps: &[SVector<f64, DS>],
         rng: &mut DecisionRng,
     ) -> S {
+        let mut scratch = AppraisalScratch::default();
+        self.log_attention_in(mechanism, start, z_a, eps, rng, &mut scratch)
+    }
+
+    /// [`log_attention`](Self::log_attention) with the appraisals' buffers in `scratch`: one
+    /// scratch passed to every rollout of a fit allocates them once (the same value and random
+    /// draws).
+    pub fn log_attention_in<S: Scalar>(
+        &self,
+        mechanism: &dyn AttentionMechanism<DS>,
+        start: &SVector<f64, DS>,
+        z_a: &[SVector<S, DA>],
+        eps: &[SVector<f64, DS>],
+        rng: &mut DecisionRng,
+        scratch: &mut RolloutScratch<S, P, DS>,
+    ) -> S {
         let mut total = S::zero();
         let table2_or = self.params.table2_or.then(|| mechanism.last().table2_or());
-        self.rollout(mechanism, start, z_a, eps, rng, |step, last, rng, ctx| {
-            let phi = match (last, &table2_or) {
-                (true, Some(or)) => or,
-                (true, None) => mechanism.last(),
-                (false, _) => mechanism.intermediate(),
-            };
-            total += if self.params.log_space_conjunctions {
-                step.eval_log(phi, rng, ctx)
-            } else {
-                self.params.ln_prob(step.eval(phi, rng, ctx))
-            };
-        });
+        self.rollout(
+            mechanism,
+            start,
+            z_a,
+            eps,
+            rng,
+            scratch,
+            |step, last, rng, ctx| {
+                let phi = match (last, &table2_or) {
+                    (true, Some(or)) => or,
+                    (true, None) => mechanism.last(),
+                    (false, _) => mechanism.intermediate(),
+                };
+                total += if self.params.log_space_conjunctions {
+                    step.eval_log(phi, rng, ctx)
+                } else {
+                    self.params.ln_prob(step.eval(phi, rng, ctx))
+                };
+            },
+        );
         total
     }
 
@@ -258,28 +294,51 @@ where
         eps: &[SVector<f64, DS>],
         rng: &mut DecisionRng,
     ) -> AppraisedTrajectory<DS> {
+        let mut scratch = AppraisalScratch::default();
+        self.appraise_in(mechanism, start, z_a, eps, rng, &mut scratch)
+    }
+
+    /// [`appraise`](Self::appraise) with the appraisals' buffers in `scratch` (see
+    /// [`log_attention_in`](Self::log_attention_in)).
+    pub fn appraise_in(
+        &self,
+        mechanism: &dyn AttentionMechanism<DS>,
+        start: &SVector<f64, DS>,
+        z_a: &[SVector<f64, DA>],
+        eps: &[SVector<f64, DS>],
+        rng: &mut DecisionRng,
+        scratch: &mut RolloutScratch<f64, P, DS>,
+    ) -> AppraisedTrajectory<DS> {
         let mut out = Appraisals::default();
         let mut states = Vec::with_capacity(z_a.len());
-        self.rollout(mechanism, start, z_a, eps, rng, |step, last, rng, ctx| {
-            states.push(step.z);
-            if !last {
-                return;
-            }
-            out.accumulated_constraints = step.p_ac;
-            out.constraint = step.p_c;
-            if gate_open(self.params, step.p_ac) {
-                out.desirability = step.desirability();
-                out.progress = step.progress();
-                out.information_gain = step.information_gain(rng, ctx);
-            }
-        });
+        self.rollout(
+            mechanism,
+            start,
+            z_a,
+            eps,
+            rng,
+            scratch,
+            |step, last, rng, ctx| {
+                states.push(step.z);
+                if !last {
+                    return;
+                }
+                out.accumulated_constraints = step.p_ac;
+                out.constraint = step.p_c;
+                if gate_open(self.params, step.p_ac) {
+                    out.desirability = step.desirability();
+                    out.progress = step.progress();
+                    out.information_gain = step.information_gain(rng, ctx);
+                }
+            },
+        );
         AppraisedTrajectory {
             appraisals: out,
             states,
         }
     }
 
-    #[allow(clippy::type_complexity)]
+    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
     fn rollout<S: Scalar>(
         &self,
         mechanism: &dyn AttentionMechanism<DS>,
@@ -287,22 +346,18 @@ where
         z_a: &[SVector<S, DA>],
         eps: &[SVector<f64, DS>],
         rng: &mut DecisionRng,
+        ctx: &mut RolloutScratch<S, P, DS>,
         mut visit: impl FnMut(
             &mut StepAppraiser<'_, 'a, S, M, P, DS, DA>,
             bool,
             &mut DecisionRng,
-            &mut Vec<P::Context>,
+            &mut RolloutScratch<S, P, DS>,
         ),
     ) {
         assert_eq!(
             z_a.len(),
             eps.len(),
             "one transition noise per motor action"
-        );
-        let mut ctx: Vec<P::Context> = Vec::with_capacity(
-            self.params
-                .constraint_subsampling
-                .max(self.params.information_gain_subsampling),
         );
         let space = self.planning.current_state().space;
         let mut prev: SVector<S, DS> = start.map(S::from);
@@ -313,10 +368,10 @@ where
                        a: &SVector<S, DA>,
                        e: &SVector<f64, DS>,
                        rng: &mut DecisionRng,
-                       ctx: &mut Vec<P::Context>| {
+                       ctx: &mut RolloutScratch<S, P, DS>| {
             let z = self.planning.transition(prev, a, e);
             let log_p_tau = self.planning.transition_log_prob(&z, prev, a);
-            let mut p_c = constraint(self.params, self.perception, &z, rng, ctx);
+            let mut p_c = constraint_in(self.params, self.perception, &z, rng, ctx);
             let parts = self.params.constraint_midpoints + 1;
             for j in 1..parts {
                 let f = S::from(j as f64 / parts as f64);
@@ -327,7 +382,7 @@ where
                 };
                 p_c = and(
                     p_c,
-                    constraint(self.params, self.perception, &mid, rng, ctx),
+                    constraint_in(self.params, self.perception, &mid, rng, ctx),
                 );
             }
             (z, log_p_tau, p_c)
@@ -338,7 +393,7 @@ where
             let mut out = Vec::with_capacity(horizon);
             let mut p = prev;
             for (a, e) in z_a.iter().zip(eps) {
-                let step = predict(&p, a, e, rng, &mut ctx);
+                let step = predict(&p, a, e, rng, ctx);
                 p = step.0;
                 out.push(step);
             }
@@ -350,7 +405,7 @@ where
         for (k, (a, e)) in z_a.iter().zip(eps).enumerate() {
             let (z, log_p_tau, p_c) = match ahead.get(k) {
                 Some(&s) => s,
-                None => predict(&prev, a, e, rng, &mut ctx),
+                None => predict(&prev, a, e, rng, ctx),
             };
             p_ac = if ahead.is_empty() {
                 and(p_ac, p_c)
@@ -368,7 +423,7 @@ where
                 information_gain: None,
                 desirability: None,
             };
-            visit(&mut step, k + 1 == horizon, rng, &mut ctx);
+            visit(&mut step, k + 1 == horizon, rng, ctx);
             prev = z;
         }
     }

@@ -80,12 +80,12 @@ mod state;
 pub mod toy;
 
 pub use appraisal::{
-    Appraisals, MIN_LOG_PROB, Target, accumulated_constraints, constraint, desirability, gate_open,
-    goal_desirability, goal_kl_point_estimate, information_gain, kl_point_estimate, progress,
-    safe_ln, standard_normal, target_for,
+    AppraisalScratch, Appraisals, MIN_LOG_PROB, Target, accumulated_constraints, constraint,
+    desirability, gate_open, goal_desirability, goal_kl_point_estimate, information_gain,
+    kl_point_estimate, progress, safe_ln, standard_normal, target_for,
 };
 pub use appraise_logic::{Grad, GradExt, Scalar};
-pub use decision::{AppraisedTrajectory, DecisionModel, UnknownAppraisal};
+pub use decision::{AppraisedTrajectory, DecisionModel, RolloutScratch, UnknownAppraisal};
 pub use mechanism::{AttentionMechanism, CustomMechanism, MechanismKind, Phi, StandardMechanism};
 pub use model::{PerceptionModel, PlanningModel};
 pub use models::GaussianPointModel;

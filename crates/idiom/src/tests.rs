@@ -932,3 +932,84 @@ fn information_gain_maximum_on_plain_values_is_the_maximum_with_derivatives() {
     }
     assert!(positive > 100, "{positive}");
 }
+
+/// One scratch shared by many rollouts (`log_attention_in`, `appraise_in`) gives every rollout
+/// the value, gradient, appraisals and random stream of a rollout with fresh buffers: the
+/// buffers keep nothing from one rollout to the next that a rollout reads. Near a wall and an
+/// uncertain segment (so the constraint's and the information gain's draws decide), with every
+/// standard mechanism, the same scratch across mechanisms and plans.
+#[test]
+fn a_shared_scratch_gives_every_rollout_its_fresh_result() {
+    let robot = GaussianPointModel::from_three_sigma(
+        Vector2::new(0.0, 0.0),
+        0.2,
+        0.2,
+        Vector2::new(2.0, 2.0),
+    );
+    let w = world();
+    let params = AppraisalParams {
+        g: 2,
+        ..AppraisalParams::paper_goal_seeking()
+    };
+    let past = [IsoGaussian::new(Vector2::new(-0.3, 0.0), 0.2 / 3.0)];
+    let decision = DecisionModel {
+        planning: &robot,
+        perception: &w,
+        params: &params,
+        past_states: &past,
+    };
+    let target = Target::with_baseline(IsoGaussian::new(Vector2::new(0.5, 1.2), 0.5 / 3.0), 50.0);
+    let mechanisms = [
+        StandardMechanism::constraint_avoidance(),
+        StandardMechanism::state_reach(target),
+        StandardMechanism::state_reach_with_progress(target),
+        StandardMechanism::state_reach_with_explore(target),
+        StandardMechanism::explore(),
+        StandardMechanism::explore_with_progress(),
+    ];
+    let mut grad_scratch = RolloutScratch::<Grad<2>, SegmentWorld, 2>::default();
+    let mut plain_scratch = RolloutScratch::<f64, SegmentWorld, 2>::default();
+    let (mut informative, mut constrained) = (0, 0);
+    for round in 0..40u64 {
+        let m = &mechanisms[round as usize % mechanisms.len()];
+        let x = 0.5 + 0.01 * round as f64;
+        let y = 0.6 + 0.005 * round as f64;
+        let plan = [Vector2::new(x, y), Vector2::new(x + 0.05, y + 0.1)];
+        let z_a: Vec<Vector2<Grad<2>>> = plan
+            .iter()
+            .enumerate()
+            .map(|(k, a)| Vector2::new(Grad::<2>::variable(a.x, k), Grad::<2>::constant(a.y)))
+            .collect();
+        let eps = [Vector2::new(0.3, -0.2), Vector2::new(-0.1, 0.4)];
+        let start = Vector2::new(0.0, 0.1 * (round % 3) as f64);
+        let rng = stream_rng(round, 7);
+        assert_same_bits_and_draws(
+            &format!("log_attention {} round {round}", m.name()),
+            rng.clone(),
+            |r| decision.log_attention_in(m, &start, &z_a, &eps, r, &mut grad_scratch),
+            |r| decision.log_attention(m, &start, &z_a, &eps, r),
+        );
+        let (mut a, mut b) = (rng.clone(), rng);
+        let shared = decision.appraise_in(m, &start, &plan, &eps, &mut a, &mut plain_scratch);
+        let fresh = decision.appraise(m, &start, &plan, &eps, &mut b);
+        assert_eq!(
+            shared.appraisals, fresh.appraisals,
+            "appraise round {round}"
+        );
+        assert_eq!(shared.states, fresh.states, "appraise round {round}");
+        assert_eq!(
+            rand::RngExt::random::<u64>(&mut a),
+            rand::RngExt::random::<u64>(&mut b)
+        );
+        informative += usize::from(fresh.appraisals.information_gain > 0.0);
+        constrained += usize::from(fresh.appraisals.constraint < 1.0);
+    }
+    assert!(
+        informative >= 5,
+        "{informative} rounds with information gain"
+    );
+    assert!(
+        constrained >= 5,
+        "{constrained} rounds with a constraint below 1"
+    );
+}

@@ -4,8 +4,8 @@ use crate::adam::ClippedAdam;
 use crate::config::{SviConfig, SviError};
 use crate::guide::{UnitSample, sample_index};
 use appraise_idiom::{
-    Appraisals, AttentionMechanism, DecisionModel, DecisionRng, Grad, GradExt, PerceptionModel,
-    PlanningModel, Scalar, standard_normal,
+    AppraisalScratch, Appraisals, AttentionMechanism, DecisionModel, DecisionRng, Grad, GradExt,
+    PerceptionModel, PlanningModel, Scalar, standard_normal,
 };
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
@@ -238,13 +238,16 @@ where
             };
             per_component
         ];
+        let mut weights = Vec::with_capacity(k_len);
+        // The appraisals' buffers, shared by every rollout of the fit.
+        let mut scratch = AppraisalScratch::default();
         let t0 = Instant::now();
         for epoch in 0..epochs {
             let start = current.reparameterise(&standard_normal(rng));
             for e in eps.iter_mut() {
                 *e = standard_normal(rng);
             }
-            let weights = softmax(&theta[logits_at..]);
+            softmax_into(&theta[logits_at..], &mut weights);
             grad.iter_mut().for_each(|g| *g = 0.0);
             for k in 0..k_len {
                 let base = k * per_component;
@@ -254,9 +257,14 @@ where
                         family.sample_with_log_prob([theta[i], theta[i + 1]], rng);
                     z_a[j / DA][j % DA] = Grad::<N>::variable(samples[j].z, j);
                 }
-                let mut log_att =
-                    self.decision
-                        .log_attention(self.mechanism, &start, &z_a, &eps, rng);
+                let mut log_att = self.decision.log_attention_in(
+                    self.mechanism,
+                    &start,
+                    &z_a,
+                    &eps,
+                    rng,
+                    &mut scratch,
+                );
                 for a in &z_a {
                     log_att += self.decision.planning.motor_prior_log_prob(a);
                 }
@@ -297,6 +305,7 @@ where
         let mut plans: Vec<Vec<SVector<f64, DA>>> = Vec::with_capacity(n_post);
         let mut trajectories = Vec::with_capacity(n_post);
         let mut sample_appraisals = Vec::with_capacity(n_post);
+        let mut posterior_scratch = AppraisalScratch::default();
         for _ in 0..n_post {
             let k = if k_len > 1 {
                 sample_index(&weights, rng)
@@ -315,9 +324,14 @@ where
             for e in eps.iter_mut() {
                 *e = standard_normal(rng);
             }
-            let traj = self
-                .decision
-                .appraise(self.mechanism, &start, &plan, &eps, rng);
+            let traj = self.decision.appraise_in(
+                self.mechanism,
+                &start,
+                &plan,
+                &eps,
+                rng,
+                &mut posterior_scratch,
+            );
             components.push(k);
             plans.push(plan);
             sample_appraisals.push(traj.appraisals);
@@ -369,10 +383,18 @@ where
 }
 
 fn softmax(logits: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(logits.len());
+    softmax_into(logits, &mut out);
+    out
+}
+
+/// [`softmax`] into `out` (cleared first), reusing its allocation.
+fn softmax_into(logits: &[f64], out: &mut Vec<f64>) {
     let m = logits.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let e: Vec<f64> = logits.iter().map(|l| (l - m).exp()).collect();
-    let s: f64 = e.iter().sum();
-    e.into_iter().map(|x| x / s).collect()
+    out.clear();
+    out.extend(logits.iter().map(|l| (l - m).exp()));
+    let s: f64 = out.iter().sum();
+    out.iter_mut().for_each(|x| *x /= s);
 }
 
 /// Run SVI for one mechanism on one decision model with `config` and evaluate its posterior.
