@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Compare the decision time of two builds of the `timing` binary on one goal-search config:
-# the two are run one after the other N times (40 decisions each, one thread), and each pair's
-# ratio of whole-decision medians (B / A) is printed; on a machine whose speed drifts, the median
-# of the pairs is what carries. For code changes that leave the runs the same (no config switch
-# to put them side by side in one `timing` run). With a fifth argument, build B runs that config
-# instead (an old build against a new build with a new config).
+# the two are run one after the other N times (40 decisions each, one thread; which goes first
+# alternates), and each pair's ratio of whole-decision medians (B / A) is printed, then the
+# median of the ratios; on a machine whose speed drifts, that median is what carries. For code
+# changes that leave the runs the same (no config switch to put them side by side in one
+# `timing` run). With a fifth argument, build B runs that config instead (an old build against a
+# new build with a new config). A build without `--goal-search` (the issue-time one of
+# scripts/build-issue-time-timing.sh) gets its config through the environment variable GS.
 #
 #   scripts/compare-builds.sh OLD/timing NEW/timing configs/goal_seeking/beyond.json 6
 #   scripts/compare-builds.sh OLD/timing NEW/timing configs/goal_seeking/beyond.json 6 \
@@ -15,15 +17,28 @@ if [ $# -lt 3 ]; then
   exit 2
 fi
 a=$1 b=$2 config_a=$3 pairs=${4:-6} config_b=${5:-$3}
+for f in "$a" "$b" "$config_a" "$config_b"; do
+  [ -e "$f" ] || { echo "$0: $f: no such file" >&2; exit 2; }
+done
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 median() {
-  "$1" --goal-search "$3" --decisions 40 --threads 1 --out "$tmp/$2" 2>&1 |
-    awk -F'|' '$2 == " whole decision " {print $3; exit}' | awk '{print $1}'
+  local args=(--decisions 40 --threads 1 --out "$tmp/$2")
+  if "$1" --help 2>&1 | grep -q -- --goal-search; then
+    "$1" --goal-search "$3" "${args[@]}" 2>&1
+  else
+    GS=$3 "$1" "${args[@]}" 2>&1
+  fi | awk -F'|' '$2 == " whole decision " {print $3; exit}' | awk '{print $1}'
 }
 echo "A_ms B_ms B/A"
-for _ in $(seq "$pairs"); do
-  ma=$(median "$a" a "$config_a")
-  mb=$(median "$b" b "$config_b")
-  echo "$ma $mb $(awk -v x="$ma" -v y="$mb" 'BEGIN {printf "%.3f", y / x}')"
+for i in $(seq "$pairs"); do
+  if [ $((i % 2)) -eq 1 ]; then
+    ma=$(median "$a" a "$config_a")
+    mb=$(median "$b" b "$config_b")
+  else
+    mb=$(median "$b" b "$config_b")
+    ma=$(median "$a" a "$config_a")
+  fi
+  echo "$ma $mb $(awk -v x="$ma" -v y="$mb" 'BEGIN {printf "%.3f", y / x}')" | tee -a "$tmp/ratios"
 done
+sort -n -k3 "$tmp/ratios" | awk '{r[NR] = $3} END {m = (NR % 2) ? r[(NR + 1) / 2] : (r[NR / 2] + r[NR / 2 + 1]) / 2; printf "median of %d ratios: %.3f\n", NR, m}'
