@@ -169,23 +169,69 @@ fn running_min_plus_one(a: &mut [u8], reverse: bool) {
 pub fn traverse_ray_skipping_free(
     spec: &GridSpec,
     origin: [f64; 2],
-    (s, c): (f64, f64),
+    sin_cos: (f64, f64),
+    max_range_m: f64,
+    free: &FreeDistance,
+    visit: impl FnMut(i64, i64, f64) -> bool,
+) {
+    traverse_ray_skipping_free_along(
+        spec,
+        origin,
+        &RayDirection::new(sin_cos),
+        max_range_m,
+        free,
+        visit,
+    );
+}
+
+/// A ray direction `(sin, cos)` with what [`traverse_ray_skipping_free_along`] derives from it
+/// (the ray parameter between two cell boundaries along each axis, and the jump's stretch),
+/// computed once for the many rays of one direction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RayDirection {
+    sin_cos: (f64, f64),
+    deltas: (f64, f64),
+    stretch: f64,
+}
+
+impl RayDirection {
+    /// The direction `(sin, cos)`.
+    pub fn new((s, c): (f64, f64)) -> Self {
+        Self {
+            sin_cos: (s, c),
+            deltas: (delta(s), delta(c)),
+            // A move of `u` along the ray changes each cell index by less than
+            // `u · max(|sin|, |cos|)` plus one, from any point of a cell: a jump of
+            // `(k − 1 − 1e-6) / max(|sin|, |cos|)` stays within Chebyshev distance `k − 1` of the
+            // cell, in the known-free square.
+            stretch: 1.0 / s.abs().max(c.abs()),
+        }
+    }
+
+    /// `(sin, cos)`.
+    pub fn sin_cos(&self) -> (f64, f64) {
+        self.sin_cos
+    }
+}
+
+/// [`traverse_ray_skipping_free`] along a [`RayDirection`] (the same cells, distances and calls).
+#[inline]
+pub fn traverse_ray_skipping_free_along(
+    spec: &GridSpec,
+    origin: [f64; 2],
+    dir: &RayDirection,
     max_range_m: f64,
     free: &FreeDistance,
     mut visit: impl FnMut(i64, i64, f64) -> bool,
 ) {
+    let (s, c) = dir.sin_cos;
     if !(s.is_finite() && c.is_finite()) {
         return;
     }
     let Some((g, range)) = ray_in_cells(spec, origin, max_range_m) else {
         return;
     };
-    let inv_res = 1.0 / spec.resolution;
-    let deltas = (delta(s), delta(c));
-    // A move of `u` along the ray changes each cell index by less than `u · max(|sin|, |cos|)`
-    // plus one, from any point of a cell: a jump of `(k − 1 − 1e-6) / max(|sin|, |cos|)` stays
-    // within Chebyshev distance `k − 1` of the cell, in the known-free square.
-    let stretch = 1.0 / s.abs().max(c.abs());
+    let (deltas, stretch) = (dir.deltas, dir.stretch);
     let mut t = 0.0;
     let (mut ix, mut iy) = (floor_i64(g[0]), floor_i64(g[1]));
     let mut k = free.get(ix, iy);
@@ -205,7 +251,7 @@ pub fn traverse_ray_skipping_free(
         // from the unknown and occupied ones to jump again.
         let mut ray = Dda::at_with(g, (s, c), deltas, t);
         loop {
-            if k == 0 && !visit(ray.ix, ray.iy, t * inv_res) {
+            if k == 0 && !visit(ray.ix, ray.iy, t * (1.0 / spec.resolution)) {
                 return;
             }
             t = ray.step();

@@ -73,7 +73,9 @@ pub mod world;
 pub use connectivity::{ConfigSpace, disc_collides, reachable};
 pub use error::{GridError, Result};
 pub use floorplan::{BBox, FloorPlan, RasterOptions, load_floor_plan, save_floor_plan};
-pub use free_space::{FreeDistance, traverse_ray_skipping_free};
+pub use free_space::{
+    FreeDistance, RayDirection, traverse_ray_skipping_free, traverse_ray_skipping_free_along,
+};
 pub use frontier::{
     FrontierMap, FrontierPath, FrontierSearch, frontier_clusters, nearest_frontier_path,
     wall_distance,

@@ -1,8 +1,8 @@
 //! The lidar perception model on the robot's belief map.
 
 use appraise_gridworld::{
-    FreeDistance, FrontierMap, FrontierSearch, OccupancyGrid, disc_collides, traverse_ray,
-    traverse_ray_skipping_free,
+    FreeDistance, FrontierMap, FrontierSearch, OccupancyGrid, RayDirection, disc_collides,
+    traverse_ray, traverse_ray_skipping_free_along,
 };
 use appraise_idiom::sensors::{LogConstants, LogisticIndicator, RangeLikelihood};
 use appraise_idiom::{DecisionRng, PerceptionModel, Scalar, sample_distinct_indices};
@@ -32,8 +32,8 @@ pub struct LidarPerception<'m> {
     reading: BeamReading,
     /// Cumulative draw weights of the beams for information gain (None: uniform).
     information_weights: Option<Vec<f64>>,
-    /// `(sin, cos)` of each beam direction.
-    sin_cos: Vec<(f64, f64)>,
+    /// Each beam direction's `(sin, cos)` and what a traversal derives from it.
+    rays: Vec<RayDirection>,
     /// Where the map samples of a decision lie: centre and radius (metres) of the window of
     /// `free` (None: map samples step through every cell).
     focus: Option<([f64; 2], f64)>,
@@ -112,11 +112,14 @@ impl<'m> LidarPerception<'m> {
         let directions: Vec<f64> = (0..beams)
             .map(|k| k as f64 * std::f64::consts::TAU / beams as f64)
             .collect();
-        let sin_cos = directions.iter().map(|d| d.sin_cos()).collect();
+        let rays = directions
+            .iter()
+            .map(|d| RayDirection::new(d.sin_cos()))
+            .collect();
         Self {
             belief,
             directions,
-            sin_cos,
+            rays,
             focus: None,
             likelihood,
             indicator,
@@ -442,7 +445,8 @@ impl LidarPerception<'_> {
         let spec = &self.belief.spec;
         let mut hit = None;
         let mut drew = false;
-        let (sin, cos) = self.sin_cos[*ctx as usize];
+        let ray = &self.rays[*ctx as usize];
+        let (sin, cos) = ray.sin_cos();
         let wall = self.reading.wall_belief as f32;
         let visit = |ix: i64, iy: i64, t: f64| {
             let mut p = self.belief.get_i64(ix, iy);
@@ -470,7 +474,7 @@ impl LidarPerception<'_> {
             let free = self
                 .free
                 .get_or_init(|| FreeDistance::of(self.belief, self.focus));
-            traverse_ray_skipping_free(spec, origin, (sin, cos), range, free, visit);
+            traverse_ray_skipping_free_along(spec, origin, ray, range, free, visit);
         } else {
             traverse_ray(spec, origin, self.directions[*ctx as usize], range, visit);
         }
