@@ -39,7 +39,7 @@ pub struct LidarPerception<'m> {
     focus: Option<([f64; 2], f64)>,
     /// The belief map's free space within `focus`, built at the first map sample: map samples
     /// jump over known-free cells (the same cells, samples and random draws, but for the
-    /// rounding ties of [`traverse_ray_skipping_free`]).
+    /// rounding ties of [`traverse_ray_skipping_free_along`]).
     free: std::sync::OnceLock<FreeDistance>,
     /// The information gain's beam model and its logarithms, taken at the first likelihood
     /// (recomputed for a model that no longer equals it).
@@ -134,8 +134,8 @@ impl<'m> LidarPerception<'m> {
 
     /// The same perception with its map samples expected within `radius` metres (per axis) of
     /// `centre` (the reach of the predicted states plus the lidar range): map samples jump over
-    /// the known-free cells there ([`traverse_ray_skipping_free`]) instead of stepping through
-    /// each. Only the speed depends on it; samples from elsewhere read every cell. `None` (the
+    /// the known-free cells there ([`traverse_ray_skipping_free_along`]) instead of stepping
+    /// through each. Only the speed depends on it; samples from elsewhere read every cell. `None` (the
     /// default) is the plain traversal.
     pub fn with_focus(mut self, focus: Option<([f64; 2], f64)>) -> Self {
         self.focus = focus;
