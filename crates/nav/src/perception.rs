@@ -135,8 +135,8 @@ impl<'m> LidarPerception<'m> {
     /// The same perception with its map samples expected within `radius` metres (per axis) of
     /// `centre` (the reach of the predicted states plus the lidar range): map samples jump over
     /// the known-free cells there ([`traverse_ray_skipping_free_along`]) instead of stepping
-    /// through each. Only the speed depends on it; samples from elsewhere read every cell. `None` (the
-    /// default) is the plain traversal.
+    /// through each. Only the speed depends on it; samples from elsewhere read every cell.
+    /// `None` (the default) is the plain traversal.
     pub fn with_focus(mut self, focus: Option<([f64; 2], f64)>) -> Self {
         self.focus = focus;
         self.free = std::sync::OnceLock::new();
