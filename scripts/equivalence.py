@@ -46,6 +46,10 @@ def stats(runs):
     return len(runs), len(d), mean, math.sqrt(var / len(d))
 
 
+def ratio(x, y):
+    return f"{x / y:.2f}" if y > 0 else "-"
+
+
 def table(a, b, first):
     print("| scenario | runs | A success, mean ± SE (m) | B success, mean ± SE (m) "
           "| B − A ± SE (m) | in SE of the difference | in A's SE |")
@@ -57,10 +61,6 @@ def table(a, b, first):
         na, ka, ma, sa = stats(ra)
         nb, kb, mb, sb = stats(rb)
         diff, se = mb - ma, math.hypot(sa, sb)
-
-        def ratio(x, y):
-            return f"{x / y:.2f}" if y > 0 else "-"
-
         print(f"| {name} | {na} / {nb} | {100 * ka / na:.0f} %, {ma:.2f} ± {sa:.2f} "
               f"| {100 * kb / nb:.0f} %, {mb:.2f} ± {sb:.2f} | {diff:+.2f} ± {se:.2f} "
               f"| {ratio(abs(diff), se)} | {ratio(abs(diff), sa)} |")

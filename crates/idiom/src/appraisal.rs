@@ -174,11 +174,9 @@ pub fn constraint<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
     rng: &mut DecisionRng,
     contexts: &mut Vec<P::Context>,
 ) -> S {
-    let mut scratch = AppraisalScratch::default();
-    std::mem::swap(&mut scratch.contexts, contexts);
-    let v = constraint_in(params, perception, z, rng, &mut scratch);
-    std::mem::swap(&mut scratch.contexts, contexts);
-    v
+    AppraisalScratch::lending(contexts, |scratch| {
+        constraint_in(params, perception, z, rng, scratch)
+    })
 }
 
 /// The buffers of [`constraint`] and [`information_gain`] for contexts `C`, memory samples `M`
@@ -218,6 +216,18 @@ impl<C, M, S: Scalar> Default for AppraisalScratch<C, M, S> {
             plain: (Vec::new(), Vec::new()),
             full: (Vec::new(), Vec::new()),
         }
+    }
+}
+
+impl<C, M, S: Scalar> AppraisalScratch<C, M, S> {
+    /// `f` on fresh buffers holding the caller's `contexts`, which it gets back filled: the
+    /// one-off call of the public appraisals.
+    fn lending<R>(contexts: &mut Vec<C>, f: impl FnOnce(&mut Self) -> R) -> R {
+        let mut scratch = Self::default();
+        std::mem::swap(&mut scratch.contexts, contexts);
+        let v = f(&mut scratch);
+        std::mem::swap(&mut scratch.contexts, contexts);
+        v
     }
 }
 
@@ -327,11 +337,9 @@ pub fn information_gain<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
     rng: &mut DecisionRng,
     contexts: &mut Vec<P::Context>,
 ) -> S {
-    let mut scratch = AppraisalScratch::default();
-    std::mem::swap(&mut scratch.contexts, contexts);
-    let v = information_gain_in(params, perception, z, rng, &mut scratch);
-    std::mem::swap(&mut scratch.contexts, contexts);
-    v
+    AppraisalScratch::lending(contexts, |scratch| {
+        information_gain_in(params, perception, z, rng, scratch)
+    })
 }
 
 /// [`information_gain`] with its buffers (and contexts) in `scratch`.
