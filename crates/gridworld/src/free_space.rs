@@ -105,11 +105,14 @@ impl FreeDistance {
     /// Chebyshev distance `get − 1` of it is known free.
     #[inline]
     pub fn get(&self, ix: i64, iy: i64) -> u8 {
-        let (x, y) = (ix.wrapping_sub(self.x0), iy.wrapping_sub(self.y0));
-        if x < 0 || y < 0 || x as usize >= self.width || y as usize >= self.height {
+        // A negative offset wraps to beyond every width: one comparison per axis.
+        let x = ix.wrapping_sub(self.x0) as u64;
+        let y = iy.wrapping_sub(self.y0) as u64;
+        if x >= self.width as u64 || y >= self.height as u64 {
             return 0;
         }
-        self.d[(y as usize + 1) * (self.width + 2) + x as usize + 1]
+        let (x, y) = (x as usize, y as usize);
+        self.d[(y + 1) * (self.width + 2) + x + 1]
     }
 }
 
@@ -350,6 +353,45 @@ mod tests {
             }
         }
         g
+    }
+
+    /// Outside its window the distance is 0 on every side, down to the extreme signed indices
+    /// (the window's offsets wrap, so a negative one must not read as inside).
+    #[test]
+    fn free_distance_is_zero_outside_the_window() {
+        let g = OccupancyGrid::filled(
+            GridSpec {
+                width: 40,
+                height: 30,
+                resolution: 25.0,
+                origin: [0.0, 0.0],
+            },
+            FREE,
+        );
+        let free = FreeDistance::of(&g, Some(([0.8, 0.6], 0.4)));
+        let (x0, y0) = (free.x0, free.y0);
+        let (x1, y1) = (x0 + free.width as i64, y0 + free.height as i64);
+        assert!(free.width > 0 && free.height > 0 && x0 > 0 && y0 > 0);
+        let inside = free.get(x0 + free.width as i64 / 2, y0 + free.height as i64 / 2);
+        assert!(inside > 0, "a free cell inside the window has a distance");
+        for (ix, iy) in [
+            (x0 - 1, y0),
+            (x0, y0 - 1),
+            (x1, y0),
+            (x0, y1),
+            (-1, y0),
+            (x0, -1),
+            (i64::MIN, y0),
+            (x0, i64::MIN),
+            (i64::MAX, y0),
+            (x0, i64::MAX),
+            (i64::MIN, i64::MAX),
+        ] {
+            assert_eq!(free.get(ix, iy), 0, "cell ({ix}, {iy})");
+        }
+        assert!(free.get(x0, y0) > 0 && free.get(x1 - 1, y1 - 1) > 0);
+        assert!(!g.spec.contains_cell(-1, 0) && !g.spec.contains_cell(0, i64::MIN));
+        assert!(!g.spec.contains_cell(40, 0) && g.spec.contains_cell(39, 29));
     }
 
     proptest! {

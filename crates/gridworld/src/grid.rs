@@ -129,7 +129,8 @@ impl GridSpec {
     /// True if the signed cell lies in the grid.
     #[inline]
     pub fn contains_cell(&self, ix: i64, iy: i64) -> bool {
-        ix >= 0 && iy >= 0 && (ix as u64) < self.width as u64 && (iy as u64) < self.height as u64
+        // A negative index wraps to beyond every width: one comparison per axis.
+        (ix as u64) < self.width as u64 && (iy as u64) < self.height as u64
     }
 
     /// Centre of cell `(ix, iy)` in metres.
