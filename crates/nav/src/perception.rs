@@ -225,6 +225,49 @@ impl<'m> LidarPerception<'m> {
     }
 }
 
+/// A cell a map sample could be stopped at (belief above 0): its index, the distance along the
+/// beam where the traversal met it (metres) and the probability of finding it occupied.
+#[derive(Clone, Copy, Debug, Default)]
+struct BeamCell {
+    ix: i64,
+    iy: i64,
+    t: f64,
+    p: f32,
+}
+
+/// The first [`BEAM_CELLS`] cells a map sample could be stopped at, in the order it met them
+/// (`truncated` when there were more).
+struct BeamCells {
+    cells: [BeamCell; BEAM_CELLS],
+    len: usize,
+    truncated: bool,
+}
+
+/// How many cells [`BeamCells`] keeps: a sample that passes them walks the beam on.
+const BEAM_CELLS: usize = 32;
+
+impl Default for BeamCells {
+    fn default() -> Self {
+        Self {
+            cells: [BeamCell::default(); BEAM_CELLS],
+            len: 0,
+            truncated: false,
+        }
+    }
+}
+
+impl BeamCells {
+    #[inline]
+    fn push(&mut self, cell: BeamCell) {
+        if self.len < BEAM_CELLS {
+            self.cells[self.len] = cell;
+            self.len += 1;
+        } else {
+            self.truncated = true;
+        }
+    }
+}
+
 impl PerceptionModel<2> for LidarPerception<'_> {
     type Context = u16;
     /// The centre of the hit cell, or `None` when the beam hits nothing within range.
@@ -301,14 +344,34 @@ impl PerceptionModel<2> for LidarPerception<'_> {
         if count == 0 {
             return false;
         }
-        let (first, drew) = self.sample_memory_drawing(ctx, state, self.likelihood.range, rng);
+        let range = self.likelihood.range;
+        if count == 1 {
+            out.push(self.sample_memory_drawing(ctx, state, range, rng).0);
+            return false;
+        }
+        let mut cells = BeamCells::default();
+        let (first, drew) = self.sample_memory_walk(ctx, state, range, rng, 0, Some(&mut cells));
         out.push(first);
         if !drew {
             out.extend(std::iter::repeat_n(first, count - 1));
             return true;
         }
+        // The further samples meet the cells the first one met, in the same order: they are
+        // drawn at from its list, and only a sample that passes them all walks on.
+        let passed_all = first.is_none() && !cells.truncated;
+        let ray = &self.rays[*ctx as usize];
         for _ in 1..count {
-            out.push(self.sample_memory(ctx, state, rng));
+            let replayed = cells.cells[..cells.len].iter().find_map(|c| {
+                (c.p >= 1.0 || rng.random::<f32>() < c.p).then(|| self.hit_point(state, ray, c))
+            });
+            out.push(match replayed {
+                Some(hit) => Some(hit),
+                None if passed_all => None,
+                None => {
+                    self.sample_memory_walk(ctx, state, range, rng, cells.len, None)
+                        .0
+                }
+            });
         }
         false
     }
@@ -442,29 +505,47 @@ impl LidarPerception<'_> {
         range: f64,
         rng: &mut DecisionRng,
     ) -> (Option<[f64; 2]>, bool) {
+        self.sample_memory_walk(ctx, state, range, rng, 0, None)
+    }
+
+    /// [`sample_memory_drawing`](Self::sample_memory_drawing) that passes the first `skip` cells
+    /// it could be stopped at (belief above 0) without a draw, as a sample that was drawn free
+    /// there already; with `cells`, each cell it could be stopped at is listed, the hit last.
+    fn sample_memory_walk(
+        &self,
+        ctx: &u16,
+        state: &SVector<f64, 2>,
+        range: f64,
+        rng: &mut DecisionRng,
+        mut skip: usize,
+        mut cells: Option<&mut BeamCells>,
+    ) -> (Option<[f64; 2]>, bool) {
         let spec = &self.belief.spec;
         let mut hit = None;
         let mut drew = false;
         let ray = &self.rays[*ctx as usize];
-        let (sin, cos) = ray.sin_cos();
         let wall = self.reading.wall_belief as f32;
         let visit = |ix: i64, iy: i64, t: f64| {
             let mut p = self.belief.get_i64(ix, iy);
             if p <= 0.0 {
                 return true;
             }
+            if skip > 0 {
+                skip -= 1;
+                return true;
+            }
             if p >= 1.0 {
                 p = wall;
+            }
+            let cell = BeamCell { ix, iy, t, p };
+            if let Some(cells) = cells.as_mut() {
+                cells.push(cell);
             }
             if p >= 1.0 || {
                 drew = true;
                 rng.random::<f32>() < p
             } {
-                hit = Some(if self.reading.distance_to_cell_entry {
-                    [state[0] + t * cos, state[1] + t * sin]
-                } else {
-                    spec.cell_center_i64(ix, iy)
-                });
+                hit = Some(self.hit_point(state, ray, &cell));
                 return false;
             }
             true
@@ -479,6 +560,17 @@ impl LidarPerception<'_> {
             traverse_ray(spec, origin, self.directions[*ctx as usize], range, visit);
         }
         (hit, drew)
+    }
+
+    /// Where a map sample from `state` that stops at `cell` puts the obstacle.
+    #[inline]
+    fn hit_point(&self, state: &SVector<f64, 2>, ray: &RayDirection, cell: &BeamCell) -> [f64; 2] {
+        if self.reading.distance_to_cell_entry {
+            let (sin, cos) = ray.sin_cos();
+            [state[0] + cell.t * cos, state[1] + cell.t * sin]
+        } else {
+            self.belief.spec.cell_center_i64(cell.ix, cell.iy)
+        }
     }
 
     #[inline]
@@ -626,7 +718,7 @@ mod frontier_tests {
 mod reference_reading_tests {
     use super::*;
     use crate::{NavSettings, planning_model, progress_memory};
-    use appraise_gridworld::{FREE, GridSpec, OCCUPIED};
+    use appraise_gridworld::{FREE, GridSpec, OCCUPIED, UNKNOWN};
     use appraise_idiom::{PlanningModel, stream_rng};
 
     /// A free 4 m x 1 m strip with a known wall column at x in [2, 2.04).
@@ -794,6 +886,88 @@ mod reference_reading_tests {
             assert_eq!(out, single, "seed {seed}");
             assert_eq!(a.random::<u64>(), b.random::<u64>(), "seed {seed}");
         }
+    }
+
+    /// The further memory samples of a beam, drawn at from the cells the first one met, are the
+    /// samples that walking the beam each time gives, with the random stream left in the same
+    /// place: over maps of many faint cells (so that samples pass more than the 32 listed cells
+    /// and walk on), uncertain walls, the plain and the skipping traversal, hits at cell
+    /// centres and cell entries, and 2 to 6 samples.
+    #[test]
+    fn memory_samples_drawn_from_the_first_ones_cells_are_walked_samples() {
+        use rand::RngExt;
+        let spec = GridSpec {
+            width: 120,
+            height: 120,
+            resolution: 25.0,
+            origin: [0.0, 0.0],
+        };
+        let mut shared = (0usize, 0usize, 0usize); // samples, distinct from the first, walked on
+        for map in 0..6u64 {
+            let mut g = OccupancyGrid::filled(spec, FREE);
+            let mut pick = stream_rng(map, 99);
+            for _ in 0..40 {
+                let (cx, cy) = (
+                    pick.random_range(0..120usize),
+                    pick.random_range(0..120usize),
+                );
+                let (w, h) = (pick.random_range(1..30usize), pick.random_range(1..30usize));
+                let v = [OCCUPIED, UNKNOWN, 0.02, 0.05, 0.3, FREE][pick.random_range(0..6usize)];
+                for iy in cy..(cy + h).min(120) {
+                    for ix in cx..(cx + w).min(120) {
+                        g.set(ix, iy, v);
+                    }
+                }
+            }
+            for (k, reading) in [
+                BeamReading::default(),
+                BeamReading {
+                    wall_belief: 0.9,
+                    distance_to_cell_entry: true,
+                    ..BeamReading::default()
+                },
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                for focus in [None, Some(([2.4, 2.4], 6.0))] {
+                    let lidar = lidar(&g, reading).with_focus(focus);
+                    for case in 0..120u64 {
+                        let mut at = stream_rng(map * 1000 + case, 7);
+                        let from = SVector::<f64, 2>::new(
+                            at.random_range(0.2..4.6),
+                            at.random_range(0.2..4.6),
+                        );
+                        let beam = at.random_range(0..360u16);
+                        let count = at.random_range(2..7usize);
+                        let seed = map * 10_000 + case * 10 + k as u64;
+                        let (mut a, mut b) = (stream_rng(seed, 1), stream_rng(seed, 1));
+                        let mut out = Vec::new();
+                        let once = lidar.sample_memories(&beam, &from, count, &mut a, &mut out);
+                        let (first, drew) = lidar.sample_memory_drawing(&beam, &from, 4.0, &mut b);
+                        let mut walked = vec![first];
+                        walked
+                            .extend((1..count).map(|_| lidar.sample_memory(&beam, &from, &mut b)));
+                        assert_eq!(out, walked, "map {map} case {case} reading {k} {focus:?}");
+                        assert_eq!(once, !drew);
+                        assert_eq!(
+                            a.random::<u64>(),
+                            b.random::<u64>(),
+                            "map {map} case {case}"
+                        );
+                        shared.0 += count - 1;
+                        shared.1 += walked[1..].iter().filter(|&&w| w != first).count();
+                        let d = |m: &Option<[f64; 2]>| {
+                            m.map_or(f64::INFINITY, |h| (h[0] - from.x).hypot(h[1] - from.y))
+                        };
+                        shared.2 += walked[1..].iter().filter(|w| d(w) > d(&first)).count();
+                    }
+                }
+            }
+        }
+        // The cases reach every branch: samples that differ from the first, and samples that
+        // pass the first one's hit (or its 32 listed cells) and walk on.
+        assert!(shared.1 > 200 && shared.2 > 100, "{shared:?}");
     }
 
     /// `lidar.truncate_constraint_beams`: a constraint's map sample stops at the constraint
