@@ -7,6 +7,12 @@
 # scripts/compare-builds.sh, which passes the config through GS to a binary without
 # `--goal-search`.
 #
+# The issue-time code builds with its own release profile (four codegen units, no LTO). To build
+# it with today's profile instead (one unit, fat LTO), set the profile through the environment:
+#
+#   CARGO_PROFILE_RELEASE_LTO=fat CARGO_PROFILE_RELEASE_CODEGEN_UNITS=1 \
+#     scripts/build-issue-time-timing.sh DIR
+#
 #   scripts/build-issue-time-timing.sh [DIR]     (default DIR: ../appraise-issue-time)
 #   scripts/compare-builds.sh DIR/target/release/timing target/release/timing \
 #     configs/goal_seeking/beyond.json 12 configs/goal_seeking/beyond-approx-asym.json
