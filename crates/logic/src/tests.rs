@@ -91,10 +91,13 @@ fn sigmoid_beyond_forty_is_the_full_formula_to_the_bit() {
     assert!(sigmoid(Grad::<1>::variable(20.0, 0)).gradient()[0] > 0.0);
 }
 
-/// Plain values skip the terms of `log_sum_exp` that underflow: the same bits as the full sum,
-/// for gaps around the underflow (−745.13) and the shortcut (−746).
+/// Plain values skip the terms of `log_sum_exp` that underflow, and add 1 for the largest term
+/// and its ties: the same bits as the full sum, for gaps around the underflow (−745.13) and the
+/// shortcut (−746), with and without ties.
 #[test]
 fn log_sum_exp_skips_underflowing_terms_to_the_bit() {
+    assert_eq!(0.0f64.exp(), 1.0);
+    assert_eq!((-0.0f64).exp(), 1.0);
     let full = |xs: &[f64]| {
         let m = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         m + xs.iter().fold(0.0, |acc, &x| acc + (x - m).exp()).ln()
@@ -106,6 +109,9 @@ fn log_sum_exp_skips_underflowing_terms_to_the_bit() {
             vec![-3.0, -3.0 - gap],
             vec![-3.0 - gap, 1.5, -2.0],
             vec![-gap, -0.5 * gap, 0.0, -gap - 1.0],
+            // Ties at the largest term, which add `e^0 = 1` each.
+            vec![-0.01 * gap, -0.01 * gap, -0.01 * gap],
+            vec![2.5, -0.001 * gap, 2.5, -gap],
         ] {
             assert_eq!(log_sum_exp(&xs).to_bits(), full(&xs).to_bits(), "{xs:?}");
             let zero_width: Vec<Grad<0>> = xs.iter().map(|&x| Grad::<0>::from(x)).collect();
