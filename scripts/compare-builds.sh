@@ -22,9 +22,12 @@ for f in "$a" "$b" "$config_a" "$config_b"; do
 done
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+# Whether each build takes `--goal-search` (asked once, not at every round).
+takes_flag() { "$1" --help 2>&1 | grep -q -- --goal-search && echo yes || echo no; }
+flag_a=$(takes_flag "$a") flag_b=$(takes_flag "$b")
 median() {
-  local args=(--decisions 40 --threads 1 --out "$tmp/$2")
-  if "$1" --help 2>&1 | grep -q -- --goal-search; then
+  local args=(--decisions 40 --threads 1 --out "$tmp/$2") flag=flag_$2
+  if [ "${!flag}" = yes ]; then
     "$1" --goal-search "$3" "${args[@]}" 2>&1
   else
     GS=$3 "$1" "${args[@]}" 2>&1

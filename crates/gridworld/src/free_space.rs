@@ -359,15 +359,7 @@ mod tests {
     /// (the window's offsets wrap, so a negative one must not read as inside).
     #[test]
     fn free_distance_is_zero_outside_the_window() {
-        let g = OccupancyGrid::filled(
-            GridSpec {
-                width: 40,
-                height: 30,
-                resolution: 25.0,
-                origin: [0.0, 0.0],
-            },
-            FREE,
-        );
+        let g = grid(40, 30, 0, 0);
         let free = FreeDistance::of(&g, Some(([0.8, 0.6], 0.4)));
         let (x0, y0) = (free.x0, free.y0);
         let (x1, y1) = (x0 + free.width as i64, y0 + free.height as i64);

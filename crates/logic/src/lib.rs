@@ -105,11 +105,9 @@ pub fn log_sum_exp<S: Scalar>(xs: &[S]) -> S {
         // Below −746 `e^d` underflows to exactly 0: a scalar without derivatives adds nothing,
         // as the full computation does, and skips the slow underflow path of `exp`. At the
         // largest term (and at its ties) `e^0` is exactly 1, and such a scalar adds 1.
-        if S::CARRIES_DERIVATIVES {
-            acc + d.exp()
-        } else if d.value() < -746.0 {
+        if !S::CARRIES_DERIVATIVES && d.value() < -746.0 {
             acc
-        } else if d.value() == 0.0 {
+        } else if !S::CARRIES_DERIVATIVES && d.value() == 0.0 {
             acc + S::one()
         } else {
             acc + d.exp()
