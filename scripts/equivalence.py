@@ -7,7 +7,15 @@ independent means (the runs of two configs part after a few decisions, so they a
 independent samples). With --first N, the same over each config's first N runs as well, which is
 how a 100-run study reads the same runs.
 
-Usage: scripts/equivalence.py A/runs.jsonl B/runs.jsonl [--first N]
+With --blocks N, the test of issue 15 applied block by block: each config's runs are cut into
+consecutive blocks of N runs (in run order; the first block is what `--runs N` gives), A's first
+block is the reference, and every other block of A and every block of B is tested against it:
+every run reached the goal and the block's mean distance is within one standard error of the
+reference block's mean, read two ways: the reference's standard error (strict) and that of the
+difference of the two means (the block's and the reference's, in quadrature). A's own further blocks are the same method on other runs, so the share
+of them that pass is what the test gives a method whose runs differ but whose behaviour does not.
+
+Usage: scripts/equivalence.py A/runs.jsonl B/runs.jsonl [--first N] [--blocks N]
 """
 import json
 import math
@@ -66,18 +74,65 @@ def table(a, b, first):
               f"| {ratio(abs(diff), se)} | {ratio(abs(diff), sa)} |")
 
 
+def blocks(a, b, size):
+    print(f"Blocks of {size} runs against A's first block. A block passes when every run reached "
+          "the goal and |mean - reference| is at most one standard error: the reference's "
+          "(strict) or that of the difference of the two means (difference):")
+    print()
+    print("| scenario | reference mean ± SE (m) | A's further blocks: mean (|diff| / reference SE, "
+          "/ difference SE) | B's blocks: the same | A passes, strict / difference "
+          "| B passes, strict / difference |")
+    print("|---|---|---|---|---|---|")
+    totals = {}
+    for name in sorted(a.keys() & b.keys()):
+        cut = [[runs[i:i + size] for i in range(0, len(runs) - size + 1, size)]
+               for runs in (a[name], b[name])]
+        if not cut[0]:
+            sys.exit(f"{name}: A has fewer than {size} runs")
+        _, _, ref, ref_se = stats(cut[0][0])
+        cells, passes = [], []
+        for who, own in (("A", cut[0][1:]), ("B", cut[1])):
+            text, strict, diff = [], 0, 0
+            for block in own:
+                runs, reached, mean, se = stats(block)
+                d_ref = abs(mean - ref) / ref_se
+                d_diff = abs(mean - ref) / math.hypot(ref_se, se)
+                all_reached = reached == runs
+                strict += all_reached and d_ref <= 1
+                diff += all_reached and d_diff <= 1
+                text.append(f"{mean:.2f} ({d_ref:.2f}, {d_diff:.2f}"
+                            f"{'' if all_reached else ', not all reached'})")
+            cells.append(", ".join(text) or "-")
+            passes.append(f"{strict} / {diff} of {len(own)}")
+            t = totals.setdefault(who, [0, 0, 0])
+            t[0] += strict
+            t[1] += diff
+            t[2] += len(own)
+        print(f"| {name} | {ref:.2f} ± {ref_se:.2f} | {cells[0]} | {cells[1]} "
+              f"| {passes[0]} | {passes[1]} |")
+    print()
+    for who, (strict, diff, n) in totals.items():
+        print(f"{who}: {strict} of {n} blocks pass strictly, {diff} of {n} by the difference's SE.")
+
+
+def number_flag(args, flag):
+    if flag not in args:
+        return None
+    i = args.index(flag)
+    try:
+        n = int(args[i + 1])
+    except (IndexError, ValueError):
+        sys.exit(f"{flag}: expected a number of runs")
+    if n < 2:
+        sys.exit(f"{flag}: at least 2 runs")
+    del args[i:i + 2]
+    return n
+
+
 def main():
     args = sys.argv[1:]
-    first = None
-    if "--first" in args:
-        i = args.index("--first")
-        try:
-            first = int(args[i + 1])
-        except (IndexError, ValueError):
-            sys.exit("--first: expected a number of runs")
-        if first < 2:
-            sys.exit("--first: at least 2 runs")
-        del args[i:i + 2]
+    first = number_flag(args, "--first")
+    size = number_flag(args, "--blocks")
     if len(args) != 2:
         sys.exit(__doc__)
     a, b = load(args[0]), load(args[1])
@@ -89,6 +144,9 @@ def main():
         print(f"First {first} runs of each:")
         print()
         table(a, b, first)
+    if size is not None:
+        print()
+        blocks(a, b, size)
 
 
 if __name__ == "__main__":
