@@ -4,16 +4,19 @@ scenarios and seed, e.g. `goal-search --config A.json --runs 500` and the same f
 scenario the success rate, the mean distance of the runs that reached the goal with its standard
 error, and the difference of the two means with the standard error of a difference of two
 independent means (the runs of two configs part after a few decisions, so they are compared as
-independent samples). With --first N, the same over each config's first N runs as well, which is
-how a 100-run study reads the same runs.
+independent samples), and a two-sample Kolmogorov-Smirnov test of the two sets of distances
+(the largest gap D between their empirical distribution functions, with its asymptotic p-value).
+With --first N, the same over each config's first N runs as well, which is how a 100-run study
+reads the same runs.
 
 With --blocks N, the test of issue 15 applied block by block: each config's runs are cut into
 consecutive blocks of N runs (in run order; the first block is what `--runs N` gives), A's first
 block is the reference, and every other block of A and every block of B is tested against it:
 every run reached the goal and the block's mean distance is within one standard error of the
 reference block's mean, read two ways: the reference's standard error (strict) and that of the
-difference of the two means (the block's and the reference's, in quadrature). A's own further blocks are the same method on other runs, so the share
-of them that pass is what the test gives a method whose runs differ but whose behaviour does not.
+difference of the two means (the block's and the reference's, in quadrature). A's own further
+blocks are the same method on other runs, so the share of them that pass is what the test gives
+a method whose runs differ but whose behaviour does not.
 
 Usage: scripts/equivalence.py A/runs.jsonl B/runs.jsonl [--first N] [--blocks N]
 """
@@ -54,14 +57,36 @@ def stats(runs):
     return len(runs), len(d), mean, math.sqrt(var / len(d))
 
 
+def ks_test(x, y):
+    """Two-sample Kolmogorov-Smirnov statistic D of two samples, and its asymptotic p-value
+    (Kolmogorov's series at (sqrt(n_e) + 0.12 + 0.11 / sqrt(n_e)) D, n_e = n m / (n + m))."""
+    x, y = sorted(x), sorted(y)
+    n, m = len(x), len(y)
+    i = j = 0
+    d = 0.0
+    while i < n and j < m:
+        v = min(x[i], y[j])
+        while i < n and x[i] == v:
+            i += 1
+        while j < m and y[j] == v:
+            j += 1
+        d = max(d, abs(i / n - j / m))
+    ne = n * m / (n + m)
+    lam = (math.sqrt(ne) + 0.12 + 0.11 / math.sqrt(ne)) * d
+    if lam < 0.2:
+        return d, 1.0
+    p = 2 * sum((-1) ** (k - 1) * math.exp(-2 * k * k * lam * lam) for k in range(1, 101))
+    return d, min(max(p, 0.0), 1.0)
+
+
 def ratio(x, y):
     return f"{x / y:.2f}" if y > 0 else "-"
 
 
 def table(a, b, first):
     print("| scenario | runs | A success, mean ± SE (m) | B success, mean ± SE (m) "
-          "| B − A ± SE (m) | in SE of the difference | in A's SE |")
-    print("|---|---|---|---|---|---|---|")
+          "| B − A ± SE (m) | in SE of the difference | in A's SE | KS D, p |")
+    print("|---|---|---|---|---|---|---|---|")
     for name in sorted(a.keys() & b.keys()):
         ra, rb = a[name], b[name]
         if first is not None:
@@ -69,9 +94,12 @@ def table(a, b, first):
         na, ka, ma, sa = stats(ra)
         nb, kb, mb, sb = stats(rb)
         diff, se = mb - ma, math.hypot(sa, sb)
+        da = [r["distance"] for r in ra if r["reached"]]
+        db = [r["distance"] for r in rb if r["reached"]]
+        ks = "%.3f, %.2f" % ks_test(da, db) if da and db else "-"
         print(f"| {name} | {na} / {nb} | {100 * ka / na:.0f} %, {ma:.2f} ± {sa:.2f} "
               f"| {100 * kb / nb:.0f} %, {mb:.2f} ± {sb:.2f} | {diff:+.2f} ± {se:.2f} "
-              f"| {ratio(abs(diff), se)} | {ratio(abs(diff), sa)} |")
+              f"| {ratio(abs(diff), se)} | {ratio(abs(diff), sa)} | {ks} |")
 
 
 def blocks(a, b, size):
