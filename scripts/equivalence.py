@@ -118,6 +118,9 @@ def blocks(a, b, size):
         if not cut[0]:
             sys.exit(f"{name}: A has fewer than {size} runs")
         _, _, ref, ref_se = stats(cut[0][0])
+        if not ref_se > 0:
+            sys.exit(f"{name}: the reference block's standard error is {ref_se} "
+                     "(fewer than 2 runs reached the goal, or all distances equal): no test")
         cells, passes = [], []
         for who, own in (("A", cut[0][1:]), ("B", cut[1])):
             text, strict, diff = [], 0, 0
