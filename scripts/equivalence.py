@@ -48,8 +48,12 @@ def load(path):
     return by_scenario
 
 
+def distances(runs):
+    return [r["distance"] for r in runs if r["reached"]]
+
+
 def stats(runs):
-    d = [r["distance"] for r in runs if r["reached"]]
+    d = distances(runs)
     if len(d) < 2:
         return len(runs), len(d), float("nan"), float("nan")
     mean = sum(d) / len(d)
@@ -94,9 +98,7 @@ def table(a, b, first):
         na, ka, ma, sa = stats(ra)
         nb, kb, mb, sb = stats(rb)
         diff, se = mb - ma, math.hypot(sa, sb)
-        da = [r["distance"] for r in ra if r["reached"]]
-        db = [r["distance"] for r in rb if r["reached"]]
-        ks = "%.3f, %.2f" % ks_test(da, db) if da and db else "-"
+        ks = "%.3f, %.2f" % ks_test(distances(ra), distances(rb)) if ka and kb else "-"
         print(f"| {name} | {na} / {nb} | {100 * ka / na:.0f} %, {ma:.2f} ± {sa:.2f} "
               f"| {100 * kb / nb:.0f} %, {mb:.2f} ± {sb:.2f} | {diff:+.2f} ± {se:.2f} "
               f"| {ratio(abs(diff), se)} | {ratio(abs(diff), sa)} | {ks} |")
