@@ -185,25 +185,32 @@ fn fast_configs_are_the_beyond_configs_with_fewer_larger_steps() {
     );
 }
 
-/// best-approx-asym.json's methods are best.json's two AR methods with the three approximations
-/// of the inference (asymptotic Beta derivatives, 16 quadrature nodes, constraint beams stopped at
-/// the constraint reach) and nothing else, on the same plans.
+/// best-approx-asym.json's methods are best.json's two AR methods, and beyond-approx-asym.json's
+/// beyond.json's three 200-epoch methods, with the three approximations of the inference
+/// (asymptotic Beta derivatives, 16 quadrature nodes, constraint beams stopped at the constraint
+/// reach) and nothing else, on the same plans.
 #[test]
-fn best_approx_asym_is_best_with_the_three_approximations() {
+fn approx_asym_exploration_configs_are_their_base_with_the_three_approximations() {
     let dir = repo().join("configs/exploration");
-    let (best, _, _) = load_explore(Some(&dir.join("best.json"))).unwrap();
-    let (approx, _, _) = load_explore(Some(&dir.join("best-approx-asym.json"))).unwrap();
-    assert_eq!(approx.methods.len(), 2);
-    for m in &approx.methods {
-        let base_name = m.name.strip_suffix(" approx asym").unwrap();
-        let b = best.methods.iter().find(|b| b.name == base_name).unwrap();
-        assert_base_with_approximations(&m.settings, &b.settings, true, &m.name);
+    for (base_file, approx_file, methods) in [
+        ("best.json", "best-approx-asym.json", 2),
+        ("beyond.json", "beyond-approx-asym.json", 3),
+    ] {
+        let (base, _, _) = load_explore(Some(&dir.join(base_file))).unwrap();
+        let (approx, _, _) = load_explore(Some(&dir.join(approx_file))).unwrap();
+        assert_eq!(approx.methods.len(), methods, "{approx_file}");
+        for m in &approx.methods {
+            let base_name = m.name.strip_suffix(" approx asym").unwrap();
+            let b = base.methods.iter().find(|b| b.name == base_name).unwrap();
+            assert_base_with_approximations(&m.settings, &b.settings, true, &m.name);
+        }
+        assert_eq!(approx.seed, base.seed, "{approx_file}");
+        assert_eq!(
+            serde_json::to_value(&approx.plans).unwrap(),
+            serde_json::to_value(&base.plans).unwrap(),
+            "{approx_file}"
+        );
     }
-    assert_eq!(approx.seed, best.seed);
-    assert_eq!(
-        serde_json::to_value(&approx.plans).unwrap(),
-        serde_json::to_value(&best.plans).unwrap()
-    );
 }
 
 /// best.json's AR methods are frontier.json's with the learning rate 0.25, one constraint
