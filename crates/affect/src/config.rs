@@ -60,6 +60,24 @@ pub struct ResponseConfig {
     /// CA at every decision.
     #[serde(default)]
     pub replan_after_fallback: bool,
+    /// Beyond the paper, exact: evaluate ConstraintAvoidance (CA) and the backtracking
+    /// StateReach mechanisms of A3 only when the response reads them (default `false`: every
+    /// proposed mechanism is evaluated, as in the paper). A1-A3 read CA only when a candidate
+    /// below `P_z_C_lim` meets the [constraint rule](crate::passes_constraints) or when they
+    /// fall back to it, and A3 reads the backtracking mechanisms only when it opens no new
+    /// branch, farthest first up to the one it takes ([`respond_a3_reading`](crate::respond_a3_reading)).
+    /// The information a state records for backtracking is decided the same way
+    /// ([`EvaluationCache::promise`](crate::EvaluationCache::promise)): a mechanism is evaluated
+    /// for it only when its value could change which side of `P_z_i_lim` the record falls.
+    ///
+    /// Each mechanism draws from its own random stream, so decisions, actions and runs are the
+    /// same as with `false` (tested). What differs: the decision records list only the
+    /// mechanisms evaluated, a state's recorded information is the largest of those (on the
+    /// same side of `P_z_i_lim` as the full one), on several threads a mechanism read late is
+    /// evaluated after the others instead of beside them, and with `svi.warm_start` a mechanism
+    /// starts cold after a decision that did not evaluate it.
+    #[serde(default)]
+    pub lazy_evaluation: bool,
 }
 
 /// The parameters of sighted backtracking ([`ResponseConfig::sighted_backtracking`]).
@@ -180,6 +198,7 @@ impl ResponseConfig {
             path_shortcut_radius: 0.0,
             sighted_backtracking: None,
             replan_after_fallback: false,
+            lazy_evaluation: false,
         }
     }
 

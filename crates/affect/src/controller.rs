@@ -9,10 +9,11 @@ use crate::proposal::{
 };
 use crate::record::{DecisionRecord, ImpasseRecord, MechanismRecord, Timings};
 use crate::response::{
-    Expected, Verdict, passes_constraints, respond_a1_by, respond_a2_by, respond_a3_by,
+    Expected, Verdict, passes_constraints, respond_a1_reading, respond_a2_reading,
+    respond_a3_reading,
 };
 use crate::tree::{NodeId, StateTree};
-use appraise_idiom::{IsoGaussian, name_stream, stream_rng};
+use appraise_idiom::{Appraisals, IsoGaussian, name_stream, stream_rng};
 use nalgebra::SVector;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -208,9 +209,24 @@ pub struct WarmGuide<const DS: usize> {
 #[derive(Debug)]
 pub struct EvaluationCache<const DS: usize, const DA: usize> {
     seed: u64,
+    /// The evaluations, in the order their mechanisms were first proposed (`seq`).
     entries: Vec<(ProposedMechanism<DS>, Evaluation<DS, DA>)>,
+    seqs: Vec<usize>,
     index: BTreeMap<String, usize>,
     warm: BTreeMap<String, WarmGuide<DS>>,
+    /// The proposals kept for evaluation on demand ([`ResponseConfig::lazy_evaluation`]), with
+    /// their `seq`.
+    deferred: Vec<(usize, ProposedMechanism<DS>)>,
+    next_seq: usize,
+}
+
+/// What a state promises for backtracking ([`EvaluationCache::promise`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Promise {
+    /// The largest expected information gain ([`EvaluationCache::max_information`]).
+    pub information: f64,
+    /// The obtainable information ([`EvaluationCache::obtainable_information`]).
+    pub obtainable: f64,
 }
 
 impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
@@ -219,9 +235,50 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
         Self {
             seed,
             entries: Vec::new(),
+            seqs: Vec::new(),
             index: BTreeMap::new(),
             warm: BTreeMap::new(),
+            deferred: Vec::new(),
+            next_seq: 0,
         }
+    }
+
+    /// Keep `p` to evaluate only when asked ([`evaluate_named`](Self::evaluate_named),
+    /// [`evaluate_deferred`](Self::evaluate_deferred)), unless a mechanism of its name was
+    /// evaluated or deferred already ([`evaluate`](Self::evaluate) keeps the first too).
+    pub fn defer(&mut self, p: ProposedMechanism<DS>) {
+        if !self.index.contains_key(p.name()) && !self.is_deferred(p.name()) {
+            self.deferred.push((self.next_seq, p));
+            self.next_seq += 1;
+        }
+    }
+
+    /// Whether a deferred proposal has this name.
+    pub fn is_deferred(&self, name: &str) -> bool {
+        self.deferred.iter().any(|(_, p)| p.name() == name)
+    }
+
+    /// Evaluate the deferred proposal `name`, if there is one, as [`evaluate`](Self::evaluate)
+    /// would have (its own random stream); returns the wall time.
+    pub fn evaluate_named(
+        &mut self,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+        name: &str,
+    ) -> Result<Duration, DecisionError> {
+        let (now, later): (Vec<_>, Vec<_>) = std::mem::take(&mut self.deferred)
+            .into_iter()
+            .partition(|(_, p)| p.name() == name);
+        self.deferred = later;
+        self.evaluate_numbered(evaluator, now)
+    }
+
+    /// Evaluate every deferred proposal (in parallel); returns the wall time.
+    pub fn evaluate_deferred(
+        &mut self,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+    ) -> Result<Duration, DecisionError> {
+        let now = std::mem::take(&mut self.deferred);
+        self.evaluate_numbered(evaluator, now)
     }
 
     /// The previous decision's fitted guides by mechanism name: a mechanism evaluated here with
@@ -258,13 +315,55 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
         evaluator: &dyn MechanismEvaluator<DS, DA>,
         proposals: Vec<ProposedMechanism<DS>>,
     ) -> Result<Duration, DecisionError> {
-        let start = Instant::now();
-        let mut todo: Vec<ProposedMechanism<DS>> = Vec::new();
+        self.evaluate_deferring(evaluator, proposals, |_| false)
+    }
+
+    /// [`evaluate`](Self::evaluate), but the new proposals for which `later` holds are
+    /// [deferred](Self::defer) instead (still numbered in proposal order, so that the
+    /// evaluations and records keep the order `evaluate` gives them).
+    pub fn evaluate_deferring(
+        &mut self,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+        proposals: Vec<ProposedMechanism<DS>>,
+        later: impl Fn(&ProposedMechanism<DS>) -> bool,
+    ) -> Result<Duration, DecisionError> {
+        let mut todo: Vec<(usize, ProposedMechanism<DS>)> = Vec::new();
         for p in proposals {
-            if !self.index.contains_key(p.name()) && !todo.iter().any(|q| q.name() == p.name()) {
-                todo.push(p);
+            if self.index.contains_key(p.name())
+                || todo.iter().any(|(_, q)| q.name() == p.name())
+                || (later(&p) && self.is_deferred(p.name()))
+            {
+                continue;
+            }
+            // A deferred proposal of this name was the first: it is the one evaluated.
+            let numbered = match self.deferred.iter().position(|(_, q)| q.name() == p.name()) {
+                Some(i) => self.deferred.remove(i),
+                None => {
+                    self.next_seq += 1;
+                    (self.next_seq - 1, p)
+                }
+            };
+            if later(&numbered.1) {
+                self.deferred.push(numbered);
+            } else {
+                todo.push(numbered);
             }
         }
+        self.evaluate_numbered(evaluator, todo)
+    }
+
+    /// Evaluate `todo` (new names, with their `seq`) in parallel and keep the evaluations in
+    /// `seq` order.
+    fn evaluate_numbered(
+        &mut self,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+        todo: Vec<(usize, ProposedMechanism<DS>)>,
+    ) -> Result<Duration, DecisionError> {
+        let start = Instant::now();
+        if todo.is_empty() {
+            return Ok(start.elapsed());
+        }
+        let (seqs, todo): (Vec<usize>, Vec<ProposedMechanism<DS>>) = todo.into_iter().unzip();
         for p in &todo {
             evaluator
                 .check(p.mechanism.as_ref())
@@ -297,10 +396,20 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
                 returned: e.mechanism.clone(),
             });
         }
-        for (p, e) in todo.into_iter().zip(results) {
-            self.index.insert(p.name().to_string(), self.entries.len());
-            self.entries.push((p, e));
-        }
+        let mut all: Vec<(usize, (ProposedMechanism<DS>, Evaluation<DS, DA>))> =
+            std::mem::take(&mut self.seqs)
+                .into_iter()
+                .zip(std::mem::take(&mut self.entries))
+                .chain(seqs.into_iter().zip(todo.into_iter().zip(results)))
+                .collect();
+        all.sort_by_key(|(seq, _)| *seq);
+        (self.seqs, self.entries) = all.into_iter().unzip();
+        self.index = self
+            .entries
+            .iter()
+            .enumerate()
+            .map(|(i, (p, _))| (p.name().to_string(), i))
+            .collect();
         Ok(start.elapsed())
     }
 
@@ -335,15 +444,94 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
         else {
             return 0.0;
         };
+        self.obtainable_where(config, |a| passes_constraints(config, a, &ca.expected))
+    }
+
+    /// The largest information gain of an evaluated E, EP or goal-directed SR* with progress
+    /// above `P_z_p_lim` that `passes` (0 when there is none).
+    fn obtainable_where(
+        &self,
+        config: &ResponseConfig,
+        passes: impl Fn(&Appraisals) -> bool,
+    ) -> f64 {
         self.entries
             .iter()
             .filter(|(p, e)| {
                 matches!(p.role, Role::Explore | Role::Goal)
                     && e.expected.progress > config.p_z_p_lim
-                    && passes_constraints(config, &e.expected, &ca.expected)
+                    && passes(&e.expected)
             })
             .map(|(_, e)| e.expected.information_gain)
             .fold(0.0, f64::max)
+    }
+
+    /// What the current state promises for backtracking: [`max_information`](Self::max_information)
+    /// and [`obtainable_information`](Self::obtainable_information).
+    ///
+    /// With deferred mechanisms: the backtracking targets read each value only against
+    /// `P_z_i_lim` (`information > P_z_i_lim`: [`StateTree::set_path_to_informative`];
+    /// `obtainable > P_z_i_lim`: [`StateTree::set_path_to_obtainable`] and the reappraised
+    /// target), and [`BacktrackingTarget::RandomLeaf`] reads neither, `Informative` only the
+    /// first. So a value from the evaluated mechanisms is returned when it falls on the side of
+    /// `P_z_i_lim` the full one does, or when `config`'s target does not read it; `None` when a
+    /// value read depends on a deferred mechanism ([`evaluate_deferred`](Self::evaluate_deferred)
+    /// settles it).
+    pub fn promise(&self, config: &ResponseConfig) -> Option<Promise> {
+        let lim = config.p_z_i_lim;
+        let information = self.max_information();
+        if self.deferred.is_empty() {
+            return Some(Promise {
+                information,
+                obtainable: self.obtainable_information(config),
+            });
+        }
+        let (reads_information, reads_obtainable) = match config.backtracking_target {
+            BacktrackingTarget::RandomLeaf => (false, false),
+            BacktrackingTarget::Informative => (true, false),
+            BacktrackingTarget::Obtainable
+            | BacktrackingTarget::Reappraised
+            | BacktrackingTarget::Frontier => (true, true),
+        };
+        // The deferred ones can only raise the maximum.
+        if reads_information && information <= lim {
+            return None;
+        }
+        let first_ca = |seq: &usize, p: &ProposedMechanism<DS>| {
+            (p.role == Role::ConstraintAvoidance).then_some(*seq)
+        };
+        let evaluated_ca = self
+            .seqs
+            .iter()
+            .zip(&self.entries)
+            .find_map(|(s, (p, _))| first_ca(s, p));
+        let deferred_ca = self.deferred.iter().find_map(|(s, p)| first_ca(s, p));
+        // The candidates at or above P_z_C_lim pass whatever CA is; at most every one passes.
+        let sure =
+            || self.obtainable_where(config, |a| a.accumulated_constraints >= config.p_z_c_lim);
+        let obtainable = match (evaluated_ca, deferred_ca) {
+            (Some(e), Some(d)) if d < e => None,
+            (Some(_), _) => Some(self.obtainable_information(config)),
+            (None, None) => Some(0.0),
+            (None, Some(_)) => {
+                let (sure, at_most) = (sure(), self.obtainable_where(config, |_| true));
+                if sure > lim {
+                    Some(sure)
+                } else if at_most <= lim {
+                    Some(at_most)
+                } else {
+                    None
+                }
+            }
+        };
+        let obtainable = match obtainable {
+            Some(v) => v,
+            None if !reads_obtainable => sure(),
+            None => return None,
+        };
+        Some(Promise {
+            information,
+            obtainable,
+        })
     }
 
     /// The proposal and evaluation of `name`.
@@ -565,15 +753,17 @@ impl<const DS: usize> AffectiveController<DS> {
 
             // Deliberate attention proposal.
             let t = Instant::now();
+            // Time spent evaluating deferred mechanisms inside another phase.
+            let mut waited = Duration::ZERO;
             if algorithm == Algorithm::A3 && self.tree.path().is_empty() {
-                self.new_backtracking_path(
+                waited += self.new_backtracking_path(
                     here,
                     &input.state,
                     step,
-                    &cache,
+                    &mut cache,
                     evaluator,
                     &mut path_rng,
-                );
+                )?;
             }
             if algorithm == Algorithm::A3 {
                 self.sight_along_path(&input.state.mean, evaluator);
@@ -600,35 +790,51 @@ impl<const DS: usize> AffectiveController<DS> {
                 },
             );
             let roles = RoleNames::of(algorithm, &proposals)?;
-            rec.timings.proposal_seconds += t.elapsed().as_secs_f64();
+            rec.timings.proposal_seconds += t.elapsed().saturating_sub(waited).as_secs_f64();
+            rec.timings.evaluation_wall_seconds += waited.as_secs_f64();
 
-            // Deliberate attention evaluation.
-            rec.timings.evaluation_wall_seconds +=
-                cache.evaluate(evaluator, proposals)?.as_secs_f64();
+            // Deliberate attention evaluation: under lazy evaluation CA and the backtracking
+            // SRs wait until the response reads them.
+            let lazy = self.config.lazy_evaluation;
+            rec.timings.evaluation_wall_seconds += cache
+                .evaluate_deferring(evaluator, proposals, |p| {
+                    lazy && matches!(p.role, Role::ConstraintAvoidance | Role::Backtrack(_))
+                })?
+                .as_secs_f64();
 
             // Affective response.
             let t = Instant::now();
-            let ex = cache.expected();
+            waited = Duration::ZERO;
             let goal_names: Vec<&str> = roles.goal.iter().map(String::as_str).collect();
             let explore_names: Vec<&str> = roles.explore.iter().map(String::as_str).collect();
+            let bt_names: Vec<String> = bt_states
+                .iter()
+                .map(|(n, _)| backtracking_name(*n))
+                .collect();
+            let mut read = |name: &str| -> Result<Appraisals, DecisionError> {
+                if cache.is_deferred(name) {
+                    waited += cache.evaluate_named(evaluator, name)?;
+                }
+                Ok(cache
+                    .get(name)
+                    .map(|(_, e)| e.expected)
+                    .unwrap_or_else(|| panic!("mechanism `{name}` was not evaluated")))
+            };
+            let config = &self.config;
             let response = match algorithm {
-                Algorithm::A1 => respond_a1_by(&self.config, &ex, &roles.ca, &goal_names),
-                Algorithm::A2 => respond_a2_by(
-                    &self.config,
-                    &ex,
+                Algorithm::A1 => respond_a1_reading(config, &mut read, &roles.ca, &goal_names),
+                Algorithm::A2 => respond_a2_reading(
+                    config,
+                    &mut read,
                     &roles.ca,
                     &explore_names,
                     goal.and(goal_names.first().copied()),
                 ),
                 Algorithm::A3 => {
-                    let names: Vec<String> = bt_states
-                        .iter()
-                        .map(|(n, _)| backtracking_name(*n))
-                        .collect();
-                    respond_a3_by(&self.config, &ex, &roles.ca, &explore_names, &names)
+                    respond_a3_reading(config, &mut read, &roles.ca, &explore_names, &bt_names)
                 }
                 Algorithm::Aks => unreachable!("the affective controller never runs AKS"),
-            };
+            }?;
             rec.impasses.extend(
                 response
                     .impasses
@@ -640,7 +846,9 @@ impl<const DS: usize> AffectiveController<DS> {
                 Verdict::Reflect(next) => {
                     // A2 -> A3 sets the backtracking path: the path is always empty here (the
                     // visit at the start of the decision cleared it), so A3's proposal sets it.
-                    rec.timings.response_seconds += t.elapsed().as_secs_f64();
+                    rec.timings.response_seconds +=
+                        t.elapsed().saturating_sub(waited).as_secs_f64();
+                    rec.timings.evaluation_wall_seconds += waited.as_secs_f64();
                     algorithm = next;
                     continue;
                 }
@@ -677,14 +885,14 @@ impl<const DS: usize> AffectiveController<DS> {
                         }
                     };
                     if used_up {
-                        self.new_backtracking_path(
+                        waited += self.new_backtracking_path(
                             here,
                             &input.state,
                             step,
-                            &cache,
+                            &mut cache,
                             evaluator,
                             &mut path_rng,
-                        );
+                        )?;
                     }
                     (mechanism, false)
                 }
@@ -699,9 +907,11 @@ impl<const DS: usize> AffectiveController<DS> {
                 .expect("the chosen mechanism was evaluated");
             let next = role.next_algorithm(algorithm);
             self.next = Some(next);
-            rec.timings.response_seconds += t.elapsed().as_secs_f64();
+            rec.timings.response_seconds += t.elapsed().saturating_sub(waited).as_secs_f64();
+            rec.timings.evaluation_wall_seconds += waited.as_secs_f64();
             if let Some(n) = here {
-                self.record_promise(n, &cache);
+                rec.timings.evaluation_wall_seconds +=
+                    self.record_promise(n, &mut cache, evaluator)?.as_secs_f64();
             }
             self.warm = cache.warm_guides();
             let path = self.tree.path().to_vec();
@@ -711,30 +921,51 @@ impl<const DS: usize> AffectiveController<DS> {
 }
 
 impl<const DS: usize> AffectiveController<DS> {
-    /// Record at node `n` the information offered there, all of it and the obtainable part.
-    fn record_promise<const DA: usize>(&mut self, n: NodeId, cache: &EvaluationCache<DS, DA>) {
-        let obtainable = cache.obtainable_information(&self.config);
+    /// Record at node `n` the information offered there, all of it and the obtainable part
+    /// ([`EvaluationCache::promise`], evaluating the deferred mechanisms when it depends on
+    /// them); returns the time waited for them.
+    fn record_promise<const DA: usize>(
+        &mut self,
+        n: NodeId,
+        cache: &mut EvaluationCache<DS, DA>,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+    ) -> Result<Duration, DecisionError> {
+        let mut waited = Duration::ZERO;
+        let promise = match cache.promise(&self.config) {
+            Some(p) => p,
+            None => {
+                waited = cache.evaluate_deferred(evaluator)?;
+                // Nothing is deferred now, so the promise is known.
+                cache.promise(&self.config).unwrap_or(Promise {
+                    information: cache.max_information(),
+                    obtainable: cache.obtainable_information(&self.config),
+                })
+            }
+        };
         self.tree
-            .set_information(n, cache.max_information(), obtainable);
+            .set_information(n, promise.information, promise.obtainable);
+        Ok(waited)
     }
 
-    /// `set_path_to_backtrack()` under [`ResponseConfig::backtracking_target`].
+    /// `set_path_to_backtrack()` under [`ResponseConfig::backtracking_target`]; returns the time
+    /// waited for deferred mechanisms ([`record_promise`](Self::record_promise)).
     #[allow(clippy::too_many_arguments)]
     fn new_backtracking_path<const DA: usize>(
         &mut self,
         here: Option<NodeId>,
         current: &IsoGaussian<DS>,
         step: usize,
-        cache: &EvaluationCache<DS, DA>,
+        cache: &mut EvaluationCache<DS, DA>,
         evaluator: &dyn MechanismEvaluator<DS, DA>,
         rng: &mut appraise_idiom::DecisionRng,
-    ) {
+    ) -> Result<Duration, DecisionError> {
         let target = self.config.backtracking_target;
+        let mut waited = Duration::ZERO;
         if target != BacktrackingTarget::RandomLeaf
             && let Some(n) = here
         {
             // What the robot sees here now replaces the promise recorded for this state.
-            self.record_promise(n, cache);
+            waited = self.record_promise(n, cache, evaluator)?;
         }
         let lim = self.config.p_z_i_lim;
         let found = match target {
@@ -760,6 +991,7 @@ impl<const DS: usize> AffectiveController<DS> {
             self.tree.set_path_to_backtrack(rng);
         }
         self.tree.shortcut_path(self.config.path_shortcut_radius);
+        Ok(waited)
     }
 
     /// The path of [`BacktrackingTarget::Reappraised`]; whether one was found.

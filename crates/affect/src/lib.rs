@@ -131,7 +131,7 @@ pub use config::{
 };
 pub use controller::{
     AffectiveController, AksController, Controller, ControllerSpec, Decision, DecisionError,
-    DecisionInput, EvaluationCache, WarmGuide,
+    DecisionInput, EvaluationCache, Promise, WarmGuide,
 };
 pub use evaluator::{
     Evaluation, MechanismEvaluator, REAPPRAISAL_CONTEXTS, Script, ScriptedEvaluator, SviEvaluator,
@@ -143,7 +143,8 @@ pub use proposal::{
 pub use record::{DecisionRecord, ImpasseRecord, MechanismRecord, Timings};
 pub use response::{
     Expected, Impasse, Response, Verdict, passes_constraints, respond_a1, respond_a1_by,
-    respond_a2, respond_a2_by, respond_a3, respond_a3_by,
+    respond_a1_reading, respond_a2, respond_a2_by, respond_a2_reading, respond_a3, respond_a3_by,
+    respond_a3_reading,
 };
 pub use tree::{Branch, BranchId, NodeId, StateTree, TreeNode};
 

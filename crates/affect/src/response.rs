@@ -6,6 +6,7 @@ use crate::proposal::{Algorithm, CA, E, EP, SR, SRE, SRP};
 use appraise_idiom::Appraisals;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::convert::Infallible;
 
 /// An impasse detected by an affective response.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -99,6 +100,11 @@ fn get<'a>(ex: &'a Expected, name: &str) -> &'a Appraisals {
         .unwrap_or_else(|| panic!("mechanism `{name}` was not evaluated"))
 }
 
+/// Read `ex` as a response reads appraisals on demand (it holds every mechanism read).
+fn reading(ex: &Expected) -> impl FnMut(&str) -> Result<Appraisals, Infallible> + '_ {
+    |name| Ok(*get(ex, name))
+}
+
 /// The constraint rule of Algorithms A1-A3: accept a mechanism when
 /// `P(z_Ac = 1) ≥ P_z_C_lim` or `P(z_Ac = 1) ≥ P(z_Ac^{CA} = 1)`.
 pub fn passes_constraints(
@@ -110,14 +116,66 @@ pub fn passes_constraints(
         || candidate.accumulated_constraints >= ca.accumulated_constraints
 }
 
-/// `names` ordered by `key` descending; ties keep the given order (the proposal order).
-fn by_descending<'n>(
-    ex: &Expected,
+/// CA's appraisals, read at most once and only when asked for.
+struct LazyCa<'n> {
+    name: &'n str,
+    read: Option<Appraisals>,
+}
+
+impl<'n> LazyCa<'n> {
+    fn new(name: &'n str) -> Self {
+        Self { name, read: None }
+    }
+
+    /// [`passes_constraints`], reading CA only when `candidate` is below `P_z_C_lim`.
+    fn passes<E>(
+        &mut self,
+        config: &ResponseConfig,
+        candidate: &Appraisals,
+        read: &mut impl FnMut(&str) -> Result<Appraisals, E>,
+    ) -> Result<bool, E> {
+        if candidate.accumulated_constraints >= config.p_z_c_lim {
+            return Ok(true);
+        }
+        let ca = self.get(read)?;
+        Ok(passes_constraints(config, candidate, &ca))
+    }
+
+    fn get<E>(
+        &mut self,
+        read: &mut impl FnMut(&str) -> Result<Appraisals, E>,
+    ) -> Result<Appraisals, E> {
+        match self.read {
+            Some(ca) => Ok(ca),
+            None => Ok(*self.read.insert(read(self.name)?)),
+        }
+    }
+
+    /// Fall back to CA, reading it (its action is the one taken).
+    fn fallback<E>(
+        &mut self,
+        read: &mut impl FnMut(&str) -> Result<Appraisals, E>,
+    ) -> Result<Response, E> {
+        self.get(read)?;
+        Ok(Response::fallback_to(self.name))
+    }
+}
+
+/// `names` with their appraisals, read in the given order.
+fn read_all<'n, E>(
     names: &[&'n str],
+    read: &mut impl FnMut(&str) -> Result<Appraisals, E>,
+) -> Result<Vec<(&'n str, Appraisals)>, E> {
+    names.iter().map(|&n| Ok((n, read(n)?))).collect()
+}
+
+/// `v` ordered by `key` descending; ties keep the given order (the proposal order).
+fn by_descending<'n>(
+    v: &[(&'n str, Appraisals)],
     key: impl Fn(&Appraisals) -> f64,
-) -> Vec<&'n str> {
-    let mut v = names.to_vec();
-    v.sort_by(|a, b| key(get(ex, b)).total_cmp(&key(get(ex, a))));
+) -> Vec<(&'n str, Appraisals)> {
+    let mut v = v.to_vec();
+    v.sort_by(|a, b| key(&b.1).total_cmp(&key(&a.1)));
     v
 }
 
@@ -138,23 +196,35 @@ pub fn respond_a1(config: &ResponseConfig, ex: &Expected) -> Response {
 /// `ca` the constraint-avoidance mechanism, `goal` the goal-seeking ones in proposal order, the
 /// first being the reference SR of the desirability rule.
 pub fn respond_a1_by(config: &ResponseConfig, ex: &Expected, ca: &str, goal: &[&str]) -> Response {
-    let dams = goal;
-    if !dams.iter().any(|n| get(ex, n).progress > config.p_z_p_lim) {
-        return Response {
+    let Ok(r) = respond_a1_reading(config, &mut reading(ex), ca, goal);
+    r
+}
+
+/// [`respond_a1_by`] reading each mechanism's appraisals from `read` when it needs them: every
+/// goal mechanism, and CA only when a candidate below `P_z_C_lim` is tested or the response
+/// falls back to it (so the mechanism it names has always been read) ([`ResponseConfig::lazy_evaluation`]). The same response as
+/// [`respond_a1_by`] over the same appraisals; `read`'s first error is returned.
+pub fn respond_a1_reading<E>(
+    config: &ResponseConfig,
+    read: &mut impl FnMut(&str) -> Result<Appraisals, E>,
+    ca: &str,
+    goal: &[&str],
+) -> Result<Response, E> {
+    let dams = read_all(goal, read)?;
+    if !dams.iter().any(|(_, a)| a.progress > config.p_z_p_lim) {
+        return Ok(Response {
             verdict: Verdict::Reflect(Algorithm::A2),
             impasses: vec![Impasse::NoChange],
-        };
+        });
     }
-    let ca_name = ca;
-    let ca = get(ex, ca_name);
-    let sr_desirability = get(ex, dams[0]).desirability;
-    for name in by_descending(ex, dams, |a| a.desirability) {
-        let a = get(ex, name);
-        if a.desirability >= sr_desirability && passes_constraints(config, a, ca) {
-            return Response::take(name);
+    let mut lazy_ca = LazyCa::new(ca);
+    let sr_desirability = dams[0].1.desirability;
+    for (name, a) in by_descending(&dams, |a| a.desirability) {
+        if a.desirability >= sr_desirability && lazy_ca.passes(config, &a, read)? {
+            return Ok(Response::take(name));
         }
     }
-    Response::fallback_to(ca_name)
+    lazy_ca.fallback(read)
 }
 
 /// Algorithm A2 (explore) over the evaluations of CA, E, EP (and SR when `goal_known`).
@@ -179,44 +249,55 @@ pub fn respond_a2_by(
     explore: &[&str],
     sr: Option<&str>,
 ) -> Response {
-    let order = by_descending(ex, explore, |a| a.information_gain);
-    let best = get(ex, order[0]);
+    let Ok(r) = respond_a2_reading(config, &mut reading(ex), ca, explore, sr);
+    r
+}
+
+/// [`respond_a2_by`] reading from `read` when it needs them: every explorer, SR after the
+/// impasse tests, CA as in [`respond_a1_reading`].
+pub fn respond_a2_reading<E>(
+    config: &ResponseConfig,
+    read: &mut impl FnMut(&str) -> Result<Appraisals, E>,
+    ca: &str,
+    explore: &[&str],
+    sr: Option<&str>,
+) -> Result<Response, E> {
+    let explorers = read_all(explore, read)?;
+    let order = by_descending(&explorers, |a| a.information_gain);
+    let best = order[0].1;
     let mut impasses = Vec::new();
-    if !explore
-        .iter()
-        .any(|n| get(ex, n).progress > config.p_z_p_lim)
-    {
+    if !explorers.iter().any(|(_, a)| a.progress > config.p_z_p_lim) {
         impasses.push(Impasse::NoChange);
     }
     if best.information_gain <= config.p_z_i_lim {
         impasses.push(Impasse::NoInformation);
     }
     if !impasses.is_empty() {
-        return Response {
+        return Ok(Response {
             verdict: Verdict::Reflect(Algorithm::A3),
             impasses,
-        };
+        });
     }
-    let ca_name = ca;
-    let ca = get(ex, ca_name);
-    let sr_name = sr;
-    let sr = sr_name.map(|n| get(ex, n));
-    for name in order {
-        let cand = get(ex, name);
-        let chosen = match (sr_name, sr) {
-            (Some(sr_name), Some(sr))
+    let sr = match sr {
+        Some(n) => Some((n, read(n)?)),
+        None => None,
+    };
+    let mut lazy_ca = LazyCa::new(ca);
+    for (name, cand) in order {
+        let chosen = match sr {
+            Some((sr_name, sr))
                 if sr.information_gain >= cand.information_gain * (1.0 - config.p_z_i_delta)
                     && sr.progress > config.p_z_p_lim =>
             {
-                sr_name
+                (sr_name, sr)
             }
-            _ => name,
+            _ => (name, cand),
         };
-        if passes_constraints(config, get(ex, chosen), ca) {
-            return Response::take(chosen);
+        if lazy_ca.passes(config, &chosen.1, read)? {
+            return Ok(Response::take(chosen.0));
         }
     }
-    Response::fallback_to(ca_name)
+    lazy_ca.fallback(read)
 }
 
 /// Algorithm A3 (backtracking) over the evaluations of CA, E, EP and SR towards the next path
@@ -240,31 +321,47 @@ pub fn respond_a3_by(
     explore: &[&str],
     backtracking: &[String],
 ) -> Response {
-    let best_name = by_descending(ex, explore, |a| a.information_gain)[0];
-    let best = get(ex, best_name);
-    let ca_name = ca;
-    let ca = get(ex, ca_name);
+    let Ok(r) = respond_a3_reading(config, &mut reading(ex), ca, explore, backtracking);
+    r
+}
+
+/// [`respond_a3_by`] reading from `read` when it needs them: every explorer; the backtracking
+/// SRs only when no new branch is opened, farthest first, up to the one taken; CA as in
+/// [`respond_a1_reading`].
+pub fn respond_a3_reading<E>(
+    config: &ResponseConfig,
+    read: &mut impl FnMut(&str) -> Result<Appraisals, E>,
+    ca: &str,
+    explore: &[&str],
+    backtracking: &[String],
+) -> Result<Response, E> {
+    let explorers = read_all(explore, read)?;
+    let (best_name, best) = by_descending(&explorers, |a| a.information_gain)[0];
+    let mut lazy_ca = LazyCa::new(ca);
     if best.information_gain > config.p_z_i_lim && best.progress > config.p_z_p_lim {
-        let ok = passes_constraints(config, best, ca);
-        return Response {
+        let ok = lazy_ca.passes(config, &best, read)?;
+        if !ok {
+            lazy_ca.get(read)?;
+        }
+        return Ok(Response {
             verdict: Verdict::NewBranch {
-                mechanism: if ok { best_name } else { ca_name }.to_string(),
+                mechanism: if ok { best_name } else { ca }.to_string(),
                 fallback: !ok,
             },
             impasses: Vec::new(),
-        };
+        });
     }
     for (index, name) in backtracking.iter().enumerate().rev() {
-        let a = get(ex, name);
-        if a.desirability > config.p_min_backtracking && passes_constraints(config, a, ca) {
-            return Response {
+        let a = read(name)?;
+        if a.desirability > config.p_min_backtracking && lazy_ca.passes(config, &a, read)? {
+            return Ok(Response {
                 verdict: Verdict::Backtrack {
                     index,
                     mechanism: name.clone(),
                 },
                 impasses: Vec::new(),
-            };
+            });
         }
     }
-    Response::fallback_to(ca_name)
+    lazy_ca.fallback(read)
 }

@@ -1,5 +1,6 @@
 //! Integration tests of the navigation application.
 
+use appraise_affect::Algorithm;
 use appraise_gridworld::{
     FREE, GridSpec, OCCUPIED, OccupancyGrid, RasterOptions, UNKNOWN, World, load_floor_plan,
 };
@@ -405,4 +406,63 @@ fn unobservable_within_is_read_and_checked() {
         let e = b.validate().unwrap_err().to_string();
         assert!(e.contains("frontier.unobservable_within"), "{e}");
     }
+}
+
+/// `controller.affective_responses.lazy_evaluation` changes what is evaluated, not what is
+/// done: the same episode, exploring (informative backtracking, in a room small enough to run
+/// out of information) and goal seeking (the paper's random-leaf backtracking); every lazy
+/// evaluation is the eager one of that name; and fewer are made.
+#[test]
+fn an_episode_is_the_same_with_and_without_lazy_evaluation() {
+    use appraise_affect::{BacktrackingTarget, ControllerSpec};
+    let mut reflected_to_a3 = false;
+    let targets = [
+        (None, (4, 3), BacktrackingTarget::Informative),
+        (Some([5.0, 3.0]), (6, 4), BacktrackingTarget::RandomLeaf),
+    ];
+    for (goal, size, target) in targets {
+        let run = |lazy: bool| {
+            let mut settings = NavSettings::paper_goal_seeking();
+            settings.t_max = 14;
+            // Explore on after the room is seen, into A2's no-information impasse.
+            settings.explore_done_fraction = 1.0;
+            if let ControllerSpec::AffectiveResponses(c) = &mut settings.controller {
+                c.backtracking_target = target;
+                c.lazy_evaluation = lazy;
+            }
+            let mut world = World::new(
+                room(size.0, size.1),
+                settings.world_config(),
+                [1.0, 1.0],
+                goal,
+                1,
+            )
+            .unwrap();
+            let mut controller = settings.controller.build::<2, 2>().unwrap();
+            let mut decisions = Vec::new();
+            let mut evaluations = Vec::new();
+            run_episode(&mut world, &settings, controller.as_mut(), 5, |r| {
+                let d = &r.decision.record;
+                decisions.push((d.chosen.clone(), d.algorithms.clone(), r.decision.action));
+                for e in &r.decision.evaluations {
+                    evaluations.push((e.mechanism.clone(), e.expected, e.guide.clone()));
+                }
+            });
+            (world.trajectory().to_vec(), decisions, evaluations)
+        };
+        let (eager, lazy) = (run(false), run(true));
+        assert_eq!(eager.0, lazy.0, "goal {goal:?}: the same path");
+        assert_eq!(eager.1, lazy.1, "goal {goal:?}: the same decisions");
+        for e in &lazy.2 {
+            assert!(eager.2.contains(e), "goal {goal:?}: {} as eagerly", e.0);
+        }
+        assert!(
+            lazy.2.len() < eager.2.len(),
+            "goal {goal:?}: {} lazy evaluations, {} eager",
+            lazy.2.len(),
+            eager.2.len()
+        );
+        reflected_to_a3 |= eager.1.iter().any(|(_, a, _)| a.contains(&Algorithm::A3));
+    }
+    assert!(reflected_to_a3, "the episodes reach A3");
 }
