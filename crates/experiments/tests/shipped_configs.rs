@@ -87,7 +87,8 @@ fn every_exploration_config_loads_and_lists_its_plans() {
 
 /// `approx` is `base` with the approximations of the inference: the Beta guide's derivatives
 /// over 16 quadrature nodes (and from the asymptotic expansion from shape 3 on when
-/// `asymptotic`), constraint beams stopped at the constraint reach, and nothing else.
+/// `asymptotic`), constraint beams stopped at the constraint reach, and nothing else, except
+/// that the `asymptotic` ones also evaluate lazily (`lazy_evaluation`, exact: the same runs).
 fn assert_base_with_approximations(
     approx: &NavSettings,
     base: &NavSettings,
@@ -95,6 +96,13 @@ fn assert_base_with_approximations(
     name: &str,
 ) {
     let mut a = approx.clone();
+    match &mut a.controller {
+        appraise_affect::ControllerSpec::AffectiveResponses(c) => {
+            assert_eq!(c.lazy_evaluation, asymptotic, "{name}: lazy_evaluation");
+            c.lazy_evaluation = false;
+        }
+        other => panic!("{name}: {other:?}"),
+    }
     assert_eq!(
         a.svi.guide,
         appraise_svi::GuideFamily::Beta {

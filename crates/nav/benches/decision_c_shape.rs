@@ -13,7 +13,9 @@
 //! `configs/goal_seeking/beyond-approx.json`'s approximations (`svi.guide.quadrature_nodes` 16,
 //! `lidar.truncate_constraint_beams`) at 30 and 200 epochs, and the `*_approx_asym` cases
 //! `configs/goal_seeking/beyond-approx-asym.json`'s third (`svi.guide.asymptotic_derivatives` from
-//! `svi.guide.asymptotic_min_shape` 3 on).
+//! `svi.guide.asymptotic_min_shape` 3 on); the `*_approx_asym_lazy` cases that config in full,
+//! with its lazy evaluation (`controller.affective_responses.lazy_evaluation`: CA evaluated only
+//! when the response reads it). The two-impasse decision is timed lazily too.
 
 use appraise_affect::{
     AffectiveController, Controller, DecisionInput, ResponseConfig, SviEvaluator,
@@ -113,12 +115,17 @@ fn bench(c: &mut Criterion) {
             asymptotic_derivatives: true,
             asymptotic_min_shape: 3.0,
         };
-        for (case, s) in [
-            ("plain", plain),
-            ("skip_free", skip_free),
-            ("approx", approx),
-            ("approx_asym", approx_asym),
+        for (case, s, lazy) in [
+            ("plain", plain, false),
+            ("skip_free", skip_free, false),
+            ("approx", approx, false),
+            ("approx_asym", approx_asym.clone(), false),
+            ("approx_asym_lazy", approx_asym, true),
         ] {
+            let responses = ResponseConfig {
+                lazy_evaluation: lazy,
+                ..ResponseConfig::paper()
+            };
             let name = format!("decision_c_shape/first_decision_A1{label}_{case}");
             c.bench_function(&name, |b| {
                 b.iter(|| {
@@ -131,8 +138,7 @@ fn bench(c: &mut Criterion) {
                         past_states: &[],
                     };
                     let evaluator = SviEvaluator::new(&decision, s.svi.clone()).unwrap();
-                    let mut controller =
-                        AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
+                    let mut controller = AffectiveController::<2>::new(responses.clone()).unwrap();
                     let input = DecisionInput { seed, ..input };
                     pool.install(|| black_box(controller.decide(&input, &evaluator).action))
                 })
@@ -180,25 +186,45 @@ fn bench(c: &mut Criterion) {
     // time that decision again and again from a clone of the controller and world.
     let mut world = World::new(grid, settings.world_config(), start, Some(goal), 1).unwrap();
     let mut controller = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
+    // The same run with lazy evaluation, in step (the same decisions).
+    let mut lazy_controller = AffectiveController::<2>::new(ResponseConfig {
+        lazy_evaluation: true,
+        ..ResponseConfig::paper()
+    })
+    .unwrap();
     let mut snapshot = None;
     let mut history: Vec<[f64; 2]> = Vec::new();
     for step in 0..60u64 {
         let before = (controller.clone(), world.clone(), history.clone());
+        let lazy_before = lazy_controller.clone();
         let d = pool
             .install(|| appraise_nav::decide(&world, &settings, &mut controller, &history, step));
+        let lazy_d = pool.install(|| {
+            appraise_nav::decide(&world, &settings, &mut lazy_controller, &history, step)
+        });
+        assert_eq!(d.action, lazy_d.action, "lazy evaluation decides the same");
         if d.record.algorithms.len() == 3 {
-            snapshot = Some((before, step));
+            snapshot = Some((before, lazy_before, step));
             break;
         }
         history.push(world.position());
         world.step([d.action.x, d.action.y]);
     }
-    if let Some(((ctrl, w, hist), step)) = snapshot {
+    if let Some(((eager, w, hist), lazy, step)) = snapshot {
         let mut plain = settings.clone();
         plain.lidar.skip_free_space = false;
-        for (name, settings) in [
-            ("decision_c_shape/two_impasses_A1_A2_A3", &settings),
-            ("decision_c_shape/two_impasses_A1_A2_A3_plain", &plain),
+        for (name, settings, ctrl) in [
+            ("decision_c_shape/two_impasses_A1_A2_A3", &settings, &eager),
+            (
+                "decision_c_shape/two_impasses_A1_A2_A3_plain",
+                &plain,
+                &eager,
+            ),
+            (
+                "decision_c_shape/two_impasses_A1_A2_A3_lazy",
+                &settings,
+                &lazy,
+            ),
         ] {
             c.bench_function(name, |b| {
                 b.iter(|| {

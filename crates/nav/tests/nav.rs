@@ -410,8 +410,9 @@ fn unobservable_within_is_read_and_checked() {
 
 /// `controller.affective_responses.lazy_evaluation` changes what is evaluated, not what is
 /// done: the same episode, exploring (informative backtracking, in a room small enough to run
-/// out of information) and goal seeking (the paper's random-leaf backtracking); every lazy
-/// evaluation is the eager one of that name; and fewer are made.
+/// out of information) and goal seeking (the paper's random-leaf backtracking), eager on one
+/// thread and lazy on two; every lazy evaluation is the eager one of that name; and fewer are
+/// made.
 #[test]
 fn an_episode_is_the_same_with_and_without_lazy_evaluation() {
     use appraise_affect::{BacktrackingTarget, ControllerSpec};
@@ -450,7 +451,15 @@ fn an_episode_is_the_same_with_and_without_lazy_evaluation() {
             });
             (world.trajectory().to_vec(), decisions, evaluations)
         };
-        let (eager, lazy) = (run(false), run(true));
+        // Eager on one thread, lazy on two: the thread count changes nothing either.
+        let on = |threads: usize, lazy: bool| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| run(lazy))
+        };
+        let (eager, lazy) = (on(1, false), on(2, true));
         assert_eq!(eager.0, lazy.0, "goal {goal:?}: the same path");
         assert_eq!(eager.1, lazy.1, "goal {goal:?}: the same decisions");
         for e in &lazy.2 {
