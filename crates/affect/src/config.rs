@@ -62,13 +62,15 @@ pub struct ResponseConfig {
     pub replan_after_fallback: bool,
     /// Beyond the paper, exact: evaluate ConstraintAvoidance (CA) and the backtracking
     /// StateReach mechanisms of A3 only when the response reads them (default `false`: every
-    /// proposed mechanism is evaluated, as in the paper). A1-A3 read CA only when a candidate
-    /// below `P_z_C_lim` meets the [constraint rule](crate::passes_constraints) or when they
-    /// fall back to it, and A3 reads the backtracking mechanisms only when it opens no new
-    /// branch, farthest first up to the one it takes ([`respond_a3_reading`](crate::respond_a3_reading)).
-    /// The information a state records for backtracking is decided the same way
+    /// proposed mechanism is evaluated, as in the paper). A1-A3 read CA only when they test a
+    /// candidate below `P_z_C_lim` against the [constraint rule](crate::passes_constraints) or
+    /// fall back to CA, and A3 reads the backtracking mechanisms only when it opens no new
+    /// branch, farthest first up to the one it takes
+    /// ([`respond_a3_reading`](crate::respond_a3_reading)). The information a state records for
+    /// backtracking is decided the same way
     /// ([`EvaluationCache::promise`](crate::EvaluationCache::promise)): a mechanism is evaluated
-    /// for it only when its value could change which side of `P_z_i_lim` the record falls.
+    /// for it only when its value could move a value the backtracking target reads across
+    /// `P_z_i_lim`.
     ///
     /// Each mechanism draws from its own random stream, so decisions, actions and runs are the
     /// same as with `false` (tested). What differs: the decision records list only the

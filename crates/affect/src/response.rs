@@ -200,10 +200,11 @@ pub fn respond_a1_by(config: &ResponseConfig, ex: &Expected, ca: &str, goal: &[&
     r
 }
 
-/// [`respond_a1_by`] reading each mechanism's appraisals from `read` when it needs them: every
-/// goal mechanism, and CA only when a candidate below `P_z_C_lim` is tested or the response
-/// falls back to it (so the mechanism it names has always been read) ([`ResponseConfig::lazy_evaluation`]). The same response as
-/// [`respond_a1_by`] over the same appraisals; `read`'s first error is returned.
+/// [`respond_a1_by`] reading each mechanism's appraisals from `read` when it needs them
+/// ([`ResponseConfig::lazy_evaluation`]): every goal mechanism, and CA only when a candidate
+/// below `P_z_C_lim` is tested or the response falls back to it, so the mechanism it names has
+/// always been read. The same response as [`respond_a1_by`] over the same appraisals; `read`'s
+/// first error is returned.
 pub fn respond_a1_reading<E>(
     config: &ResponseConfig,
     read: &mut impl FnMut(&str) -> Result<Appraisals, E>,
