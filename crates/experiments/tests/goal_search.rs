@@ -357,3 +357,33 @@ fn set_overrides_a_field_and_a_different_override_refuses_to_resume() {
         "{err}"
     );
 }
+
+/// `lazy_evaluation` (on in `paper-lazy.json` and the approximate configs) leaves the runs the
+/// same, end to end: the paper's parameters in the V_shape trap, long enough for impasses.
+#[test]
+fn lazy_evaluation_gives_the_same_runs() {
+    let dir = tmp("lazy");
+    let cfg = tiny_config(&dir, 3, 30);
+    let (eager, lazy) = (dir.join("eager"), dir.join("lazy"));
+    let o = run(&cfg, &eager, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let flag = "settings.controller.affective_responses.lazy_evaluation=true";
+    let o = run(&cfg, &lazy, &["--set", flag]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let key = |v: &serde_json::Value| (v["run"].as_u64().unwrap(), strip_times(v.clone()));
+    let mut a: Vec<_> = lines(&eager.join("runs.jsonl")).iter().map(key).collect();
+    let mut b: Vec<_> = lines(&lazy.join("runs.jsonl")).iter().map(key).collect();
+    a.sort_by_key(|x| x.0);
+    b.sort_by_key(|x| x.0);
+    assert_eq!(a.len(), 3);
+    assert_eq!(a, b);
+    // The runs left the goal-seeking algorithm, so more than A1 was decided lazily.
+    assert!(
+        a.iter().any(|(_, r)| r["mechanisms"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|m| m != "SR" && m != "SRP" && m != "SRE")),
+        "{a:?}"
+    );
+}

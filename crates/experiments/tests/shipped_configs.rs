@@ -144,6 +144,25 @@ fn the_approx_configs_are_their_bases_with_the_two_approximations() {
     }
 }
 
+/// paper-lazy.json is paper.json with lazy evaluation and nothing else (the same runs:
+/// `lazy_evaluation_gives_the_same_runs` in goal_search.rs).
+#[test]
+fn the_lazy_paper_config_is_the_paper_config_evaluating_lazily() {
+    let dir = repo().join("configs/goal_seeking");
+    let (paper, _) = load_goal_search(Some(&dir.join("paper.json"))).unwrap();
+    let (mut lazy, _) = load_goal_search(Some(&dir.join("paper-lazy.json"))).unwrap();
+    match &mut lazy.settings.controller {
+        ControllerSpec::AffectiveResponses(c) => {
+            assert!(c.lazy_evaluation);
+            c.lazy_evaluation = false;
+        }
+        other => panic!("paper-lazy.json: {other:?}"),
+    }
+    assert_eq!(lazy.settings, paper.settings);
+    assert_eq!(lazy.scenarios, paper.scenarios);
+    assert_eq!((lazy.runs, lazy.seed), (paper.runs, paper.seed));
+}
+
 /// The fast configs are the beyond configs with a third of the epochs at three times the
 /// learning rate and nothing else; no shipped config uses warm start (measured, not kept).
 #[test]
