@@ -477,14 +477,11 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
     /// value read depends on a deferred mechanism ([`evaluate_deferred`](Self::evaluate_deferred)
     /// settles it).
     pub fn promise(&self, config: &ResponseConfig) -> Option<Promise> {
+        if self.deferred.is_empty() {
+            return Some(self.full_promise(config));
+        }
         let lim = config.p_z_i_lim;
         let information = self.max_information();
-        if self.deferred.is_empty() {
-            return Some(Promise {
-                information,
-                obtainable: self.obtainable_information(config),
-            });
-        }
         let (reads_information, reads_obtainable) = match config.backtracking_target {
             BacktrackingTarget::RandomLeaf => (false, false),
             BacktrackingTarget::Informative => (true, false),
@@ -532,6 +529,14 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
             information,
             obtainable,
         })
+    }
+
+    /// The promise over the evaluations made, deferred mechanisms left out.
+    fn full_promise(&self, config: &ResponseConfig) -> Promise {
+        Promise {
+            information: self.max_information(),
+            obtainable: self.obtainable_information(config),
+        }
     }
 
     /// The proposal and evaluation of `name`.
@@ -807,10 +812,6 @@ impl<const DS: usize> AffectiveController<DS> {
             waited = Duration::ZERO;
             let goal_names: Vec<&str> = roles.goal.iter().map(String::as_str).collect();
             let explore_names: Vec<&str> = roles.explore.iter().map(String::as_str).collect();
-            let bt_names: Vec<String> = bt_states
-                .iter()
-                .map(|(n, _)| backtracking_name(*n))
-                .collect();
             let mut read = |name: &str| -> Result<Appraisals, DecisionError> {
                 if cache.is_deferred(name) {
                     waited += cache.evaluate_named(evaluator, name)?;
@@ -831,7 +832,11 @@ impl<const DS: usize> AffectiveController<DS> {
                     goal.and(goal_names.first().copied()),
                 ),
                 Algorithm::A3 => {
-                    respond_a3_reading(config, &mut read, &roles.ca, &explore_names, &bt_names)
+                    let names: Vec<String> = bt_states
+                        .iter()
+                        .map(|(n, _)| backtracking_name(*n))
+                        .collect();
+                    respond_a3_reading(config, &mut read, &roles.ca, &explore_names, &names)
                 }
                 Algorithm::Aks => unreachable!("the affective controller never runs AKS"),
             }?;
@@ -935,11 +940,8 @@ impl<const DS: usize> AffectiveController<DS> {
             Some(p) => p,
             None => {
                 waited = cache.evaluate_deferred(evaluator)?;
-                // Nothing is deferred now, so the promise is known.
-                cache.promise(&self.config).unwrap_or(Promise {
-                    information: cache.max_information(),
-                    obtainable: cache.obtainable_information(&self.config),
-                })
+                // Nothing is deferred now: the promise over every evaluation.
+                cache.full_promise(&self.config)
             }
         };
         self.tree
