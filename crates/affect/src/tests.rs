@@ -1925,71 +1925,184 @@ mod lazy {
         (level(), level(), level(), level()).prop_map(|(ac, d, p, i)| ap(ac, d, p, i))
     }
 
-    type Respond = fn(&Expected, &mut dyn FnMut(&str)) -> (Response, Response);
+    type Respond = Box<dyn Fn(&Expected, &mut dyn FnMut(&str)) -> (Response, Response)>;
 
-    /// Each algorithm, lazily over a logging reader and eagerly.
+    /// A reader of `ex` that logs each name read.
+    fn logging<'a>(
+        ex: &'a Expected,
+        log: &'a mut dyn FnMut(&str),
+    ) -> impl FnMut(&str) -> Result<Appraisals, Infallible> + 'a {
+        move |n| {
+            log(n);
+            Ok(ex[n])
+        }
+    }
+
+    /// A1-A3 as they were written before they read on demand: every appraisal looked up first,
+    /// CA's included, and the constraint rule on full values. The reference the reading
+    /// responses are tested against (the `respond_*_by` functions now wrap those, so comparing
+    /// with them would compare the code with itself).
+    mod reference {
+        use super::*;
+
+        fn take(name: &str, fallback: bool) -> Response {
+            Response {
+                verdict: Verdict::Effectuate {
+                    mechanism: name.to_string(),
+                    fallback,
+                },
+                impasses: Vec::new(),
+            }
+        }
+
+        fn by_descending<'n>(
+            ex: &Expected,
+            names: &[&'n str],
+            key: impl Fn(&Appraisals) -> f64,
+        ) -> Vec<&'n str> {
+            let mut v = names.to_vec();
+            v.sort_by(|a, b| key(&ex[*b]).total_cmp(&key(&ex[*a])));
+            v
+        }
+
+        pub fn a1(config: &ResponseConfig, ex: &Expected, ca: &str, goal: &[&str]) -> Response {
+            if !goal.iter().any(|n| ex[*n].progress > config.p_z_p_lim) {
+                return Response {
+                    verdict: Verdict::Reflect(Algorithm::A2),
+                    impasses: vec![Impasse::NoChange],
+                };
+            }
+            let ca_ap = &ex[ca];
+            let sr_desirability = ex[goal[0]].desirability;
+            for name in by_descending(ex, goal, |a| a.desirability) {
+                let a = &ex[name];
+                if a.desirability >= sr_desirability && passes_constraints(config, a, ca_ap) {
+                    return take(name, false);
+                }
+            }
+            take(ca, true)
+        }
+
+        pub fn a2(
+            config: &ResponseConfig,
+            ex: &Expected,
+            ca: &str,
+            explore: &[&str],
+            sr: Option<&str>,
+        ) -> Response {
+            let order = by_descending(ex, explore, |a| a.information_gain);
+            let mut impasses = Vec::new();
+            if !explore.iter().any(|n| ex[*n].progress > config.p_z_p_lim) {
+                impasses.push(Impasse::NoChange);
+            }
+            if ex[order[0]].information_gain <= config.p_z_i_lim {
+                impasses.push(Impasse::NoInformation);
+            }
+            if !impasses.is_empty() {
+                return Response {
+                    verdict: Verdict::Reflect(Algorithm::A3),
+                    impasses,
+                };
+            }
+            let ca_ap = &ex[ca];
+            for name in order {
+                let cand = &ex[name];
+                let chosen = match sr {
+                    Some(sr)
+                        if ex[sr].information_gain
+                            >= cand.information_gain * (1.0 - config.p_z_i_delta)
+                            && ex[sr].progress > config.p_z_p_lim =>
+                    {
+                        sr
+                    }
+                    _ => name,
+                };
+                if passes_constraints(config, &ex[chosen], ca_ap) {
+                    return take(chosen, false);
+                }
+            }
+            take(ca, true)
+        }
+
+        pub fn a3(
+            config: &ResponseConfig,
+            ex: &Expected,
+            ca: &str,
+            explore: &[&str],
+            backtracking: &[String],
+        ) -> Response {
+            let best_name = by_descending(ex, explore, |a| a.information_gain)[0];
+            let best = &ex[best_name];
+            let ca_ap = &ex[ca];
+            if best.information_gain > config.p_z_i_lim && best.progress > config.p_z_p_lim {
+                let ok = passes_constraints(config, best, ca_ap);
+                return Response {
+                    verdict: Verdict::NewBranch {
+                        mechanism: if ok { best_name } else { ca }.to_string(),
+                        fallback: !ok,
+                    },
+                    impasses: Vec::new(),
+                };
+            }
+            for (index, name) in backtracking.iter().enumerate().rev() {
+                let a = &ex[name];
+                if a.desirability > config.p_min_backtracking
+                    && passes_constraints(config, a, ca_ap)
+                {
+                    return Response {
+                        verdict: Verdict::Backtrack {
+                            index,
+                            mechanism: name.clone(),
+                        },
+                        impasses: Vec::new(),
+                    };
+                }
+            }
+            take(ca, true)
+        }
+    }
+
+    /// Each algorithm, lazily over a logging reader and by the [`reference`].
     fn algorithms(sr_known: bool) -> Vec<(&'static str, Respond)> {
-        let a2: Respond = if sr_known {
-            |ex, log| {
-                let mut read = |n: &str| {
-                    log(n);
-                    Ok::<_, Infallible>(ex[n])
-                };
-                let Ok(lazy) =
-                    respond_a2_reading(&ResponseConfig::paper(), &mut read, CA, &[E, EP], Some(SR));
-                (
-                    lazy,
-                    respond_a2_by(&ResponseConfig::paper(), ex, CA, &[E, EP], Some(SR)),
-                )
-            }
-        } else {
-            |ex, log| {
-                let mut read = |n: &str| {
-                    log(n);
-                    Ok::<_, Infallible>(ex[n])
-                };
-                let Ok(lazy) =
-                    respond_a2_reading(&ResponseConfig::paper(), &mut read, CA, &[E, EP], None);
-                (
-                    lazy,
-                    respond_a2_by(&ResponseConfig::paper(), ex, CA, &[E, EP], None),
-                )
-            }
-        };
+        let config = ResponseConfig::paper;
+        let sr = sr_known.then_some(SR);
+        let bt: Vec<String> = BT.iter().map(|s| s.to_string()).collect();
         vec![
-            ("A1", |ex, log| {
-                let mut read = |n: &str| {
-                    log(n);
-                    Ok::<_, Infallible>(ex[n])
-                };
-                let goal = [SR, SRP, SRE];
-                let Ok(lazy) = respond_a1_reading(&ResponseConfig::paper(), &mut read, CA, &goal);
-                (lazy, respond_a1_by(&ResponseConfig::paper(), ex, CA, &goal))
-            }),
-            ("A2", a2),
-            ("A3", |ex, log| {
-                let mut read = |n: &str| {
-                    log(n);
-                    Ok::<_, Infallible>(ex[n])
-                };
-                let bt: Vec<String> = BT.iter().map(|s| s.to_string()).collect();
-                let Ok(lazy) =
-                    respond_a3_reading(&ResponseConfig::paper(), &mut read, CA, &[E, EP], &bt);
-                (
-                    lazy,
-                    respond_a3_by(&ResponseConfig::paper(), ex, CA, &[E, EP], &bt),
-                )
-            }),
+            (
+                "A1",
+                Box::new(move |ex, log| {
+                    let goal = [SR, SRP, SRE];
+                    let Ok(lazy) = respond_a1_reading(&config(), &mut logging(ex, log), CA, &goal);
+                    (lazy, reference::a1(&config(), ex, CA, &goal))
+                }),
+            ),
+            (
+                "A2",
+                Box::new(move |ex, log| {
+                    let mut read = logging(ex, log);
+                    let Ok(lazy) = respond_a2_reading(&config(), &mut read, CA, &[E, EP], sr);
+                    (lazy, reference::a2(&config(), ex, CA, &[E, EP], sr))
+                }),
+            ),
+            (
+                "A3",
+                Box::new(move |ex, log| {
+                    let mut read = logging(ex, log);
+                    let Ok(lazy) = respond_a3_reading(&config(), &mut read, CA, &[E, EP], &bt);
+                    (lazy, reference::a3(&config(), ex, CA, &[E, EP], &bt))
+                }),
+            ),
         ]
     }
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(2000))]
 
-        /// Same response as the eager function; the mechanism taken was read; and a mechanism
-        /// not read can be anything without changing the eager response.
+        /// Same response as the reference, which reads everything; the mechanism taken was
+        /// read; and a mechanism not read can be anything without changing the reference's
+        /// response.
         #[test]
-        fn reading_responses_are_the_eager_ones_and_skip_only_what_cannot_matter(
+        fn reading_responses_are_the_full_ones_and_skip_only_what_cannot_matter(
             all in proptest::collection::vec(appraisals(), 8),
             other in appraisals(),
             sr_known in any::<bool>(),
@@ -1998,8 +2111,8 @@ mod lazy {
             let ex: Expected = names.iter().zip(&all).map(|(n, a)| (n.to_string(), *a)).collect();
             for (algorithm, respond) in algorithms(sr_known) {
                 let mut read = Vec::new();
-                let (lazy, eager) = respond(&ex, &mut |n| read.push(n.to_string()));
-                prop_assert_eq!(&lazy, &eager, "{}", algorithm);
+                let (lazy, full) = respond(&ex, &mut |n| read.push(n.to_string()));
+                prop_assert_eq!(&lazy, &full, "{}", algorithm);
                 if let Some(m) = lazy.verdict.mechanism() {
                     prop_assert!(read.iter().any(|r| r == m), "{} took unread {}", algorithm, m);
                 }
@@ -2007,8 +2120,8 @@ mod lazy {
                     for changed in [other, ap(0.0, 0.0, 0.0, 0.0), ap(1.0, 1.0, 1.0, 1.0)] {
                         let mut ex2 = ex.clone();
                         ex2.insert(n.to_string(), changed);
-                        let (_, eager2) = respond(&ex2, &mut |_| {});
-                        prop_assert_eq!(&eager2, &eager, "{} unread {} changed", algorithm, n);
+                        let (_, full2) = respond(&ex2, &mut |_| {});
+                        prop_assert_eq!(&full2, &full, "{} unread {} changed", algorithm, n);
                     }
                 }
             }
@@ -2068,16 +2181,13 @@ mod lazy {
             .with(CA, ap(0.9, 0.0, 0.0, 0.0), Vector2::new(0.0, 1.0))
             .with(E, ap(SAFE, 0.0, 0.9, 0.5), Vector2::new(1.0, 1.0))
             .with(EP, ap(SAFE, 0.0, 0.9, 0.3), Vector2::new(2.0, 1.0));
+        let evaluated = |d: &Decision<2, 2>| -> Vec<String> {
+            d.record.mechanisms.iter().map(|m| m.name.clone()).collect()
+        };
         let d = c.decide_with(&input(0.0), &e);
         assert_eq!(d.record.chosen, E);
         assert_eq!(e.calls(), vec![E, EP]);
-        let names: Vec<&str> = d
-            .record
-            .mechanisms
-            .iter()
-            .map(|m| m.name.as_str())
-            .collect();
-        assert_eq!(names, vec![E, EP]);
+        assert_eq!(evaluated(&d), vec![E, EP]);
         e.clear_calls();
         e.set(E, ap(RISKY, 0.0, 0.9, 0.5), vec![Vector2::new(1.0, 1.0)]);
         e.set(EP, ap(RISKY, 0.0, 0.9, 0.3), vec![Vector2::new(2.0, 1.0)]);
@@ -2088,13 +2198,7 @@ mod lazy {
         let mut calls = e.calls();
         calls.sort();
         assert_eq!(calls, vec![CA, E, EP]);
-        let names: Vec<&str> = d
-            .record
-            .mechanisms
-            .iter()
-            .map(|m| m.name.as_str())
-            .collect();
-        assert_eq!(names, vec![CA, E, EP], "proposal order");
+        assert_eq!(evaluated(&d), vec![CA, E, EP], "proposal order");
     }
 
     /// One scripted step: the appraisals of every mechanism the controller may propose.
