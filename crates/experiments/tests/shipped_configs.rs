@@ -85,6 +85,15 @@ fn every_exploration_config_loads_and_lists_its_plans() {
     }
 }
 
+/// Whether `settings` evaluate lazily (`lazy_evaluation`); the flag is cleared, so that what
+/// remains can be compared with a config without it.
+fn take_lazy_evaluation(settings: &mut NavSettings, name: &str) -> bool {
+    match &mut settings.controller {
+        ControllerSpec::AffectiveResponses(c) => std::mem::take(&mut c.lazy_evaluation),
+        other => panic!("{name}: {other:?}"),
+    }
+}
+
 /// `approx` is `base` with the approximations of the inference: the Beta guide's derivatives
 /// over 16 quadrature nodes (and from the asymptotic expansion from shape 3 on when
 /// `asymptotic`), constraint beams stopped at the constraint reach, and nothing else, except
@@ -96,13 +105,11 @@ fn assert_base_with_approximations(
     name: &str,
 ) {
     let mut a = approx.clone();
-    match &mut a.controller {
-        appraise_affect::ControllerSpec::AffectiveResponses(c) => {
-            assert_eq!(c.lazy_evaluation, asymptotic, "{name}: lazy_evaluation");
-            c.lazy_evaluation = false;
-        }
-        other => panic!("{name}: {other:?}"),
-    }
+    assert_eq!(
+        take_lazy_evaluation(&mut a, name),
+        asymptotic,
+        "{name}: lazy_evaluation"
+    );
     assert_eq!(
         a.svi.guide,
         appraise_svi::GuideFamily::Beta {
@@ -151,13 +158,7 @@ fn the_lazy_paper_config_is_the_paper_config_evaluating_lazily() {
     let dir = repo().join("configs/goal_seeking");
     let (paper, _) = load_goal_search(Some(&dir.join("paper.json"))).unwrap();
     let (mut lazy, _) = load_goal_search(Some(&dir.join("paper-lazy.json"))).unwrap();
-    match &mut lazy.settings.controller {
-        ControllerSpec::AffectiveResponses(c) => {
-            assert!(c.lazy_evaluation);
-            c.lazy_evaluation = false;
-        }
-        other => panic!("paper-lazy.json: {other:?}"),
-    }
+    assert!(take_lazy_evaluation(&mut lazy.settings, "paper-lazy.json"));
     assert_eq!(lazy.settings, paper.settings);
     assert_eq!(lazy.scenarios, paper.scenarios);
     assert_eq!((lazy.runs, lazy.seed), (paper.runs, paper.seed));
