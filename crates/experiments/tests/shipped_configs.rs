@@ -241,6 +241,33 @@ fn approx_asym_exploration_configs_are_their_base_with_the_three_approximations(
     }
 }
 
+/// beyond-approx-asym-160.json is beyond-approx-asym.json with 160 epochs (the learning rate and
+/// its decay as there) and the constraint's certain readings left undrawn, nothing else, on the
+/// same plans.
+#[test]
+fn the_160_epoch_exploration_config_is_the_approx_asym_one_with_fewer_epochs() {
+    let dir = repo().join("configs/exploration");
+    let (base, _, _) = load_explore(Some(&dir.join("beyond-approx-asym.json"))).unwrap();
+    let (fast, _, _) = load_explore(Some(&dir.join("beyond-approx-asym-160.json"))).unwrap();
+    assert_eq!(fast.methods.len(), 3);
+    for m in &fast.methods {
+        let base_name = m.name.replace("160 epochs", "200 epochs");
+        let b = base.methods.iter().find(|b| b.name == base_name).unwrap();
+        let mut s = m.settings.clone();
+        assert_eq!(s.svi.epochs, 160, "{}", m.name);
+        assert!(s.lidar.certain_constraint_readings, "{}", m.name);
+        assert!(!b.settings.lidar.certain_constraint_readings, "{base_name}");
+        s.svi.epochs = 200;
+        s.lidar.certain_constraint_readings = false;
+        assert_eq!(s, b.settings, "{}", m.name);
+    }
+    assert_eq!(fast.seed, base.seed);
+    assert_eq!(
+        serde_json::to_value(&fast.plans).unwrap(),
+        serde_json::to_value(&base.plans).unwrap()
+    );
+}
+
 /// best.json's AR methods are frontier.json's with the learning rate 0.25, one constraint
 /// midpoint, safe steps, the constraint rule off (`p_z_c_lim` 0), unobservable frontiers given
 /// up within 1 m and replanning after A3's fallback, nothing else;

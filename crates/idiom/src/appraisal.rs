@@ -268,8 +268,7 @@ pub(crate) fn constraint_in<S: Scalar, const DS: usize, P: PerceptionModel<DS>>(
                 let mut ic = S::zero();
                 for (mem, before_reading) in kept.iter() {
                     let mut replay = before_reading.clone();
-                    let reading = perception.sample_reading(&contexts[k], mem, z, &mut replay);
-                    ic += perception.constraint_indicator(reading);
+                    ic += perception.sample_constraint_indicator(&contexts[k], mem, z, &mut replay);
                 }
                 ic * S::from(1.0 / params.g as f64)
             }
@@ -305,8 +304,7 @@ fn context_indicator<T: Scalar, const DS: usize, P: PerceptionModel<DS>>(
         if let Some(kept) = kept.as_mut() {
             kept.push((mem, rng.clone()));
         }
-        let reading = perception.sample_reading(ctx, &mem, z, rng);
-        ic += perception.constraint_indicator(reading);
+        ic += perception.sample_constraint_indicator(ctx, &mem, z, rng);
     }
     ic * T::from(1.0 / params.g as f64)
 }

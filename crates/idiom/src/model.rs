@@ -186,6 +186,26 @@ pub trait PerceptionModel<const DS: usize>: Sync {
         );
     }
 
+    /// The constraint indicator `I_c` of one reading sampled given the memory sample, from
+    /// `state`: what the constraint appraisal (Eq. 2) averages over its `G` samples. The default
+    /// is [`constraint_indicator`](Self::constraint_indicator) of
+    /// [`sample_reading`](Self::sample_reading). An application may leave out random draws that
+    /// cannot change the indicator (the robot application's
+    /// `lidar.certain_constraint_readings`: a beam that meets nothing gives a hit reading near
+    /// the range, where the indicator is exactly 1): the indicator's distribution stays the
+    /// same, but fewer draws are taken, so the runs change. As for `sample_reading`, the value
+    /// and the draws must depend on the values of `state` only.
+    fn sample_constraint_indicator<S: Scalar>(
+        &self,
+        context: &Self::Context,
+        memory: &Self::MemorySample,
+        state: &SVector<S, DS>,
+        rng: &mut DecisionRng,
+    ) -> S {
+        let reading = self.sample_reading(context, memory, state, rng);
+        self.constraint_indicator(reading)
+    }
+
     /// A reading drawn from the uninformed prior (in the paper `Uniform(0, range)`).
     fn sample_prior_reading(&self, context: &Self::Context, rng: &mut DecisionRng) -> f64;
 

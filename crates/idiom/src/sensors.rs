@@ -23,6 +23,11 @@ pub(crate) const NEGLIGIBLE_EXPONENT: f64 = 40.0;
 /// negative it is under 1.2e-19).
 pub(crate) const SATURATED_SD: f64 = 9.0;
 
+/// A bound on the magnitude of every standard normal draw of [`RangeLikelihood::sample`]:
+/// `rand_distr`'s ziggurat returns either a value within its base strip (below `R = 3.654`) or a
+/// tail value `R − ln(u) / R` with `u` from `Open01`, whose smallest value `2^-53` gives 13.71.
+pub const HIT_NOISE_BOUND: f64 = 14.0;
+
 /// The likelihood of a range reading `r ∈ [0, R]` given the true distance `d` to the first
 /// obstacle along the beam: a mixture of a "hit", `N(d, σ_hit²)` truncated to `[0, R]`, with
 /// weight `P_hit`, and a "random" reading, `Uniform(0, R)`, with weight `P_rand` (the classic
@@ -151,9 +156,8 @@ impl RangeLikelihood {
     /// A reading sampled given the distance `d`: with probability `P_hit / (P_hit + P_rand)` a
     /// truncated-normal hit `d + σ ε` (reparameterised: `∂r/∂d = 1`), else uniform on `[0, R]`.
     pub fn sample<S: Scalar>(&self, d: S, rng: &mut DecisionRng) -> S {
-        let total = self.p_hit + self.p_rand;
-        if self.p_rand > 0.0 && rng.random::<f64>() * total >= self.p_hit {
-            return S::from(rng.random::<f64>() * self.range);
+        if let Some(r) = self.sample_random_branch(rng) {
+            return S::from(r);
         }
         let dv = d.value().clamp(0.0, self.range);
         for _ in 0..64 {
@@ -164,6 +168,23 @@ impl RangeLikelihood {
             }
         }
         d
+    }
+
+    /// The mixture's choice of [`sample`](Self::sample), with the same draws: `Some` uniform
+    /// reading on `[0, R]` with probability `P_rand / (P_hit + P_rand)`, else `None` (the hit
+    /// branch, whose reading `sample` then draws).
+    #[inline]
+    pub fn sample_random_branch(&self, rng: &mut DecisionRng) -> Option<f64> {
+        let total = self.p_hit + self.p_rand;
+        (self.p_rand > 0.0 && rng.random::<f64>() * total >= self.p_hit)
+            .then(|| rng.random::<f64>() * self.range)
+    }
+
+    /// The lowest hit reading [`sample`](Self::sample) can give from distance `d`:
+    /// `d − σ_hit · HIT_NOISE_BOUND` (at least 0, the truncation). The standard normal draws of
+    /// `rand_distr` (a ziggurat) never reach `HIT_NOISE_BOUND` in magnitude.
+    pub fn lowest_hit_reading(&self, d: f64) -> f64 {
+        (d.clamp(0.0, self.range) - self.sigma_hit * HIT_NOISE_BOUND).max(0.0)
     }
 
     /// A reading from the uninformed prior `Uniform(0, R)`.
@@ -182,6 +203,17 @@ pub struct LogisticIndicator {
 }
 
 impl LogisticIndicator {
+    /// The reading above which `I_c` is exactly 1 with derivative 0 (`σ` rounds to 1 from an
+    /// argument of 37.5 on; the bound is `d_min + 38 / scale`, infinite for a scale that is not
+    /// positive).
+    pub fn certain_above(&self) -> f64 {
+        if self.scale > 0.0 {
+            self.d_min + 38.0 / self.scale
+        } else {
+            f64::INFINITY
+        }
+    }
+
     /// `I_c(r)`.
     #[inline]
     pub fn eval<S: Scalar>(&self, r: S) -> S {

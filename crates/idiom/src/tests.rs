@@ -780,6 +780,52 @@ fn plain_beam_likelihoods_skip_saturated_terms_to_the_same_bits() {
     assert!(negligible > 10000, "{negligible}");
 }
 
+/// [`sensors::HIT_NOISE_BOUND`] bounds the ziggurat's draws: its largest tail value, from the
+/// smallest `Open01` value `2^-53`, is below it; a million draws never reach it, and few of
+/// them are tail values. `sample` takes the random branch with its probability, with the draws
+/// of `sample_random_branch`.
+#[test]
+fn hit_noise_is_bounded_and_the_random_branch_is_samples() {
+    use rand::RngExt;
+    use rand_distr::{Distribution, StandardNormal};
+    const ZIG_NORM_R: f64 = 3.654_152_885_361_009;
+    let largest = ZIG_NORM_R - 2f64.powi(-53).ln() / ZIG_NORM_R;
+    assert!(
+        largest > 13.7 && largest < sensors::HIT_NOISE_BOUND,
+        "{largest}"
+    );
+    let mut rng = stream_rng(11, 0);
+    let mut beyond_r = 0;
+    for _ in 0..1_000_000 {
+        let e: f64 = StandardNormal.sample(&mut rng);
+        assert!(e.abs() < sensors::HIT_NOISE_BOUND, "{e}");
+        beyond_r += usize::from(e.abs() > ZIG_NORM_R);
+    }
+    assert!(beyond_r < 1000, "{beyond_r}");
+    let l = sensors::RangeLikelihood {
+        range: 2.0,
+        sigma_hit: 0.1,
+        p_hit: 0.75,
+        p_rand: 0.25,
+    };
+    assert!((l.lowest_hit_reading(2.0) - 0.6).abs() < 1e-12);
+    assert_eq!(l.lowest_hit_reading(0.5), 0.0);
+    let mut random = 0;
+    for seed in 0..2000 {
+        let (mut a, mut b) = (stream_rng(seed, 1), stream_rng(seed, 1));
+        let full: f64 = l.sample(1.0, &mut a);
+        match l.sample_random_branch(&mut b) {
+            Some(r) => {
+                random += 1;
+                assert_eq!(r.to_bits(), full.to_bits(), "seed {seed}");
+                assert_eq!(a.random::<u64>(), b.random::<u64>(), "seed {seed}");
+            }
+            None => assert!(full >= l.lowest_hit_reading(1.0), "seed {seed}"),
+        }
+    }
+    assert!((400..600).contains(&random), "{random}");
+}
+
 /// The constraint appraisal written as before the minimum was read on plain values: every
 /// context with derivatives, combined by `min_by_value`; the reference of the test below.
 fn constraint_all_with_derivatives<S: Scalar, P: PerceptionModel<2>>(

@@ -15,7 +15,10 @@
 //! `configs/goal_seeking/beyond-approx-asym.json`'s third (`svi.guide.asymptotic_derivatives` from
 //! `svi.guide.asymptotic_min_shape` 3 on); the `*_approx_asym_lazy` cases that config in full,
 //! with its lazy evaluation (`controller.affective_responses.lazy_evaluation`: CA evaluated only
-//! when the response reads it). The two-impasse decision is timed lazily too.
+//! when the response reads it), and `*_approx_asym_lazy_certain` with the constraint's certain
+//! readings left undrawn (`lidar.certain_constraint_readings`), also at 160 epochs
+//! (`configs/exploration/beyond-approx-asym-160.json`'s inference). The two-impasse decision is
+//! timed lazily too.
 
 use appraise_affect::{
     AffectiveController, Controller, DecisionInput, ResponseConfig, SviEvaluator,
@@ -94,7 +97,10 @@ fn bench(c: &mut Criterion) {
     // free-space skipping, and beyond-approx.json's approximations (the Beta guide's derivatives
     // over 16 quadrature nodes, constraint map samples stopped where the indicator is exactly 1),
     // alone and with the asymptotic Beta derivatives, at 30 and 200 epochs.
-    for (epochs, label) in [(30, ""), (200, "_200_epochs")] {
+    // With the constraint's certain readings left undrawn too (`lidar.certain_constraint_readings`)
+    // at 30 and 200 epochs, and at 160 (configs/exploration/beyond-approx-asym-160.json's
+    // inference, here on the goal-seeking decision) in that case only.
+    for (epochs, label) in [(30, ""), (200, "_200_epochs"), (160, "_160_epochs")] {
         let mut plain = settings.clone();
         plain.svi.epochs = epochs;
         plain.lidar.skip_free_space = false;
@@ -115,13 +121,19 @@ fn bench(c: &mut Criterion) {
             asymptotic_derivatives: true,
             asymptotic_min_shape: 3.0,
         };
+        let mut certain = approx_asym.clone();
+        certain.lidar.certain_constraint_readings = true;
         for (case, s, lazy) in [
             ("plain", plain, false),
             ("skip_free", skip_free, false),
             ("approx", approx, false),
             ("approx_asym", approx_asym.clone(), false),
             ("approx_asym_lazy", approx_asym, true),
+            ("approx_asym_lazy_certain", certain, true),
         ] {
+            if epochs == 160 && case != "approx_asym_lazy_certain" {
+                continue;
+            }
             let responses = ResponseConfig {
                 lazy_evaluation: lazy,
                 ..ResponseConfig::paper()

@@ -72,6 +72,9 @@ pub struct BeamReading {
     /// Beyond the paper: how far along a beam the constraint's map sample looks (`None`: the
     /// lidar range); see [`NavSettings::constraint_reach`](crate::NavSettings::constraint_reach).
     pub constraint_reach: Option<f64>,
+    /// Beyond the paper: a constraint reading whose indicator is 1 for every hit reading
+    /// (`LidarSettings::certain_constraint_readings`) is not drawn, only the mixture's choice.
+    pub certain_constraint_readings: bool,
 }
 
 impl Default for BeamReading {
@@ -81,6 +84,7 @@ impl Default for BeamReading {
             distance_to_cell_entry: false,
             wall_belief: 1.0,
             constraint_reach: None,
+            certain_constraint_readings: false,
         }
     }
 }
@@ -430,6 +434,33 @@ impl PerceptionModel<2> for LidarPerception<'_> {
 
     fn constraint_indicator<S: Scalar>(&self, reading: S) -> S {
         self.indicator.eval(reading)
+    }
+
+    /// With [`BeamReading::certain_constraint_readings`], a memory sample from which even the
+    /// lowest hit reading ([`RangeLikelihood::lowest_hit_reading`]) is above
+    /// [`LogisticIndicator::certain_above`] (every beam that meets nothing, with the lidar
+    /// range of 2 m or more at `σ_hit` 0.1) gives 1, with the mixture's choice drawn and the hit
+    /// reading not: the same distribution of the indicator, fewer draws.
+    fn sample_constraint_indicator<S: Scalar>(
+        &self,
+        ctx: &u16,
+        memory: &Option<[f64; 2]>,
+        state: &SVector<S, 2>,
+        rng: &mut DecisionRng,
+    ) -> S {
+        if self.reading.certain_constraint_readings {
+            let d = self
+                .distance(memory, &state.map(|x| x.value()))
+                .clamp(0.0, self.likelihood.range);
+            if self.likelihood.lowest_hit_reading(d) > self.indicator.certain_above() {
+                return match self.likelihood.sample_random_branch(rng) {
+                    Some(r) => self.indicator.eval(S::from(r)),
+                    None => S::one(),
+                };
+            }
+        }
+        self.indicator
+            .eval(self.sample_reading(ctx, memory, state, rng))
     }
 
     /// The disc of radius `d_min` swept from `from` to `to` covers only cells the belief map
@@ -1017,6 +1048,73 @@ mod reference_reading_tests {
                 full.constraint_indicator(rb),
             );
             assert_eq!(ia.to_bits(), ib.to_bits(), "seed {seed}: {ra} {rb}");
+        }
+    }
+
+    /// `lidar.certain_constraint_readings`: from a state, with the same random state, the
+    /// indicator of a beam that meets nothing is the one the full reading gives, to the bit,
+    /// whenever the mixture picks a random reading (the same draws then follow), and 1 (as the
+    /// full reading's) otherwise, values and derivatives; a memory sample near enough for a
+    /// hit reading to matter, and a beam model whose hit readings can reach the indicator's
+    /// slope, are read in full, with the same draws.
+    #[test]
+    fn certain_constraint_readings_give_the_same_indicators() {
+        use appraise_idiom::{Grad, GradExt};
+        use rand::RngExt;
+        let g = strip();
+        let mut settings = NavSettings::paper_goal_seeking();
+        // A random reading every third draw, so both branches are met often.
+        settings.lidar.p_hit = 0.7;
+        settings.lidar.p_rand = 0.3;
+        let with = |s: &NavSettings, on: bool| {
+            let reading = BeamReading {
+                certain_constraint_readings: on,
+                ..BeamReading::default()
+            };
+            LidarPerception::new(&g, 360, s.range_likelihood(), s.indicator()).with_reading(reading)
+        };
+        let (short, full) = (with(&settings, true), with(&settings, false));
+        let at = SVector::<f64, 2>::new(0.5, 0.5);
+        let dual = SVector::<Grad<2>, 2>::new(Grad::variable(0.5, 0), Grad::variable(0.5, 1));
+        let (mut random, mut below_one) = (0, 0);
+        for seed in 0..4000 {
+            let seed = stream_rng(seed, 3).random::<u64>();
+            let (mut a, mut b) = (stream_rng(seed, 0), stream_rng(seed, 0));
+            let ia: f64 = short.sample_constraint_indicator(&EAST, &None, &at, &mut a);
+            let ib: f64 = full.sample_constraint_indicator(&EAST, &None, &at, &mut b);
+            assert_eq!(ia.to_bits(), ib.to_bits(), "seed {seed}");
+            // The random branch was taken exactly when the two streams are in step after it.
+            if a.random::<u64>() == b.random::<u64>() {
+                random += 1;
+            }
+            below_one += usize::from(ia < 1.0);
+            let (mut a, mut b) = (stream_rng(seed, 0), stream_rng(seed, 0));
+            let da = short.sample_constraint_indicator(&EAST, &None, &dual, &mut a);
+            let db = full.sample_constraint_indicator(&EAST, &None, &dual, &mut b);
+            assert_eq!(da.value().to_bits(), db.value().to_bits(), "seed {seed}");
+            assert_eq!(da.gradient(), db.gradient(), "seed {seed}");
+            // Near a wall the reading is drawn in full: the same value and draws.
+            let wall = Some([0.6, 0.5]);
+            let (mut a, mut b) = (stream_rng(seed, 1), stream_rng(seed, 1));
+            let wa: f64 = short.sample_constraint_indicator(&EAST, &wall, &at, &mut a);
+            let wb: f64 = full.sample_constraint_indicator(&EAST, &wall, &at, &mut b);
+            assert_eq!(wa.to_bits(), wb.to_bits(), "seed {seed}");
+            assert_eq!(a.random::<u64>(), b.random::<u64>(), "seed {seed}");
+        }
+        // Both branches were met; random readings below the reach of the indicator's slope give
+        // values below 1.
+        assert!((900..1500).contains(&random), "{random}");
+        assert!(below_one > 50, "{below_one}");
+        // A lidar range of 1 m: a hit reading from the range can fall to 1 − 1.4 m, within the
+        // indicator's slope, so every reading is drawn in full.
+        settings.lidar.range = 1.0;
+        let (short, full) = (with(&settings, true), with(&settings, false));
+        for seed in 0..200 {
+            let (mut a, mut b) = (stream_rng(seed, 4), stream_rng(seed, 4));
+            let ia: f64 = short.sample_constraint_indicator(&EAST, &None, &at, &mut a);
+            let ib: f64 = full.sample_constraint_indicator(&EAST, &None, &at, &mut b);
+            assert_eq!(ia.to_bits(), ib.to_bits(), "seed {seed}");
+            assert_eq!(a.random::<u64>(), b.random::<u64>(), "seed {seed}");
         }
     }
 

@@ -68,6 +68,13 @@ pub struct LidarSettings {
     /// Default `false`.
     #[serde(default)]
     pub truncate_constraint_beams: bool,
+    /// Beyond the paper: a constraint reading (Eq. 2) is not drawn where every hit reading the
+    /// beam model can give has indicator 1: from a beam that meets nothing (the reading is the
+    /// range less at most 14 `σ_hit`, far above `d_min`), only the mixture's choice of a random
+    /// reading is drawn. The constraint's distribution is the same; fewer random draws are
+    /// taken, so the runs change. Default `false`.
+    #[serde(default)]
+    pub certain_constraint_readings: bool,
 }
 
 fn one() -> f64 {
@@ -223,6 +230,7 @@ impl NavSettings {
                 informative_beams: None,
                 skip_free_space: true,
                 truncate_constraint_beams: false,
+                certain_constraint_readings: false,
             },
             robot: RobotSettings {
                 radius: 0.35,
@@ -397,6 +405,7 @@ impl NavSettings {
                 .lidar
                 .truncate_constraint_beams
                 .then(|| self.constraint_reach()),
+            certain_constraint_readings: self.lidar.certain_constraint_readings,
         }
     }
 

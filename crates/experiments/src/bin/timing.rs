@@ -187,6 +187,15 @@ impl<P: PerceptionModel<2>> PerceptionModel<2> for Timed<'_, P> {
     fn constraint_indicator<S: Scalar>(&self, reading: S) -> S {
         self.inner.constraint_indicator(reading)
     }
+    fn sample_constraint_indicator<S: Scalar>(
+        &self,
+        c: &Self::Context,
+        m: &Self::MemorySample,
+        s: &SVector<S, 2>,
+        rng: &mut DecisionRng,
+    ) -> S {
+        self.inner.sample_constraint_indicator(c, m, s, rng)
+    }
     fn way_is_clear(&self, from: &SVector<f64, 2>, to: &SVector<f64, 2>) -> bool {
         self.inner.way_is_clear(from, to)
     }
