@@ -184,7 +184,8 @@ impl RangeLikelihood {
     /// `d − σ_hit · HIT_NOISE_BOUND` (at least 0, the truncation). The standard normal draws of
     /// `rand_distr` (a ziggurat) never reach `HIT_NOISE_BOUND` in magnitude.
     pub fn lowest_hit_reading(&self, d: f64) -> f64 {
-        (d.clamp(0.0, self.range) - self.sigma_hit * HIT_NOISE_BOUND).max(0.0)
+        // `max` / `min` rather than `clamp`, which panics on a NaN or negative range.
+        (d.max(0.0).min(self.range) - self.sigma_hit * HIT_NOISE_BOUND).max(0.0)
     }
 
     /// A reading from the uninformed prior `Uniform(0, R)`.

@@ -449,9 +449,7 @@ impl PerceptionModel<2> for LidarPerception<'_> {
         rng: &mut DecisionRng,
     ) -> S {
         if self.reading.certain_constraint_readings {
-            let d = self
-                .distance(memory, &state.map(|x| x.value()))
-                .clamp(0.0, self.likelihood.range);
+            let d = self.distance(memory, &state.map(|x| x.value()));
             if self.likelihood.lowest_hit_reading(d) > self.indicator.certain_above() {
                 return match self.likelihood.sample_random_branch(rng) {
                     Some(r) => self.indicator.eval(S::from(r)),
