@@ -340,10 +340,8 @@ pub fn respond_a3_reading<E>(
     let (best_name, best) = by_descending(&explorers, |a| a.information_gain)[0];
     let mut lazy_ca = LazyCa::new(ca);
     if best.information_gain > config.p_z_i_lim && best.progress > config.p_z_p_lim {
+        // A candidate that fails the rule was tested against CA, so CA has been read.
         let ok = lazy_ca.passes(config, &best, read)?;
-        if !ok {
-            lazy_ca.get(read)?;
-        }
         return Ok(Response {
             verdict: Verdict::NewBranch {
                 mechanism: if ok { best_name } else { ca }.to_string(),

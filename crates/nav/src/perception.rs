@@ -443,22 +443,22 @@ impl PerceptionModel<2> for LidarPerception<'_> {
     /// reading not: the same distribution of the indicator, fewer draws.
     fn sample_constraint_indicator<S: Scalar>(
         &self,
-        ctx: &u16,
+        _ctx: &u16,
         memory: &Option<[f64; 2]>,
         state: &SVector<S, 2>,
         rng: &mut DecisionRng,
     ) -> S {
-        if self.reading.certain_constraint_readings {
-            let d = self.distance(memory, &state.map(|x| x.value()));
-            if self.likelihood.lowest_hit_reading(d) > self.indicator.certain_above() {
-                return match self.likelihood.sample_random_branch(rng) {
-                    Some(r) => self.indicator.eval(S::from(r)),
-                    None => S::one(),
-                };
-            }
+        // The distance once, for the test and for the reading (`sample_reading`'s own body).
+        let d = self.distance(memory, state);
+        if self.reading.certain_constraint_readings
+            && self.likelihood.lowest_hit_reading(d.value()) > self.indicator.certain_above()
+        {
+            return match self.likelihood.sample_random_branch(rng) {
+                Some(r) => self.indicator.eval(S::from(r)),
+                None => S::one(),
+            };
         }
-        self.indicator
-            .eval(self.sample_reading(ctx, memory, state, rng))
+        self.indicator.eval(self.likelihood.sample(d, rng))
     }
 
     /// The disc of radius `d_min` swept from `from` to `to` covers only cells the belief map
