@@ -365,6 +365,14 @@ fn item_08_probabilities_epochs_and_3d_vertices_are_refused() {
         ("settings.lidar.p_hit=2.0", "lidar.p_hit"),
         ("settings.lidar.p_rand=5", "lidar.p_rand"),
         ("settings.svi.epochs=0", "svi.epochs"),
+        (
+            "settings.lidar.constraint_reach_sd=0",
+            "lidar.constraint_reach_sd",
+        ),
+        (
+            "settings.lidar.constraint_reach_sd=-6",
+            "lidar.constraint_reach_sd",
+        ),
     ] {
         let o = run_gs(&cfg, &dir.join("out8"), &["--set", set]);
         fails_with(&o, &[field]);

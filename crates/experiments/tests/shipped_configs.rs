@@ -268,6 +268,37 @@ fn the_160_epoch_exploration_config_is_the_approx_asym_one_with_fewer_epochs() {
     );
 }
 
+/// beyond-approx-asym-short-reach.json is beyond-approx-asym.json with the constraint reach at 6
+/// standard deviations and the constraint's certain readings left undrawn, nothing else, on the
+/// same plans.
+#[test]
+fn the_short_reach_exploration_config_is_the_approx_asym_one_with_two_options() {
+    let dir = repo().join("configs/exploration");
+    let (base, _, _) = load_explore(Some(&dir.join("beyond-approx-asym.json"))).unwrap();
+    let (fast, _, _) =
+        load_explore(Some(&dir.join("beyond-approx-asym-short-reach.json"))).unwrap();
+    assert_eq!(fast.methods.len(), 3);
+    for m in &fast.methods {
+        let base_name = m.name.replace(" short reach", " approx asym");
+        let b = base.methods.iter().find(|b| b.name == base_name).unwrap();
+        let mut s = m.settings.clone();
+        assert_eq!(s.svi.epochs, 200, "{}", m.name);
+        assert_eq!(s.lidar.constraint_reach_sd, 6.0, "{}", m.name);
+        assert_eq!(b.settings.lidar.constraint_reach_sd, 9.0, "{base_name}");
+        assert!(s.lidar.truncate_constraint_beams, "{}", m.name);
+        assert!(s.lidar.certain_constraint_readings, "{}", m.name);
+        assert!(!b.settings.lidar.certain_constraint_readings, "{base_name}");
+        s.lidar.constraint_reach_sd = 9.0;
+        s.lidar.certain_constraint_readings = false;
+        assert_eq!(s, b.settings, "{}", m.name);
+    }
+    assert_eq!(fast.seed, base.seed);
+    assert_eq!(
+        serde_json::to_value(&fast.plans).unwrap(),
+        serde_json::to_value(&base.plans).unwrap()
+    );
+}
+
 /// best.json's AR methods are frontier.json's with the learning rate 0.25, one constraint
 /// midpoint, safe steps, the constraint rule off (`p_z_c_lim` 0), unobservable frontiers given
 /// up within 1 m and replanning after A3's fallback, nothing else;

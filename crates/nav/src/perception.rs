@@ -1049,6 +1049,57 @@ mod reference_reading_tests {
         }
     }
 
+    /// `lidar.constraint_reach_sd`: the reach is `d_min + 37 / P_z_C_scale + k σ_hit`; a wall
+    /// between the reaches at 6 and 9 standard deviations is found at 9 only, one nearer at
+    /// both, and a hit reading `k` standard deviations short of either reach (a share `Φ(−k)`
+    /// of the readings from a wall there) still gives the indicator exactly 1.
+    #[test]
+    fn a_shorter_constraint_reach_misses_only_walls_past_it() {
+        let g = strip();
+        let mut settings = NavSettings::paper_goal_seeking();
+        settings.lidar.truncate_constraint_beams = true;
+        let nine = settings.clone();
+        settings.lidar.constraint_reach_sd = 6.0;
+        let six = settings;
+        assert_eq!(nine.lidar.constraint_reach_sd, 9.0, "the default");
+        let (r9, r6) = (nine.constraint_reach(), six.constraint_reach());
+        assert!((r9 - r6 - 0.3).abs() < 1e-12, "{r9} {r6}");
+        let (long, short) = (
+            lidar(&g, nine.beam_reading()),
+            lidar(&g, six.beam_reading()),
+        );
+        let mut rng = stream_rng(5, 0);
+        // The wall's cell starts at x = 2.0: 1.15 m ahead of x = 0.85, between the reaches
+        // (1.024 and 1.324 m); 0.6 m ahead of x = 1.4, within both.
+        let between = SVector::<f64, 2>::new(0.85, 0.5);
+        let within = SVector::<f64, 2>::new(1.4, 0.5);
+        assert_eq!(
+            long.sample_constraint_memory(&EAST, &between, &mut rng),
+            Some([2.02, 0.5])
+        );
+        assert_eq!(
+            short.sample_constraint_memory(&EAST, &between, &mut rng),
+            None
+        );
+        for l in [&long, &short] {
+            assert_eq!(
+                l.sample_constraint_memory(&EAST, &within, &mut rng),
+                Some([2.02, 0.5])
+            );
+        }
+        let sigma = six.lidar.sigma_hit;
+        for (s, reach) in [(&nine, r9), (&six, r6)] {
+            let k = s.lidar.constraint_reach_sd;
+            let i = short.constraint_indicator(reach - k * sigma);
+            assert_eq!(i, 1.0, "k {k}");
+            // ... and the slope starts within a standard deviation below that.
+            assert!(
+                short.constraint_indicator(reach - (k + 1.0) * sigma) < 1.0,
+                "k {k}"
+            );
+        }
+    }
+
     /// `lidar.certain_constraint_readings`: from a state, with the same random state, the
     /// indicator of a beam that meets nothing is the one the full reading gives, to the bit,
     /// whenever the mixture picks a random reading (the same draws then follow), and 1 (as the

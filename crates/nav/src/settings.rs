@@ -75,10 +75,22 @@ pub struct LidarSettings {
     /// taken, so the runs change. Default `false`.
     #[serde(default)]
     pub certain_constraint_readings: bool,
+    /// Beyond the paper: `k` of the constraint reach `d_min + 37 / P_z_C_scale + k σ_hit`
+    /// ([`NavSettings::constraint_reach`]) that `truncate_constraint_beams` stops the map samples
+    /// at. A wall past the reach is missed by a constraint reading with probability at most
+    /// `Φ(−k)` (1.1e-19 at 9, 9.9e-10 at 6): at 6 and above, less than the gate's tolerance
+    /// `2^-24` (6e-8) with which `P(z_Ac = 1)` counts as 1. Shorter map samples take fewer
+    /// random draws, so the runs change. Only read with `truncate_constraint_beams`. Default 9.
+    #[serde(default = "nine")]
+    pub constraint_reach_sd: f64,
 }
 
 fn one() -> f64 {
     1.0
+}
+
+fn nine() -> f64 {
+    9.0
 }
 
 fn yes() -> bool {
@@ -231,6 +243,7 @@ impl NavSettings {
                 skip_free_space: true,
                 truncate_constraint_beams: false,
                 certain_constraint_readings: false,
+                constraint_reach_sd: 9.0,
             },
             robot: RobotSettings {
                 radius: 0.35,
@@ -285,6 +298,12 @@ impl NavSettings {
         }
         if !(0.0..=1.0).contains(&self.lidar.p_rand) {
             return Err(err("lidar.p_rand", "a probability: must be in [0, 1]"));
+        }
+        if !(self.lidar.constraint_reach_sd.is_finite() && self.lidar.constraint_reach_sd > 0.0) {
+            return Err(err(
+                "lidar.constraint_reach_sd",
+                "must be a finite number > 0 (standard deviations sigma_hit)",
+            ));
         }
         if !(self.lidar.wall_belief > 0.0 && self.lidar.wall_belief <= 1.0) {
             return Err(err("lidar.wall_belief", "must be in (0, 1]"));
@@ -409,13 +428,15 @@ impl NavSettings {
         }
     }
 
-    /// How far a constraint's map sample must look: `d_min + 37 / P_z_C_scale + 9 σ_hit`.
+    /// How far a constraint's map sample must look: `d_min + 37 / P_z_C_scale + k σ_hit`, `k`
+    /// being `lidar.constraint_reach_sd` (9 by default).
     /// `σ(P_z_C_scale · (r − d_min))` rounds to exactly 1 once `r − d_min > 36.8 / P_z_C_scale`,
     /// and a hit reading `d + σ_hit ε` falls below that from a distance `d` past the reach only
-    /// when `ε < −9` (probability 1e-19); a random reading does not depend on `d`.
+    /// when `ε < −k` (probability `Φ(−k)`: 1e-19 at 9, 1e-9 at 6); a random reading does not
+    /// depend on `d`.
     pub fn constraint_reach(&self) -> f64 {
         let i = self.indicator();
-        i.d_min + 37.0 / i.scale + 9.0 * self.lidar.sigma_hit
+        i.d_min + 37.0 / i.scale + self.lidar.constraint_reach_sd * self.lidar.sigma_hit
     }
 
     /// Number of lidar beams.
