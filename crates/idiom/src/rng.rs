@@ -39,12 +39,29 @@ pub fn name_stream(name: &str) -> u64 {
     mix64(h)
 }
 
+/// How many 64-bit words [`sample_distinct_indices`] keeps its drawn indices in (up to 1024
+/// contexts, such as the 360 beams of a lidar); more contexts are searched for in `out`.
+const SEEN_WORDS: usize = 16;
+
 /// Fill `out` (cleared first) with `count.min(n)` distinct indices in `0..n`, drawn uniformly
 /// without replacement in draw order: how perception models sub-sample their contexts (beams).
 pub fn sample_distinct_indices(count: usize, n: usize, rng: &mut DecisionRng, out: &mut Vec<u16>) {
     use rand::RngExt;
     out.clear();
     let count = count.min(n);
+    if n <= 64 * SEEN_WORDS {
+        // The indices drawn so far as bits: the same draws and order as the search below.
+        let mut seen = [0u64; SEEN_WORDS];
+        while out.len() < count {
+            let b = rng.random_range(0..n);
+            let (word, bit) = (b / 64, 1u64 << (b % 64));
+            if seen[word] & bit == 0 {
+                seen[word] |= bit;
+                out.push(b as u16);
+            }
+        }
+        return;
+    }
     while out.len() < count {
         let b = rng.random_range(0..n) as u16;
         if !out.contains(&b) {

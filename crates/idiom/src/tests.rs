@@ -190,6 +190,41 @@ fn derived_streams_are_distinct_and_stable() {
     assert_ne!(name_stream("SR"), name_stream("SRP"));
 }
 
+/// The bit set of `sample_distinct_indices` gives the indices, and leaves the random state, of
+/// the search through the indices drawn so far (as first written), below and above its 1024
+/// contexts.
+#[test]
+fn distinct_indices_are_those_of_the_plain_search() {
+    use rand::RngExt;
+    fn searched(count: usize, n: usize, rng: &mut DecisionRng, out: &mut Vec<u16>) {
+        out.clear();
+        let count = count.min(n);
+        while out.len() < count {
+            let b = rng.random_range(0..n) as u16;
+            if !out.contains(&b) {
+                out.push(b);
+            }
+        }
+    }
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    for n in [1, 5, 63, 64, 65, 360, 1023, 1024, 1025, 3000] {
+        for count in [0, 1, 6, 8, 45, n / 2, n, n + 3] {
+            for seed in 0..5 {
+                let (mut ra, mut rb) = (stream_rng(seed, n as u64), stream_rng(seed, n as u64));
+                sample_distinct_indices(count, n, &mut ra, &mut a);
+                searched(count, n, &mut rb, &mut b);
+                assert_eq!(a, b, "n {n} count {count} seed {seed}");
+                assert_eq!(a.len(), count.min(n));
+                assert_eq!(
+                    ra.random::<u64>(),
+                    rb.random::<u64>(),
+                    "n {n} count {count}"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn constraint_midpoints_catch_a_step_across_a_thin_wall() {
     // A thin known wall at x = 1; one 2 m step from x = -0.05 to x = 1.95 (a_support 4 m)

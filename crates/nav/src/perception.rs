@@ -331,6 +331,9 @@ impl PerceptionModel<2> for LidarPerception<'_> {
             .reading
             .constraint_reach
             .map_or(range, |r| r.min(range));
+        if self.reach_is_known_free(state, reach) {
+            return None;
+        }
         self.sample_memory_drawing(ctx, state, reach, rng).0
     }
 
@@ -535,6 +538,26 @@ impl LidarPerception<'_> {
         rng: &mut DecisionRng,
     ) -> (Option<[f64; 2]>, bool) {
         self.sample_memory_walk(ctx, state, range, rng, 0, None)
+    }
+
+    /// Whether every beam from `state` ends within `reach` metres in cells the belief map knows
+    /// to be free, by the free distance of the state's cell alone: the walk of
+    /// [`traverse_ray_skipping_free_along`] would end at its first jump, past the reach, without
+    /// a cell visited or a draw taken (its jump, `(k − 1 − 10⁻⁶)` cells times a stretch of at
+    /// least 1, beyond its range of at most `reach` in cells). The same sample, `None`, without
+    /// the walk; `false` without free-space skipping.
+    #[inline]
+    fn reach_is_known_free(&self, state: &SVector<f64, 2>, reach: f64) -> bool {
+        if self.focus.is_none() {
+            return false;
+        }
+        let free = self
+            .free
+            .get_or_init(|| FreeDistance::of(self.belief, self.focus));
+        let spec = &self.belief.spec;
+        let (ix, iy) = spec.cell_of([state[0], state[1]]);
+        let k = free.get(ix, iy);
+        k >= 3 && (f64::from(k) - 1.0 - 1e-6) > reach * spec.resolution
     }
 
     /// [`sample_memory_drawing`](Self::sample_memory_drawing) that passes the first `skip` cells
@@ -997,6 +1020,65 @@ mod reference_reading_tests {
         // The cases reach every branch: samples that differ from the first, and samples that
         // pass the first one's hit (or its 32 listed cells) and walk on.
         assert!(shared.1 > 200 && shared.2 > 100, "{shared:?}");
+    }
+
+    /// A constraint's map sample from a state whose cell's free distance covers the reach is
+    /// `None` without a walk (`reach_is_known_free`): the sample and the random state are the
+    /// walk's, over states near walls, unknown and faint cells and far from them, and reaches
+    /// from 0.3 to 1.5 m.
+    #[test]
+    fn constraint_samples_far_from_the_unknown_are_the_walks() {
+        use rand::RngExt;
+        let spec = GridSpec {
+            width: 200,
+            height: 200,
+            resolution: 25.0,
+            origin: [0.0, 0.0],
+        };
+        let mut g = OccupancyGrid::filled(spec, FREE);
+        let mut pick = stream_rng(3, 99);
+        for _ in 0..12 {
+            let (cx, cy) = (
+                pick.random_range(0..200usize),
+                pick.random_range(0..200usize),
+            );
+            let (w, h) = (pick.random_range(1..20usize), pick.random_range(1..20usize));
+            let v = [OCCUPIED, UNKNOWN, 0.05][pick.random_range(0..3usize)];
+            for iy in cy..(cy + h).min(200) {
+                for ix in cx..(cx + w).min(200) {
+                    g.set(ix, iy, v);
+                }
+            }
+        }
+        let mut fired = (0usize, 0usize);
+        for case in 0..3000u64 {
+            let mut at = stream_rng(case, 7);
+            let reach = at.random_range(0.3..1.5);
+            let reading = BeamReading {
+                constraint_reach: Some(reach),
+                ..BeamReading::default()
+            };
+            let lidar = lidar(&g, reading).with_focus(Some(([4.0, 4.0], 4.0)));
+            let from = SVector::<f64, 2>::new(at.random_range(0.1..7.9), at.random_range(0.1..7.9));
+            let free = lidar.reach_is_known_free(&from, reach);
+            if free {
+                fired.0 += 1;
+            } else {
+                fired.1 += 1;
+            }
+            let (mut a, mut b) = (stream_rng(case, 1), stream_rng(case, 1));
+            for _ in 0..8 {
+                let beam = at.random_range(0..360u16);
+                let sample = lidar.sample_constraint_memory(&beam, &from, &mut a);
+                let (walked, _) = lidar.sample_memory_drawing(&beam, &from, reach, &mut b);
+                assert_eq!(sample, walked, "case {case} beam {beam}");
+                if free {
+                    assert_eq!(sample, None, "case {case}");
+                }
+            }
+            assert_eq!(a.random::<u64>(), b.random::<u64>(), "case {case}");
+        }
+        assert!(fired.0 > 300 && fired.1 > 300, "{fired:?}");
     }
 
     /// `lidar.truncate_constraint_beams`: a constraint's map sample stops at the constraint
