@@ -116,6 +116,20 @@ impl FreeDistance {
     }
 }
 
+impl FreeDistance {
+    /// [`get`](Self::get) at the cell of the point `p` (metres) of a grid of geometry `spec`
+    /// (0 for a point that is not finite).
+    #[inline]
+    pub fn at(&self, spec: &GridSpec, p: [f64; 2]) -> u8 {
+        if !(p[0].is_finite() && p[1].is_finite()) {
+            return 0;
+        }
+        let gx = (p[0] - spec.origin[0]) * spec.resolution;
+        let gy = (p[1] - spec.origin[1]) * spec.resolution;
+        self.get(floor_i64(gx), floor_i64(gy))
+    }
+}
+
 /// The first and last index of a known-free cell (value `<= 0`) of `cells`, if any, skipping
 /// eight cells at a time where none is.
 fn free_span(cells: &[f32]) -> Option<(usize, usize)> {
@@ -384,6 +398,33 @@ mod tests {
         assert!(free.get(x0, y0) > 0 && free.get(x1 - 1, y1 - 1) > 0);
         assert!(!g.spec.contains_cell(-1, 0) && !g.spec.contains_cell(0, i64::MIN));
         assert!(!g.spec.contains_cell(40, 0) && g.spec.contains_cell(39, 29));
+    }
+
+    /// `at` is `get` at the point's cell (`GridSpec::cell_of`), on and off the grid, at cell
+    /// boundaries, and 0 for a point that is not finite.
+    #[test]
+    fn free_distance_at_a_point_is_that_of_its_cell() {
+        let mut g = grid(60, 50, 6, 3);
+        g.spec.origin = [-0.7, 0.3];
+        let free = FreeDistance::of(&g, None);
+        let mut hits = 0;
+        for i in 0..4000 {
+            let x = -1.5 + 0.0013 * i as f64;
+            let y = -0.5 + 0.00071 * (i * 7 % 4000) as f64;
+            for p in [[x, y], [(x * 25.0).round() / 25.0 - 0.7, y]] {
+                let (ix, iy) = g.spec.cell_of(p);
+                assert_eq!(free.at(&g.spec, p), free.get(ix, iy), "{p:?}");
+                hits += usize::from(free.get(ix, iy) > 0);
+            }
+        }
+        assert!(hits > 1000, "{hits}");
+        for p in [
+            [f64::NAN, 1.0],
+            [1.0, f64::INFINITY],
+            [f64::NEG_INFINITY, 0.5],
+        ] {
+            assert_eq!(free.at(&g.spec, p), 0);
+        }
     }
 
     proptest! {

@@ -555,8 +555,7 @@ impl LidarPerception<'_> {
             .free
             .get_or_init(|| FreeDistance::of(self.belief, self.focus));
         let spec = &self.belief.spec;
-        let (ix, iy) = spec.cell_of([state[0], state[1]]);
-        let k = free.get(ix, iy);
+        let k = free.at(spec, [state[0], state[1]]);
         k >= 3 && (f64::from(k) - 1.0 - 1e-6) > reach * spec.resolution
     }
 
