@@ -17,8 +17,10 @@
 //! with its lazy evaluation (`controller.affective_responses.lazy_evaluation`: CA evaluated only
 //! when the response reads it), and `*_approx_asym_lazy_certain` with the constraint's certain
 //! readings left undrawn (`lidar.certain_constraint_readings`), also at 160 epochs
-//! (`configs/exploration/beyond-approx-asym-160.json`'s inference). The two-impasse decision is
-//! timed lazily too.
+//! (`configs/exploration/beyond-approx-asym-160.json`'s inference), and
+//! `*_approx_asym_lazy_certain_short_reach` with the constraint reach at 6 standard deviations
+//! (`lidar.constraint_reach_sd`; `configs/exploration/beyond-approx-asym-short-reach.json`'s
+//! inference) at 30 and 200 epochs. The two-impasse decision is timed lazily too.
 
 use appraise_affect::{
     AffectiveController, Controller, DecisionInput, ResponseConfig, SviEvaluator,
@@ -99,7 +101,8 @@ fn bench(c: &mut Criterion) {
     // alone and with the asymptotic Beta derivatives, at 30 and 200 epochs.
     // With the constraint's certain readings left undrawn too (`lidar.certain_constraint_readings`)
     // at 30 and 200 epochs, and at 160 (configs/exploration/beyond-approx-asym-160.json's
-    // inference, here on the goal-seeking decision) in that case only.
+    // inference, here on the goal-seeking decision) in that case only; and with the constraint
+    // reach at 6 standard deviations (beyond-approx-asym-short-reach.json's) at 30 and 200.
     for (epochs, label) in [(30, ""), (200, "_200_epochs"), (160, "_160_epochs")] {
         let mut plain = settings.clone();
         plain.svi.epochs = epochs;
@@ -123,6 +126,8 @@ fn bench(c: &mut Criterion) {
         };
         let mut certain = approx_asym.clone();
         certain.lidar.certain_constraint_readings = true;
+        let mut short_reach = certain.clone();
+        short_reach.lidar.constraint_reach_sd = 6.0;
         for (case, s, lazy) in [
             ("plain", plain, false),
             ("skip_free", skip_free, false),
@@ -130,6 +135,7 @@ fn bench(c: &mut Criterion) {
             ("approx_asym", approx_asym.clone(), false),
             ("approx_asym_lazy", approx_asym, true),
             ("approx_asym_lazy_certain", certain, true),
+            ("approx_asym_lazy_certain_short_reach", short_reach, true),
         ] {
             if epochs == 160 && case != "approx_asym_lazy_certain" {
                 continue;
