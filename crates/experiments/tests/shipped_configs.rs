@@ -268,11 +268,26 @@ fn the_160_epoch_exploration_config_is_the_approx_asym_one_with_fewer_epochs() {
     );
 }
 
-/// beyond-approx-asym-short-reach.json is beyond-approx-asym.json with the constraint reach at 6
-/// standard deviations and the constraint's certain readings left undrawn, nothing else, on the
-/// same plans.
+/// `short` is `base` with the constraint reach at 6 standard deviations (from the default 9) and
+/// the constraint's certain readings left undrawn, nothing else.
+fn assert_short_reach(short: &NavSettings, base: &NavSettings, name: &str) {
+    let mut s = short.clone();
+    assert_eq!(s.lidar.constraint_reach_sd, 6.0, "{name}");
+    assert_eq!(base.lidar.constraint_reach_sd, 9.0, "{name}: the base");
+    assert!(s.lidar.truncate_constraint_beams, "{name}");
+    assert!(s.lidar.certain_constraint_readings, "{name}");
+    assert!(!base.lidar.certain_constraint_readings, "{name}: the base");
+    s.lidar.constraint_reach_sd = 9.0;
+    s.lidar.certain_constraint_readings = false;
+    assert_eq!(&s, base, "{name}");
+}
+
+/// The short-reach configs (exploration and goal seeking) are the beyond-approx-asym ones with
+/// the constraint reach at 6 standard deviations and the constraint's certain readings left
+/// undrawn, nothing else, on the same plans, scenarios and seeds; the exploration one keeps the
+/// 200 epochs.
 #[test]
-fn the_short_reach_exploration_config_is_the_approx_asym_one_with_two_options() {
+fn the_short_reach_configs_are_the_approx_asym_ones_with_two_options() {
     let dir = repo().join("configs/exploration");
     let (base, _, _) = load_explore(Some(&dir.join("beyond-approx-asym.json"))).unwrap();
     let (fast, _, _) =
@@ -281,22 +296,22 @@ fn the_short_reach_exploration_config_is_the_approx_asym_one_with_two_options() 
     for m in &fast.methods {
         let base_name = m.name.replace(" short reach", " approx asym");
         let b = base.methods.iter().find(|b| b.name == base_name).unwrap();
-        let mut s = m.settings.clone();
-        assert_eq!(s.svi.epochs, 200, "{}", m.name);
-        assert_eq!(s.lidar.constraint_reach_sd, 6.0, "{}", m.name);
-        assert_eq!(b.settings.lidar.constraint_reach_sd, 9.0, "{base_name}");
-        assert!(s.lidar.truncate_constraint_beams, "{}", m.name);
-        assert!(s.lidar.certain_constraint_readings, "{}", m.name);
-        assert!(!b.settings.lidar.certain_constraint_readings, "{base_name}");
-        s.lidar.constraint_reach_sd = 9.0;
-        s.lidar.certain_constraint_readings = false;
-        assert_eq!(s, b.settings, "{}", m.name);
+        assert_eq!(m.settings.svi.epochs, 200, "{}", m.name);
+        assert_short_reach(&m.settings, &b.settings, &m.name);
     }
     assert_eq!(fast.seed, base.seed);
     assert_eq!(
         serde_json::to_value(&fast.plans).unwrap(),
         serde_json::to_value(&base.plans).unwrap()
     );
+
+    let dir = repo().join("configs/goal_seeking");
+    let (base, _) = load_goal_search(Some(&dir.join("beyond-approx-asym.json"))).unwrap();
+    let (fast, _) =
+        load_goal_search(Some(&dir.join("beyond-approx-asym-short-reach.json"))).unwrap();
+    assert_short_reach(&fast.settings, &base.settings, &fast.name);
+    assert_eq!(fast.scenarios, base.scenarios);
+    assert_eq!((fast.runs, fast.seed), (base.runs, base.seed));
 }
 
 /// best.json's AR methods are frontier.json's with the learning rate 0.25, one constraint
