@@ -114,9 +114,7 @@ impl FreeDistance {
         let (x, y) = (x as usize, y as usize);
         self.d[(y + 1) * (self.width + 2) + x + 1]
     }
-}
 
-impl FreeDistance {
     /// [`get`](Self::get) at the cell of the point `p` (metres) of a grid of geometry `spec`
     /// (0 for a point that is not finite).
     #[inline]
