@@ -794,6 +794,36 @@ mod reference_reading_tests {
 
     const EAST: u16 = 0;
 
+    /// A free grid of `spec` with `boxes` rectangles, each of sides below `max_side` cells and
+    /// of one of `values`, placed by draws from `pick`.
+    fn with_boxes(
+        spec: GridSpec,
+        mut pick: DecisionRng,
+        boxes: usize,
+        max_side: usize,
+        values: &[f32],
+    ) -> OccupancyGrid {
+        use rand::RngExt;
+        let mut g = OccupancyGrid::filled(spec, FREE);
+        for _ in 0..boxes {
+            let (cx, cy) = (
+                pick.random_range(0..spec.width),
+                pick.random_range(0..spec.height),
+            );
+            let (w, h) = (
+                pick.random_range(1..max_side),
+                pick.random_range(1..max_side),
+            );
+            let v = values[pick.random_range(0..values.len())];
+            for iy in cy..(cy + h).min(spec.height) {
+                for ix in cx..(cx + w).min(spec.width) {
+                    g.set(ix, iy, v);
+                }
+            }
+        }
+        g
+    }
+
     /// Corrections 6: the hit is where the beam enters the wall cell (x = 2.00), not its centre
     /// (x = 2.02).
     #[test]
@@ -955,21 +985,13 @@ mod reference_reading_tests {
         };
         let mut shared = (0usize, 0usize, 0usize); // samples, distinct from the first, walked on
         for map in 0..6u64 {
-            let mut g = OccupancyGrid::filled(spec, FREE);
-            let mut pick = stream_rng(map, 99);
-            for _ in 0..40 {
-                let (cx, cy) = (
-                    pick.random_range(0..120usize),
-                    pick.random_range(0..120usize),
-                );
-                let (w, h) = (pick.random_range(1..30usize), pick.random_range(1..30usize));
-                let v = [OCCUPIED, UNKNOWN, 0.02, 0.05, 0.3, FREE][pick.random_range(0..6usize)];
-                for iy in cy..(cy + h).min(120) {
-                    for ix in cx..(cx + w).min(120) {
-                        g.set(ix, iy, v);
-                    }
-                }
-            }
+            let g = with_boxes(
+                spec,
+                stream_rng(map, 99),
+                40,
+                30,
+                &[OCCUPIED, UNKNOWN, 0.02, 0.05, 0.3, FREE],
+            );
             for (k, reading) in [
                 BeamReading::default(),
                 BeamReading {
@@ -1034,21 +1056,7 @@ mod reference_reading_tests {
             resolution: 25.0,
             origin: [0.0, 0.0],
         };
-        let mut g = OccupancyGrid::filled(spec, FREE);
-        let mut pick = stream_rng(3, 99);
-        for _ in 0..12 {
-            let (cx, cy) = (
-                pick.random_range(0..200usize),
-                pick.random_range(0..200usize),
-            );
-            let (w, h) = (pick.random_range(1..20usize), pick.random_range(1..20usize));
-            let v = [OCCUPIED, UNKNOWN, 0.05][pick.random_range(0..3usize)];
-            for iy in cy..(cy + h).min(200) {
-                for ix in cx..(cx + w).min(200) {
-                    g.set(ix, iy, v);
-                }
-            }
-        }
+        let g = with_boxes(spec, stream_rng(3, 99), 12, 20, &[OCCUPIED, UNKNOWN, 0.05]);
         let mut fired = (0usize, 0usize);
         for case in 0..3000u64 {
             let mut at = stream_rng(case, 7);
