@@ -48,19 +48,20 @@
 
 mod adam;
 mod config;
+mod elbo;
 mod engine;
 mod guide;
+mod params;
+mod posterior;
 
-pub use adam::ClippedAdam;
 pub use config::{PlanMode, SviConfig, SviError, WarmStart};
-pub use engine::{
-    Evaluation, LossTrace, MAX_GRADIENT_WIDTH, Svi, SviObserver, attention_loss_gradient, evaluate,
-    evaluate_warm,
-};
+pub use elbo::attention_loss_gradient;
+pub use engine::{LossTrace, MAX_GRADIENT_WIDTH, Svi, SviObserver};
 pub use guide::{
     ASYMPTOTIC_MIN_SHAPE, BetaFamily, GuideFamily, LogitNormalFamily, MIN_ASYMPTOTIC_SHAPE,
     UnitFamily, UnitLogProb, UnitSample,
 };
+pub use posterior::Evaluation;
 
 #[cfg(test)]
 mod tests;

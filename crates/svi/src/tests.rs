@@ -269,13 +269,10 @@ fn state_reach_moves_towards_a_free_goal_by_close_to_the_maximum_step() {
     ] {
         let mut rng = stream_rng(seed, 0);
         let target = target_for(&robot, IsoGaussian::new(goal, 0.5 / 3.0), &mut rng);
-        let eval = evaluate(
-            &decision,
-            &StandardMechanism::state_reach(target),
-            &SviConfig::paper(),
-            &mut rng,
-        )
-        .unwrap();
+        let eval = Svi::new(&decision, &StandardMechanism::state_reach(target))
+            .config(SviConfig::paper())
+            .run(&mut rng)
+            .unwrap();
         let a = eval.action_plan[0];
         let dir = goal.normalize();
         let along = a.dot(&dir);
@@ -317,13 +314,10 @@ fn state_reach_stops_short_of_a_wall_on_the_direct_way() {
             IsoGaussian::new(Vector2::new(3.0, 0.0), 0.5 / 3.0),
             &mut rng,
         );
-        let eval = evaluate(
-            &decision,
-            &StandardMechanism::state_reach(target),
-            &SviConfig::paper(),
-            &mut rng,
-        )
-        .unwrap();
+        let eval = Svi::new(&decision, &StandardMechanism::state_reach(target))
+            .config(SviConfig::paper())
+            .run(&mut rng)
+            .unwrap();
         let final_x = eval
             .trajectories
             .iter()
@@ -432,14 +426,19 @@ fn invalid_configuration_is_an_error_naming_the_field() {
         horizon: 9,
         ..SviConfig::paper()
     };
-    let err = evaluate(&decision, &ca, &cfg, &mut stream_rng(0, 0)).unwrap_err();
+    let err = Svi::new(&decision, &ca)
+        .config(cfg)
+        .run(&mut stream_rng(0, 0))
+        .unwrap_err();
     assert!(err.to_string().contains("horizon"), "{err}");
     let cfg = SviConfig {
         posterior_samples: 0,
         ..SviConfig::paper()
     };
     assert!(
-        evaluate(&decision, &ca, &cfg, &mut stream_rng(0, 0))
+        Svi::new(&decision, &ca)
+            .config(cfg)
+            .run(&mut stream_rng(0, 0))
             .unwrap_err()
             .to_string()
             .contains("posterior_samples")
@@ -561,7 +560,11 @@ fn warm_start_with_reset_concentration_keeps_the_mean_at_the_initial_concentrati
             }),
             ..SviConfig::paper()
         };
-        let e = evaluate_warm(&decision, &ca, &cfg, Some(&prev), &mut stream_rng(4, 4)).unwrap();
+        let e = Svi::new(&decision, &ca)
+            .config(cfg)
+            .warm_start_from(&prev)
+            .run(&mut stream_rng(4, 4))
+            .unwrap();
         for h in 0..2 {
             for (k, want) in expect.iter().enumerate() {
                 let got = e.guide[4 * h + k].exp();
