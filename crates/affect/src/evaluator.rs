@@ -90,7 +90,7 @@ pub trait MechanismEvaluator<const DS: usize, const DA: usize>: Sync {
 pub const REAPPRAISAL_CONTEXTS: usize = 10;
 
 /// The real deliberate attention evaluation: SVI on one decision model
-/// ([`appraise_svi::evaluate`]).
+/// ([`appraise_svi::Svi`]).
 ///
 /// A decision model is conditioned on the current state and memory, so build one evaluator per
 /// decision.
@@ -131,7 +131,9 @@ where
         mechanism: &dyn AttentionMechanism<DS>,
         rng: &mut DecisionRng,
     ) -> Evaluation<DS, DA> {
-        appraise_svi::evaluate(self.decision, mechanism, &self.config, rng)
+        appraise_svi::Svi::new(self.decision, mechanism)
+            .config(self.config.clone())
+            .run(rng)
             .expect("the SVI configuration was validated in SviEvaluator::new")
     }
 
@@ -141,8 +143,13 @@ where
         warm: Option<&[f64]>,
         rng: &mut DecisionRng,
     ) -> Evaluation<DS, DA> {
-        appraise_svi::evaluate_warm(self.decision, mechanism, &self.config, warm, rng)
-            .expect("the SVI configuration was validated in SviEvaluator::new")
+        let svi = appraise_svi::Svi::new(self.decision, mechanism).config(self.config.clone());
+        match warm {
+            Some(guide) => svi.warm_start_from(guide),
+            None => svi,
+        }
+        .run(rng)
+        .expect("the SVI configuration was validated in SviEvaluator::new")
     }
 
     fn way_is_clear(&self, from: &SVector<f64, DS>, to: &SVector<f64, DS>) -> bool {

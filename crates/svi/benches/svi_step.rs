@@ -7,7 +7,7 @@ use appraise_idiom::{
     AppraisalParams, DecisionModel, GaussianPointModel, IsoGaussian, StandardMechanism, Target,
     stream_rng,
 };
-use appraise_svi::{SviConfig, evaluate};
+use appraise_svi::{Svi, SviConfig};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector2;
 use std::hint::black_box;
@@ -69,7 +69,12 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 seed += 1;
                 let mut rng = stream_rng(seed, 0);
-                black_box(evaluate(&decision, mech, &cfg, &mut rng).unwrap())
+                black_box(
+                    Svi::new(&decision, mech)
+                        .config(cfg.clone())
+                        .run(&mut rng)
+                        .unwrap(),
+                )
             })
         });
     }
@@ -86,7 +91,12 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             seed += 1;
             let mut rng = stream_rng(seed, 0);
-            black_box(evaluate(&decision, sre, &ln_cfg, &mut rng).unwrap())
+            black_box(
+                Svi::new(&decision, sre)
+                    .config(ln_cfg.clone())
+                    .run(&mut rng)
+                    .unwrap(),
+            )
         })
     });
     group.finish();
