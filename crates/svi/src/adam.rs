@@ -3,7 +3,7 @@
 /// Adam whose gradients are clamped elementwise to `[−clip, clip]` and whose learning rate is
 /// multiplied by `lrd` after every step (or before it, [`decaying_before_update`](Self::decaying_before_update)).
 #[derive(Clone, Debug)]
-pub struct ClippedAdam {
+pub(crate) struct ClippedAdam {
     lr: f64,
     lrd: f64,
     clip: f64,
@@ -18,7 +18,7 @@ pub struct ClippedAdam {
 
 impl ClippedAdam {
     /// An optimiser for `n` parameters.
-    pub fn new(n: usize, lr: f64, lrd: f64, clip: f64, beta1: f64, beta2: f64) -> Self {
+    pub(crate) fn new(n: usize, lr: f64, lrd: f64, clip: f64, beta1: f64, beta2: f64) -> Self {
         Self {
             lr,
             lrd,
@@ -34,19 +34,19 @@ impl ClippedAdam {
     }
 
     /// The current learning rate.
-    pub fn lr(&self) -> f64 {
+    pub(crate) fn lr(&self) -> f64 {
         self.lr
     }
 
     /// Decay the learning rate before each update instead of after it (the reference's order,
     /// [`SviConfig::decay_before_update`](crate::SviConfig::decay_before_update)).
-    pub fn decaying_before_update(mut self, on: bool) -> Self {
+    pub(crate) fn decaying_before_update(mut self, on: bool) -> Self {
         self.decay_before = on;
         self
     }
 
     /// One descent step on `params` with gradient `grad` of the loss.
-    pub fn step(&mut self, params: &mut [f64], grad: &[f64]) {
+    pub(crate) fn step(&mut self, params: &mut [f64], grad: &[f64]) {
         if self.decay_before {
             self.lr *= self.lrd;
         }

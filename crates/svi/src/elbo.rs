@@ -70,8 +70,8 @@ where
     family: &'e dyn UnitFamily,
     /// `p(z_s^t)`, the current state.
     current: IsoGaussian<DS>,
-    samples: Vec<UnitSample>,
-    log_q: Vec<UnitLogProb>,
+    /// Per unit of the component at hand, its sample `z_a^τ[d]` and `log q` there.
+    units: Vec<(UnitSample, UnitLogProb)>,
     z_a: Vec<SVector<Grad<N>, DA>>,
     eps: Vec<SVector<f64, DS>>,
     weights: Vec<f64>,
@@ -93,27 +93,12 @@ where
         family: &'e dyn UnitFamily,
         layout: &GuideParams,
     ) -> Self {
-        let per_component = layout.units_per_component();
         Self {
             decision,
             mechanism,
             family,
             current: decision.planning.current_state(),
-            samples: vec![
-                UnitSample {
-                    z: 0.5,
-                    dz: [0.0; 2]
-                };
-                per_component
-            ],
-            log_q: vec![
-                UnitLogProb {
-                    value: 0.0,
-                    d_theta: [0.0; 2],
-                    d_z: 0.0
-                };
-                per_component
-            ],
+            units: vec![Default::default(); layout.units_per_component()],
             z_a: vec![SVector::from_element(Grad::<N>::constant(0.5)); layout.horizon()],
             eps: vec![SVector::zeros(); layout.horizon()],
             weights: Vec::with_capacity(layout.components()),
@@ -154,9 +139,8 @@ where
         rng: &mut DecisionRng,
     ) -> f64 {
         for j in 0..phi.units_per_component() {
-            (self.samples[j], self.log_q[j]) =
-                self.family.sample_with_log_prob(phi.unit(k, j), rng);
-            self.z_a[j / DA][j % DA] = Grad::<N>::variable(self.samples[j].z, j);
+            self.units[j] = self.family.sample_with_log_prob(phi.unit(k, j), rng);
+            self.z_a[j / DA][j % DA] = Grad::<N>::variable(self.units[j].0.z, j);
         }
         let log_att = log_attention_and_prior(
             self.decision,
@@ -169,19 +153,15 @@ where
         );
         let g_att = log_att.gradient();
         let mut loss = -log_att.value();
-        for j in 0..phi.units_per_component() {
-            let lq = self.log_q[j];
+        for (j, (sample, lq)) in self.units.iter().enumerate() {
             loss += lq.value;
             let g_z = -g_att[j] + lq.d_z;
-            let dz = self.samples[j].dz;
-            grad.set_unit(
-                k,
-                j,
-                [
-                    w * (g_z * dz[0] + lq.d_theta[0]),
-                    w * (g_z * dz[1] + lq.d_theta[1]),
-                ],
-            );
+            let [d0, d1] = sample.dz;
+            let g_theta = [
+                w * (g_z * d0 + lq.d_theta[0]),
+                w * (g_z * d1 + lq.d_theta[1]),
+            ];
+            grad.set_unit(k, j, g_theta);
         }
         loss
     }

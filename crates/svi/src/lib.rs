@@ -5,18 +5,25 @@
 //! a time, then the posterior's expected appraisals ("deliberate attention evaluation").
 //!
 //! Layering: generic over the traits of [`appraise_idiom`]; knows nothing of grids, files or
-//! terminals.
+//! terminals. A run is the consuming builder [`Svi`], observed by [`SviObserver`]s, giving an
+//! [`Evaluation`].
 //!
-//! * Guide: per horizon step and motor-action dimension an independent [`GuideFamily`]
-//!   distribution on `(0, 1)` — the paper's `Beta(500, 500)` with implicit reparameterisation
-//!   gradients ([`BetaFamily`]), or the closed-form [`LogitNormalFamily`] — in a mixture of `K`
-//!   components whose index is enumerated exactly.
-//! * Loss (one particle): `−Σ_τ log P(x_A^τ = 1) − Σ_τ log p(z_a^τ) + Σ_τ log q(z_a^τ)`; the state
-//!   terms cancel because the guide samples `z_s` from the model's own transition.
+//! | paper | item |
+//! |---|---|
+//! | Eq. 3: `q_φ(Z_Mb) ≈ p(Z_Mb \| x_A = 1)` | [`Svi`] (module `engine`: initial guide, optimisation, posterior) |
+//! | the guide `q_φ`: per step `τ` and motor dimension a unit distribution on `(0, 1)`, in a mixture of `K` components | [`GuideFamily`] (module `guide`); its parameters `φ` and their layout: `GuideParams` (module `params`) |
+//! | the paper's `Beta(500, 500)` with implicit reparameterisation gradients (Pyro) | [`BetaFamily`] (module `guide::beta`) |
+//! | (beyond the paper) the closed-form logit-normal guide | [`LogitNormalFamily`] |
+//! | (beyond the paper, approximate) Beta derivatives without quadrature | [`BetaFamily::reparam_derivatives_asymptotic`] (module `guide::beta_asymptotic`) |
+//! | the loss `−ELBO = Σ_k w_k (L_k + log w_k)`, `L_k = −Σ_τ log P(x_A^τ = 1) − Σ_τ log p(z_a^τ) + Σ_τ log q(z_a^τ)` and its gradient | `NegativeElbo::estimate` (module `elbo`); the model part for gradient checks: [`attention_loss_gradient`] |
+//! | Pyro's `ClippedAdam`, learning-rate decay `gamma^(1/epochs)` per step | `ClippedAdam` (module `adam`), configured by [`SviConfig`] |
+//! | posterior samples appraised at `τ = T`, their expected appraisals and the action plan | `Posterior` (module `posterior`), [`Evaluation`] |
+//! | (beyond the paper) warm start from the previous decision's guide | [`WarmStart`], [`Svi::warm_start_from`] |
+//!
+//! * The mixture index is enumerated exactly; the state terms of the ELBO cancel because the
+//!   guide samples `z_s` from the model's own transition.
 //! * Gradients: exact, forward mode: the rollout is evaluated with dual numbers in the motor
-//!   actions, and chained with `∂z_a/∂φ` of the guide.
-//! * Optimiser: [`ClippedAdam`] with the learning-rate decay `gamma^(1/epochs)` per step.
-//! * Posterior: `posterior_samples` rollouts appraised at `τ = T` give the [`Evaluation`].
+//!   actions (at most [`MAX_GRADIENT_WIDTH`] of them), and chained with `∂z_a/∂φ` of the guide.
 //!
 //! ```
 //! use appraise_idiom::{

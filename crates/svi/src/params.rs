@@ -37,26 +37,22 @@ impl GuideParams {
 
     /// The initial guide of `config`: every unit at the family's `init`, the mixture logits 0
     /// (equal weights) and, with more than one component, the components' initial means spread a
-    /// little (`±0.025` on alternate motor components) to break their symmetry.
+    /// little to break their symmetry: `θ` of unit `j` of component `k` moved by
+    /// `±0.05 ((k + ½)/K − ½)` (`+` on the first parameter of odd `j`, `−` on the second).
     pub(crate) fn initial(config: &SviConfig, family: &dyn UnitFamily, action_dim: usize) -> Self {
         let mut params = Self::zeros(config.mixture_components, config.horizon, action_dim);
-        let init = family.init();
         let k_len = params.components;
         for k in 0..k_len {
             for j in 0..params.units_per_component() {
-                params.set_unit(k, j, init);
-            }
-        }
-        if k_len > 1 {
-            for k in 0..k_len {
-                for j in 0..params.units_per_component() {
+                let [mut a, mut b] = family.init();
+                if k_len > 1 {
                     let off = 0.05
                         * ((k as f64 + 0.5) / k_len as f64 - 0.5)
                         * ((j % 2) as f64 * 2.0 - 1.0);
-                    let i = params.unit_index(k, j);
-                    params.phi[i] += off;
-                    params.phi[i + 1] -= off;
+                    a += off;
+                    b -= off;
                 }
+                params.set_unit(k, j, [a, b]);
             }
         }
         params
@@ -77,7 +73,7 @@ impl GuideParams {
         }
         let previous = Self {
             phi: previous.to_vec(),
-            ..self.clone()
+            ..*self
         };
         let mut params = self.zeros_like();
         let (h_len, da) = (self.horizon, self.action_dim);

@@ -17,7 +17,7 @@ use appraise_idiom::DecisionRng;
 use serde::{Deserialize, Serialize};
 
 /// A reparameterised sample `z ~ q(z; θ)` with its derivatives `∂z/∂θ`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct UnitSample {
     /// The sample in `(0, 1)`.
     pub z: f64,
@@ -26,7 +26,7 @@ pub struct UnitSample {
 }
 
 /// `log q(z; θ)` with its partial derivatives.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct UnitLogProb {
     /// `log q(z; θ)`.
     pub value: f64,
