@@ -13,6 +13,33 @@ fn robot_at(x: f64, y: f64) -> GaussianPointModel<2> {
     GaussianPointModel::from_three_sigma(Vector2::new(x, y), 0.2, 0.2, Vector2::new(2.0, 2.0))
 }
 
+/// Goal seeking in open space, as in the crate example: the robot at the origin, no walls.
+struct OpenSpace {
+    robot: GaussianPointModel<2>,
+    world: SegmentWorld,
+    params: AppraisalParams,
+}
+
+impl OpenSpace {
+    fn new() -> Self {
+        Self {
+            robot: robot_at(0.0, 0.0),
+            world: SegmentWorld::paper_like(vec![]),
+            params: AppraisalParams::paper_goal_seeking(),
+        }
+    }
+
+    /// The decision model at the start, without past states.
+    fn decision(&self) -> DecisionModel<'_, GaussianPointModel<2>, SegmentWorld, 2, 2> {
+        DecisionModel {
+            planning: &self.robot,
+            perception: &self.world,
+            params: &self.params,
+            past_states: &[],
+        }
+    }
+}
+
 /// The largest first-step displacement 30 clipped-Adam steps can reach from Beta(500, 500).
 fn max_paper_step() -> f64 {
     let lrd = 0.2f64.powf(1.0 / 30.0);
@@ -123,22 +150,15 @@ fn attention_gradients_match_central_finite_differences() {
 
 #[test]
 fn state_reach_moves_towards_a_free_goal_by_close_to_the_maximum_step() {
-    let robot = robot_at(0.0, 0.0);
-    let world = SegmentWorld::paper_like(vec![]);
-    let params = AppraisalParams::paper_goal_seeking();
-    let decision = DecisionModel {
-        planning: &robot,
-        perception: &world,
-        params: &params,
-        past_states: &[],
-    };
+    let space = OpenSpace::new();
+    let decision = space.decision();
     for (seed, goal) in [
         (1u64, Vector2::new(4.0, 0.0)),
         (2, Vector2::new(-3.0, -3.0)),
         (3, Vector2::new(0.0, 5.0)),
     ] {
         let mut rng = stream_rng(seed, 0);
-        let target = target_for(&robot, IsoGaussian::new(goal, 0.5 / 3.0), &mut rng);
+        let target = target_for(&space.robot, IsoGaussian::new(goal, 0.5 / 3.0), &mut rng);
         let eval = Svi::new(&decision, &StandardMechanism::state_reach(target))
             .config(SviConfig::paper())
             .run(&mut rng)
@@ -225,15 +245,8 @@ fn state_reach_stops_short_of_a_wall_on_the_direct_way() {
 
 #[test]
 fn loss_decreases_and_runs_are_reproducible_for_every_guide_and_mixtures() {
-    let robot = robot_at(0.0, 0.0);
-    let world = SegmentWorld::paper_like(vec![]);
-    let params = AppraisalParams::paper_goal_seeking();
-    let decision = DecisionModel {
-        planning: &robot,
-        perception: &world,
-        params: &params,
-        past_states: &[],
-    };
+    let space = OpenSpace::new();
+    let decision = space.decision();
     let target = Target::with_baseline(IsoGaussian::new(Vector2::new(3.0, 1.0), 0.5 / 3.0), 400.0);
     let sr = StandardMechanism::state_reach(target);
     for (guide, k) in [
@@ -282,15 +295,8 @@ fn loss_decreases_and_runs_are_reproducible_for_every_guide_and_mixtures() {
 
 #[test]
 fn invalid_configuration_is_an_error_naming_the_field() {
-    let robot = robot_at(0.0, 0.0);
-    let world = SegmentWorld::paper_like(vec![]);
-    let params = AppraisalParams::paper_goal_seeking();
-    let decision = DecisionModel {
-        planning: &robot,
-        perception: &world,
-        params: &params,
-        past_states: &[],
-    };
+    let space = OpenSpace::new();
+    let decision = space.decision();
     let ca = StandardMechanism::constraint_avoidance();
     let cfg = SviConfig {
         horizon: 9,
@@ -315,27 +321,13 @@ fn invalid_configuration_is_an_error_naming_the_field() {
     );
 }
 
-/// A goal-seeking SR decision in open space, as in the crate example.
-fn open_space_sr() -> (GaussianPointModel<2>, SegmentWorld, AppraisalParams) {
-    (
-        robot_at(0.0, 0.0),
-        SegmentWorld::paper_like(vec![]),
-        AppraisalParams::paper_goal_seeking(),
-    )
-}
-
 #[test]
 fn warm_start_shifts_the_previous_guide_by_one_step_and_runs_its_own_epochs() {
-    let (robot, world, params) = open_space_sr();
-    let decision = DecisionModel {
-        planning: &robot,
-        perception: &world,
-        params: &params,
-        past_states: &[],
-    };
+    let space = OpenSpace::new();
+    let decision = space.decision();
     let mut rng = stream_rng(1, 0);
     let goal = target_for(
-        &robot,
+        &space.robot,
         IsoGaussian::new(Vector2::new(3.0, 0.0), 0.5 / 3.0),
         &mut rng,
     );
@@ -405,13 +397,8 @@ fn warm_start_shifts_the_previous_guide_by_one_step_and_runs_its_own_epochs() {
 
 #[test]
 fn warm_start_with_reset_concentration_keeps_the_mean_at_the_initial_concentration() {
-    let (robot, world, params) = open_space_sr();
-    let decision = DecisionModel {
-        planning: &robot,
-        perception: &world,
-        params: &params,
-        past_states: &[],
-    };
+    let space = OpenSpace::new();
+    let decision = space.decision();
     let ca = StandardMechanism::constraint_avoidance();
     // Step 1 of the previous guide: Beta(3000, 1000) in x, Beta(20, 60) in y.
     let prev: Vec<f64> = [1.0, 1.0, 1.0, 1.0, 3000.0, 1000.0, 20.0, 60.0]
