@@ -94,12 +94,6 @@ where
         self
     }
 
-    /// Planning horizon `T_delta`.
-    pub fn horizon(mut self, horizon: usize) -> Self {
-        self.config.horizon = horizon;
-        self
-    }
-
     /// Add an observer.
     pub fn observe(mut self, observer: &'d mut dyn SviObserver) -> Self {
         self.observers.push(observer);
