@@ -138,6 +138,32 @@ pub fn parse_seed(s: &str) -> std::result::Result<u64, String> {
 /// Check a configuration `name`: it becomes one component of the default output path, so it
 /// must be a non-empty run of `[A-Za-z0-9._+-]`, not `.` or `..`.
 pub fn validate_name(name: &str, source: &str) -> Result<()> {
+    validate_file_name(name, source, "name", "the output directory")
+}
+
+/// The longest name (configuration, scenario, method): 100 characters.
+pub const MAX_NAME_LEN: usize = 100;
+
+/// `name` for a message: as it is up to 60 characters, else its first 60 and the length.
+pub fn quote_name(name: &str) -> String {
+    if name.chars().count() <= 60 {
+        format!("`{name}`")
+    } else {
+        let head: String = name.chars().take(60).collect();
+        format!("`{head}...` ({} characters)", name.chars().count())
+    }
+}
+
+/// Check a name that becomes a file or directory name (`what` says which): a non-empty run of
+/// at most [`MAX_NAME_LEN`] of `[A-Za-z0-9._+-]`, not `.` or `..`. Errors name `source` and
+/// `field`.
+pub fn validate_file_name(name: &str, source: &str, field: &str, what: &str) -> Result<()> {
+    if name.chars().count() > MAX_NAME_LEN {
+        bail!(
+            "{source}: field `{field}`: {} is too long: at most {MAX_NAME_LEN} characters",
+            quote_name(name)
+        );
+    }
     if name.is_empty()
         || name == "."
         || name == ".."
@@ -146,7 +172,8 @@ pub fn validate_name(name: &str, source: &str) -> Result<()> {
             .all(|c| c.is_ascii_alphanumeric() || "._+-".contains(c))
     {
         bail!(
-            "{source}: field `name`: `{name}` is not a valid name: it names the output directory, so it must be one path component of letters, digits and `._+-` (not `.` or `..`)"
+            "{source}: field `{field}`: {} is not a valid name: it names {what}, so it must be one path component of letters, digits and `._+-` (not `.` or `..`)",
+            quote_name(name)
         );
     }
     Ok(())
@@ -261,8 +288,17 @@ impl GoalSearchConfig {
             bail!("{source}: field `scenarios`: at least one scenario is needed");
         }
         for (i, s) in self.scenarios.iter().enumerate() {
-            if s.name.is_empty() || self.scenarios[..i].iter().any(|o| o.name == s.name) {
-                bail!("{source}: field `scenarios[{i}].name`: must be non-empty and unique");
+            validate_file_name(
+                &s.name,
+                source,
+                &format!("scenarios[{i}].name"),
+                "the scenario's picture file (`<name>.png`)",
+            )?;
+            if self.scenarios[..i].iter().any(|o| o.name == s.name) {
+                bail!(
+                    "{source}: field `scenarios[{i}].name`: {} appears twice: names must be unique",
+                    quote_name(&s.name)
+                );
             }
             if !s.start.iter().chain(&s.goal).all(|v| v.is_finite()) {
                 bail!(

@@ -128,6 +128,20 @@ fn one() -> usize {
     1
 }
 
+/// The part of a picture file name that names a method: its characters other than ASCII
+/// letters, digits and `-_.` replaced by `_` (`AR small` gives `AR_small`).
+pub fn method_file_slug(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
 impl ExploreConfig {
     /// Validate everything; errors name `source` and the field.
     pub fn validate(&self, source: &str) -> Result<()> {
@@ -186,10 +200,28 @@ impl ExploreConfig {
             bail!("{source}: field `stuck_explored`: must be a fraction in 0 ..= 1, got {f}");
         }
         for (i, m) in self.methods.iter().enumerate() {
+            if m.name.chars().count() > crate::config::MAX_NAME_LEN {
+                bail!(
+                    "{source}: field `methods[{i}].name`: {} is too long: at most {} characters",
+                    crate::config::quote_name(&m.name),
+                    crate::config::MAX_NAME_LEN
+                );
+            }
             if m.name.trim().is_empty() || self.methods[..i].iter().any(|o| o.name == m.name) {
                 bail!(
-                    "{source}: field `methods[{i}].name`: must be non-empty and unique, got `{}`",
-                    m.name
+                    "{source}: field `methods[{i}].name`: must be non-empty and unique, got {}",
+                    crate::config::quote_name(&m.name)
+                );
+            }
+            if let Some(o) = self.methods[..i]
+                .iter()
+                .find(|o| method_file_slug(&o.name) == method_file_slug(&m.name))
+            {
+                bail!(
+                    "{source}: field `methods[{i}].name`: `{}` and `{}` give the same picture file name `{}` (characters other than letters, digits and `-_.` become `_`): rename one",
+                    o.name,
+                    m.name,
+                    method_file_slug(&m.name)
                 );
             }
             m.settings.validate().map_err(|e| {
@@ -326,15 +358,23 @@ pub fn plan_list(cfg: &ExploreConfig, base: &Path) -> Result<Vec<PlanRef>> {
                 }
             }
             out.into_iter()
-                .map(|p| PlanRef {
-                    id: p
+                .map(|p| {
+                    let id = p
                         .file_stem()
                         .and_then(|s| s.to_str())
-                        .unwrap_or("plan")
-                        .to_string(),
-                    source: PlanOrigin::File(p),
+                        .ok_or_else(|| {
+                            anyhow!(
+                                "{}: the file name is not UTF-8 text, so it cannot be a plan id: rename the file",
+                                p.display()
+                            )
+                        })?
+                        .to_string();
+                    Ok(PlanRef {
+                        id,
+                        source: PlanOrigin::File(p),
+                    })
                 })
-                .collect()
+                .collect::<Result<Vec<_>>>()?
         }
     };
     if cfg.repeats > 1 {
@@ -1234,6 +1274,23 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Summary, usize)> {
                 "{}: holds results of another study (its manifest.json differs from the shards'): use another --out or remove it",
                 out.display()
             );
+        }
+        // Records already there (an unsharded run of the same study, an earlier merge of more
+        // shards) are never dropped: the merge would replace runs.jsonl with the shards' records.
+        let rpath = out.join("runs.jsonl");
+        if rpath.exists() {
+            let have: Vec<RunRecord> = read_jsonl(&rpath)?;
+            let lost = have
+                .iter()
+                .filter(|r| !owner.contains_key(&(r.plan.clone(), r.method.clone())))
+                .count();
+            if lost > 0 {
+                bail!(
+                    "{}: holds {lost} of its {} records in runs.jsonl that the shards given do not have: merging there would drop them; choose another --out (an empty or new directory)",
+                    out.display(),
+                    have.len()
+                );
+            }
         }
     }
     let records = ordered(&cfg, &m.plans, &all);

@@ -104,7 +104,7 @@ pub enum GridError {
     },
     /// The start collides and no collision-free start pose could be drawn instead.
     #[error(
-        "no collision-free start position for a robot of radius {robot_radius} m: the start given collides and {attempts} random draws over the middle of the map found none (the map has no free space that wide)"
+        "no collision-free start position for a robot of radius {robot_radius} m: {attempts} random draws over the middle of the map found none (the map has no free space that wide; the start drawn at random replaces a missing or colliding one)"
     )]
     NoFreeStart {
         /// Number of random poses tried.
@@ -179,4 +179,16 @@ pub(crate) fn read_regular_file(path: &std::path::Path, limit: u64) -> Result<Ve
         )));
     }
     Ok(bytes)
+}
+
+/// A number for a message: as Rust prints it when its magnitude is within `1e-4 ..= 1e9` (or it
+/// is 0), in scientific notation otherwise (`1e300`, not a 301-digit number); `NaN` and `inf`
+/// as such.
+pub fn short_num(v: f64) -> String {
+    let a = v.abs();
+    if !v.is_finite() || a == 0.0 || (1e-4..=1e9).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
 }

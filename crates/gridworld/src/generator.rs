@@ -24,8 +24,26 @@ use crate::floorplan::{BBox, FloorPlan, RasterOptions};
 /// Lattice step of the generator, metres.
 const Q: f64 = 0.05;
 
-/// Controls of [`generate_floor_plan`]. Ranges are `[min, max]`, sampled uniformly.
+/// The largest footprint side, room side, door and corridor width of [`GeneratorOptions`]:
+/// 100 m (the defaults draw footprints of at most 16 m).
+pub const MAX_GENERATOR_SIDE_M: f64 = 100.0;
+/// The largest [`GeneratorOptions::max_attempts`]: 10 000.
+pub const MAX_GENERATOR_ATTEMPTS: usize = 10_000;
+/// The largest [`GeneratorOptions::check_robot_radius`] and `wall_thickness_m`: 10 m.
+pub const MAX_GENERATOR_RADIUS_M: f64 = 10.0;
+/// The largest [`GeneratorOptions::check_resolution`]: 100 cells per metre.
+pub const MAX_GENERATOR_RESOLUTION: f64 = 100.0;
+/// The largest number of rooms ([`GeneratorOptions::rooms`]): 1000.
+pub const MAX_GENERATOR_ROOMS: usize = 1000;
+
+/// Controls of [`generate_floor_plan`]. Ranges are `[min, max]`, sampled uniformly. Every field
+/// is required and checked by [`GeneratorOptions::validate`]: lengths (metres) are at most
+/// [`MAX_GENERATOR_SIDE_M`], `min_area_m2` at most its square, `rooms` at most
+/// [`MAX_GENERATOR_ROOMS`], `max_attempts` at most [`MAX_GENERATOR_ATTEMPTS`],
+/// `check_robot_radius` and `wall_thickness_m` at most [`MAX_GENERATOR_RADIUS_M`],
+/// `check_resolution` at most [`MAX_GENERATOR_RESOLUTION`]; an unknown field is an error.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct GeneratorOptions {
     /// Footprint width range, metres.
     pub width_m: [f64; 2],
@@ -83,12 +101,21 @@ impl GeneratorOptions {
     /// Checks the options.
     pub fn validate(&self) -> Result<()> {
         let range = |name: &str, r: [f64; 2], lo: f64| {
-            if r[0].is_finite() && r[1].is_finite() && r[0] >= lo && r[0] <= r[1] {
+            if r[0].is_finite()
+                && r[1].is_finite()
+                && r[0] >= lo
+                && r[0] <= r[1]
+                && r[1] <= MAX_GENERATOR_SIDE_M
+            {
                 Ok(())
             } else {
                 Err(config_err(
                     name,
-                    format!("expected finite {lo} <= min <= max, got {r:?}"),
+                    format!(
+                        "expected {lo} <= min <= max <= {MAX_GENERATOR_SIDE_M} (metres), got [{}, {}]",
+                        crate::error::short_num(r[0]),
+                        crate::error::short_num(r[1])
+                    ),
                 ))
             }
         };
@@ -107,26 +134,64 @@ impl GeneratorOptions {
         unit("corridor_probability", self.corridor_probability)?;
         unit("extra_door_probability", self.extra_door_probability)?;
         unit("notch_probability", self.notch_probability)?;
-        if !(self.wall_thickness_m.is_finite() && self.wall_thickness_m >= Q) {
-            return Err(config_err("wall_thickness_m", "must be at least 0.05 m"));
-        }
-        if !(self.min_area_m2.is_finite() && self.min_area_m2 >= 0.0) {
+        let n = crate::error::short_num;
+        if !(self.wall_thickness_m >= Q && self.wall_thickness_m <= MAX_GENERATOR_RADIUS_M) {
             return Err(config_err(
-                "min_area_m2",
-                "must be a finite non-negative area",
+                "wall_thickness_m",
+                format!(
+                    "must be in 0.05 ..= {MAX_GENERATOR_RADIUS_M} m, got {}",
+                    n(self.wall_thickness_m)
+                ),
             ));
         }
-        if self.rooms[0] > self.rooms[1] || self.rooms[1] == 0 {
-            return Err(config_err("rooms", "expected 1 <= min <= max"));
+        let max_area = MAX_GENERATOR_SIDE_M * MAX_GENERATOR_SIDE_M;
+        if !(self.min_area_m2 >= 0.0 && self.min_area_m2 <= max_area) {
+            return Err(config_err(
+                "min_area_m2",
+                format!(
+                    "must be an area in 0 ..= {max_area} m^2, got {}",
+                    n(self.min_area_m2)
+                ),
+            ));
         }
-        if !(self.check_robot_radius.is_finite() && self.check_robot_radius >= 0.0) {
-            return Err(config_err("check_robot_radius", "must be finite and >= 0"));
+        if self.rooms[0] > self.rooms[1]
+            || self.rooms[1] == 0
+            || self.rooms[1] > MAX_GENERATOR_ROOMS
+        {
+            return Err(config_err(
+                "rooms",
+                format!(
+                    "expected 1 <= min <= max <= {MAX_GENERATOR_ROOMS}, got {:?}",
+                    self.rooms
+                ),
+            ));
         }
-        if !(self.check_resolution.is_finite() && self.check_resolution > 0.0) {
-            return Err(config_err("check_resolution", "must be > 0"));
+        if !(self.check_robot_radius >= 0.0 && self.check_robot_radius <= MAX_GENERATOR_RADIUS_M) {
+            return Err(config_err(
+                "check_robot_radius",
+                format!(
+                    "must be in 0 ..= {MAX_GENERATOR_RADIUS_M} m, got {}",
+                    n(self.check_robot_radius)
+                ),
+            ));
         }
-        if self.max_attempts == 0 {
-            return Err(config_err("max_attempts", "must be at least 1"));
+        if !(self.check_resolution > 0.0 && self.check_resolution <= MAX_GENERATOR_RESOLUTION) {
+            return Err(config_err(
+                "check_resolution",
+                format!(
+                    "must be in (0, {MAX_GENERATOR_RESOLUTION}] cells per metre, got {}",
+                    n(self.check_resolution)
+                ),
+            ));
+        }
+        if self.max_attempts == 0 || self.max_attempts > MAX_GENERATOR_ATTEMPTS {
+            return Err(config_err(
+                "max_attempts",
+                format!(
+                    "must be in 1 ..= {MAX_GENERATOR_ATTEMPTS}, got {}",
+                    self.max_attempts
+                ),
+            ));
         }
         Ok(())
     }

@@ -71,7 +71,7 @@ pub mod rosmap;
 pub mod world;
 
 pub use connectivity::{ConfigSpace, disc_collides, reachable};
-pub use error::{GridError, Result};
+pub use error::{GridError, Result, short_num};
 pub use floorplan::{BBox, FloorPlan, RasterOptions, load_floor_plan, save_floor_plan};
 pub use free_space::{
     FreeDistance, RayDirection, traverse_ray_skipping_free, traverse_ray_skipping_free_along,
@@ -81,11 +81,16 @@ pub use frontier::{
     wall_distance,
 };
 pub use generator::{
-    GeneratorOptions, generate_floor_plan, generate_plan_set, try_generate_floor_plan,
+    GeneratorOptions, MAX_GENERATOR_ATTEMPTS, MAX_GENERATOR_RADIUS_M, MAX_GENERATOR_RESOLUTION,
+    MAX_GENERATOR_ROOMS, MAX_GENERATOR_SIDE_M, generate_floor_plan, generate_plan_set,
+    try_generate_floor_plan,
 };
 pub use grid::{CellClass, FREE, GridSpec, OCCUPIED, OccupancyGrid, UNKNOWN, traverse_ray};
 pub use render::{
     Rgb, Scene, Trajectory, render_png, render_png_bytes, render_svg, render_svg_string,
 };
-pub use rosmap::{RosMapMeta, load_ros_map, parse_ros_map_yaml, save_ros_map};
+pub use rosmap::{
+    MAX_IMAGE_PIXELS, MAX_YAML_BYTES, MAX_YAML_NESTING, ROS_MAP_KEYS, RosMapMeta, load_ros_map,
+    parse_ros_map_yaml, save_ros_map,
+};
 pub use world::{Observation, StepOutcome, World, WorldConfig};

@@ -52,9 +52,55 @@ fn yaml_num(src: &str, field: &str, v: &Value) -> Result<f64> {
     Ok(x)
 }
 
+/// The keys of a ROS `map_server` map YAML; any other is an error.
+pub const ROS_MAP_KEYS: [&str; 7] = [
+    "image",
+    "resolution",
+    "origin",
+    "negate",
+    "occupied_thresh",
+    "free_thresh",
+    "mode",
+];
+
+/// The deepest nesting of flow brackets (`[`, `{`) in a ROS map YAML: 4 (a real one nests 1
+/// deep, `origin: [x, y, yaw]`). The YAML parser takes quadratic time in the nesting depth, so a
+/// file of nested brackets is refused before it is parsed.
+pub const MAX_YAML_NESTING: usize = 4;
+
+/// Refuse YAML text whose flow brackets nest deeper than [`MAX_YAML_NESTING`] (a linear scan;
+/// brackets inside quotes count too, which no real map YAML has).
+fn check_yaml_shape(text: &str, src: &str) -> Result<()> {
+    let mut depth = 0usize;
+    for (line, l) in text.lines().enumerate() {
+        for c in l.chars() {
+            match c {
+                '#' => break,
+                '[' | '{' => {
+                    depth += 1;
+                    if depth > MAX_YAML_NESTING {
+                        return Err(field_err(
+                            src,
+                            "<file>",
+                            format!(
+                                "line {}: brackets nest more than {MAX_YAML_NESTING} deep: not a ROS map YAML (whose values are a file name, numbers and `[x, y, yaw]`)",
+                                line + 1
+                            ),
+                        ));
+                    }
+                }
+                ']' | '}' => depth = depth.saturating_sub(1),
+                _ => {}
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Parses the YAML text of a ROS map; `yaml_path` resolves the image path and names errors.
 pub fn parse_ros_map_yaml(text: &str, yaml_path: &Path) -> Result<RosMapMeta> {
     let src = yaml_path.display().to_string();
+    check_yaml_shape(text, &src)?;
     let root: Value = serde_norway::from_str(text).map_err(|source| GridError::Yaml {
         source_name: src.clone(),
         source,
@@ -62,6 +108,32 @@ pub fn parse_ros_map_yaml(text: &str, yaml_path: &Path) -> Result<RosMapMeta> {
     let map = root
         .as_mapping()
         .ok_or_else(|| field_err(&src, "<root>", "expected a mapping of keys"))?;
+    for k in map.keys() {
+        match k.as_str() {
+            Some(k) if ROS_MAP_KEYS.contains(&k) => {}
+            _ => {
+                let name = k
+                    .as_str()
+                    .map(|k| {
+                        let head: String = k.chars().take(60).collect();
+                        if head.len() < k.len() {
+                            format!("`{head}...`")
+                        } else {
+                            format!("`{k}`")
+                        }
+                    })
+                    .unwrap_or_else(|| "a key that is not a string".to_string());
+                return Err(field_err(
+                    &src,
+                    "<root>",
+                    format!(
+                        "unknown key {name}: a ROS map YAML has the keys {}",
+                        ROS_MAP_KEYS.join(", ")
+                    ),
+                ));
+            }
+        }
+    }
     let get = |k: &str| map.get(Value::String(k.to_string()));
     let image = get("image")
         .ok_or_else(|| field_err(&src, "image", "missing"))?
@@ -315,8 +387,13 @@ fn decode_png(bytes: &[u8], path: &Path, max_pixels: usize) -> Result<Gray> {
     })
 }
 
-/// The largest ROS map YAML file read (1 MiB).
-pub const MAX_YAML_BYTES: u64 = 1 << 20;
+/// The largest ROS map YAML file read (64 KiB; a real one is about 150 bytes).
+pub const MAX_YAML_BYTES: u64 = 1 << 16;
+
+/// The most pixels of a ROS map image decoded: 2^25 (about 5800 x 5800; a decoded pixel takes up
+/// to 6 bytes), whatever the target resolution: the image is decoded whole before it is
+/// resampled.
+pub const MAX_IMAGE_PIXELS: usize = 1 << 25;
 
 /// Width and height of a PNG or PGM image, from its header only.
 fn image_dims(path: &Path) -> Result<(usize, usize)> {
@@ -386,7 +463,9 @@ pub fn load_ros_map(
     // The dimensions first (from the header), so an oversized image is refused unread.
     let (img_w, img_h) = image_dims(&meta.image).map_err(image_err)?;
     // Source images may be finer than the target; allow them to be somewhat larger.
-    let max_pixels = max_cells.saturating_mul(64).max(1 << 20);
+    let max_pixels = max_cells
+        .saturating_mul(64)
+        .clamp(1 << 20, MAX_IMAGE_PIXELS);
     // Target geometry.
     let k = meta.resolution * target_resolution; // target cells per source pixel
     let wf = (img_w as f64 * k - 1e-9).ceil().max(1.0);

@@ -105,6 +105,11 @@ fn default_true() -> bool {
     true
 }
 
+/// The largest sub-sampled context count and sample count (`constraint_subsampling`,
+/// `information_gain_subsampling`, `M`, `N`, `G`) and memory length `L` of
+/// [`AppraisalParams::validate`]: 1000 (the paper uses at most 8).
+pub const MAX_SAMPLE_COUNT: usize = 1000;
+
 /// The default [`AppraisalParams::gate_tolerance`], `2^-24`.
 pub fn default_gate_tolerance() -> f64 {
     2f64.powi(-24)
@@ -208,6 +213,20 @@ impl AppraisalParams {
             if v == 0 {
                 return Err(ParamError::new(field, "must be at least 1"));
             }
+            if v > MAX_SAMPLE_COUNT {
+                return Err(ParamError::new(
+                    field,
+                    format!(
+                        "must be at most {MAX_SAMPLE_COUNT} (the work and memory of a decision grow with it), got {v}"
+                    ),
+                ));
+            }
+        }
+        if self.l > MAX_SAMPLE_COUNT {
+            return Err(ParamError::new(
+                "l",
+                format!("must be at most {MAX_SAMPLE_COUNT}, got {}", self.l),
+            ));
         }
         if !(self.gate_tolerance.is_finite() && (0.0..1.0).contains(&self.gate_tolerance)) {
             return Err(ParamError::new("gate_tolerance", "must be in [0, 1)"));

@@ -43,5 +43,7 @@ pub use episode::{
 };
 pub use perception::{BeamReading, FrontierWay, InformativeBeams, LidarPerception};
 pub use settings::{
-    FrontierSettings, LidarSettings, NavSettings, PlanningSettings, RobotSettings, SettingsError,
+    FrontierSettings, LidarSettings, MAX_CLUSTER_CELLS, MAX_LENGTH_M, MAX_ROBOT_RADIUS_M,
+    MAX_SUBSTEPS, MAX_T_MAX, MIN_RESOLUTION_DEG, NavSettings, PlanningSettings, RobotSettings,
+    SettingsError,
 };

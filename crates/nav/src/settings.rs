@@ -2,7 +2,7 @@
 
 use crate::perception::{BeamReading, FrontierWay};
 use appraise_affect::ControllerSpec;
-use appraise_gridworld::{FrontierSearch, WorldConfig};
+use appraise_gridworld::{FrontierSearch, WorldConfig, short_num};
 use appraise_idiom::AppraisalParams;
 use appraise_idiom::sensors::{LogisticIndicator, RangeLikelihood};
 use appraise_svi::SviConfig;
@@ -214,9 +214,37 @@ fn positive(field: &str, v: f64) -> Result<(), SettingsError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(err(field, format!("must be a finite number > 0, got {v}")))
+        Err(err(
+            field,
+            format!("must be a finite number > 0, got {}", short_num(v)),
+        ))
     }
 }
+
+fn at_most(field: &str, v: f64, max: f64) -> Result<(), SettingsError> {
+    if v <= max {
+        Ok(())
+    } else {
+        Err(err(
+            field,
+            format!("must be at most {max}, got {}", short_num(v)),
+        ))
+    }
+}
+
+/// The largest robot radius ([`RobotSettings::radius`]): 10 m (the paper's is 0.35 m; the
+/// configuration space's work grows with the square of the radius in cells).
+pub const MAX_ROBOT_RADIUS_M: f64 = 10.0;
+/// The largest lidar range and goal radius: 100 m (the paper's range is 4 m).
+pub const MAX_LENGTH_M: f64 = 100.0;
+/// The smallest angle between beams ([`LidarSettings::resolution_deg`]): 0.01 degrees.
+pub const MIN_RESOLUTION_DEG: f64 = 0.01;
+/// The largest episode length ([`NavSettings::t_max`]): 1 000 000 decisions.
+pub const MAX_T_MAX: usize = 1_000_000;
+/// The largest number of sub-steps of a motion ([`NavSettings::substeps`]): 10 000.
+pub const MAX_SUBSTEPS: usize = 10_000;
+/// The largest smallest frontier cluster ([`FrontierSettings::min_cluster_cells`]): 1 000 000.
+pub const MAX_CLUSTER_CELLS: usize = 1_000_000;
 
 impl NavSettings {
     /// The paper's goal-seeking settings (docs/reference-notes.md "Experiment settings").
@@ -277,9 +305,18 @@ impl NavSettings {
             return Err(err("svi.epochs", "must be at least 1"));
         }
         match &self.controller {
-            ControllerSpec::AffectiveResponses(r) => r
-                .validate()
-                .map_err(|e| err("controller.affective_responses", e.to_string()))?,
+            ControllerSpec::AffectiveResponses(r) => {
+                r.validate()
+                    .map_err(|e| err("controller.affective_responses", e.to_string()))?;
+                if r.backtracking_target == appraise_affect::BacktrackingTarget::Frontier
+                    && self.frontier.is_none()
+                {
+                    return Err(err(
+                        "controller.affective_responses.backtracking_target",
+                        "\"frontier\" needs a `frontier` section in the settings (how the robot finds the way to the nearest frontier); without one it would run as \"reappraised\"",
+                    ));
+                }
+            }
             ControllerSpec::ActiveKnowledgeSearch => {}
         }
         positive("planning.initial_3_sigma", self.planning.initial_3_sigma)?;
@@ -287,9 +324,15 @@ impl NavSettings {
         positive("planning.a_support[0]", self.planning.a_support[0])?;
         positive("planning.a_support[1]", self.planning.a_support[1])?;
         positive("lidar.range", self.lidar.range)?;
-        positive("lidar.resolution_deg", self.lidar.resolution_deg)?;
-        if self.lidar.resolution_deg > 360.0 {
-            return Err(err("lidar.resolution_deg", "must not exceed 360"));
+        at_most("lidar.range", self.lidar.range, MAX_LENGTH_M)?;
+        if !(MIN_RESOLUTION_DEG..=360.0).contains(&self.lidar.resolution_deg) {
+            return Err(err(
+                "lidar.resolution_deg",
+                format!(
+                    "must be in {MIN_RESOLUTION_DEG} ..= 360 degrees (at most 36 000 beams), got {}",
+                    short_num(self.lidar.resolution_deg)
+                ),
+            ));
         }
         positive("lidar.sigma_hit", self.lidar.sigma_hit)?;
         positive("lidar.p_hit", self.lidar.p_hit)?;
@@ -323,19 +366,27 @@ impl NavSettings {
             }
         }
         positive("robot.radius", self.robot.radius)?;
+        at_most("robot.radius", self.robot.radius, MAX_ROBOT_RADIUS_M)?;
         positive("robot.p_z_c_scale", self.robot.p_z_c_scale)?;
         if !(self.robot.distance_buffer.is_finite() && self.robot.distance_buffer >= 0.0) {
             return Err(err("robot.distance_buffer", "must be a finite number >= 0"));
         }
         positive("goal_radius", self.goal_radius)?;
-        if self.t_max == 0 {
-            return Err(err("t_max", "must be at least 1"));
+        at_most("goal_radius", self.goal_radius, MAX_LENGTH_M)?;
+        if self.t_max == 0 || self.t_max > MAX_T_MAX {
+            return Err(err(
+                "t_max",
+                format!("must be in 1 ..= {MAX_T_MAX}, got {}", self.t_max),
+            ));
         }
         if !(0.0..=1.0).contains(&self.explore_done_fraction) {
             return Err(err("explore_done_fraction", "must be in [0, 1]"));
         }
-        if self.substeps == 0 {
-            return Err(err("substeps", "must be at least 1"));
+        if self.substeps == 0 || self.substeps > MAX_SUBSTEPS {
+            return Err(err(
+                "substeps",
+                format!("must be in 1 ..= {MAX_SUBSTEPS}, got {}", self.substeps),
+            ));
         }
         if let Some(f) = &self.frontier {
             if !(f.clearance_margin.is_finite() && f.clearance_margin >= 0.0) {
@@ -352,6 +403,19 @@ impl NavSettings {
                 return Err(err("frontier.min_cluster_cells", "must be at least 1"));
             }
             positive("frontier.spacing", f.spacing)?;
+            at_most("frontier.spacing", f.spacing, MAX_LENGTH_M)?;
+            at_most("frontier.prefer", f.prefer, MAX_LENGTH_M)?;
+            at_most(
+                "frontier.clearance_margin",
+                f.clearance_margin,
+                MAX_LENGTH_M,
+            )?;
+            if f.min_cluster_cells > MAX_CLUSTER_CELLS {
+                return Err(err(
+                    "frontier.min_cluster_cells",
+                    format!("must be at most {MAX_CLUSTER_CELLS}"),
+                ));
+            }
             if !(f.unobservable_within.is_finite() && f.unobservable_within >= 0.0) {
                 return Err(err(
                     "frontier.unobservable_within",

@@ -87,6 +87,23 @@ fn default_plan_mode() -> PlanMode {
     PlanMode::Mean
 }
 
+/// The largest [`SviConfig::posterior_samples`]: 10 000 (the paper draws 20).
+pub const MAX_POSTERIOR_SAMPLES: usize = 10_000;
+/// The largest [`SviConfig::epochs`] (and [`WarmStart::epochs`]): 100 000 (the paper runs 30).
+pub const MAX_EPOCHS: usize = 100_000;
+/// The largest [`SviConfig::mixture_components`]: 64 (the paper uses 1).
+pub const MAX_MIXTURE_COMPONENTS: usize = 64;
+/// The largest [`SviConfig::initial_lr`]: 1 (the paper's is 0.05; from about 10 on the guide's
+/// parameters leave every representable Beta shape).
+pub const MAX_INITIAL_LR: f64 = 1.0;
+/// The smallest [`SviConfig::beta2`]: 0.5 (Adam's default 0.999; at 0 a step of Adam is the
+/// mean gradient over the current one's magnitude, without bound).
+pub const MIN_BETA2: f64 = 0.5;
+/// The smallest initial concentration (`guide.init_concentration`): 0.01.
+pub const MIN_INIT_CONCENTRATION: f64 = 0.01;
+/// The largest initial concentration: 1e9.
+pub const MAX_INIT_CONCENTRATION: f64 = 1e9;
+
 /// An invalid SVI configuration field.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -142,14 +159,49 @@ impl SviConfig {
                 ),
             );
         }
-        if self.posterior_samples == 0 {
-            return bad("posterior_samples", "must be at least 1");
+        if self.posterior_samples == 0 || self.posterior_samples > MAX_POSTERIOR_SAMPLES {
+            return bad(
+                "posterior_samples",
+                &format!(
+                    "must be in 1..={MAX_POSTERIOR_SAMPLES}, got {}",
+                    self.posterior_samples
+                ),
+            );
         }
-        if self.mixture_components == 0 {
-            return bad("mixture_components", "must be at least 1");
+        if self.epochs > MAX_EPOCHS {
+            return bad(
+                "epochs",
+                &format!("must be at most {MAX_EPOCHS}, got {}", self.epochs),
+            );
         }
-        if !(self.initial_lr.is_finite() && self.initial_lr > 0.0) {
-            return bad("initial_lr", "must be a finite number > 0");
+        if let Some(w) = &self.warm_start
+            && w.epochs > MAX_EPOCHS
+        {
+            return bad(
+                "warm_start.epochs",
+                &format!("must be at most {MAX_EPOCHS}, got {}", w.epochs),
+            );
+        }
+        if self.mixture_components == 0 || self.mixture_components > MAX_MIXTURE_COMPONENTS {
+            return bad(
+                "mixture_components",
+                &format!(
+                    "must be in 1..={MAX_MIXTURE_COMPONENTS}, got {}",
+                    self.mixture_components
+                ),
+            );
+        }
+        if !(self.initial_lr.is_finite()
+            && self.initial_lr > 0.0
+            && self.initial_lr <= MAX_INITIAL_LR)
+        {
+            return bad(
+                "initial_lr",
+                &format!(
+                    "must be a number in (0, {MAX_INITIAL_LR}], got {}",
+                    self.initial_lr
+                ),
+            );
         }
         if !(self.gamma.is_finite() && self.gamma > 0.0 && self.gamma <= 1.0) {
             return bad("gamma", "must be in (0, 1]");
@@ -157,12 +209,29 @@ impl SviConfig {
         if !(self.clip.is_finite() && self.clip > 0.0) {
             return bad("clip", "must be a finite number > 0");
         }
-        if !((0.0..1.0).contains(&self.beta1) && (0.0..1.0).contains(&self.beta2)) {
-            return bad("beta1", "Adam betas must be in [0, 1)");
+        if !(0.0..1.0).contains(&self.beta1) {
+            return bad(
+                "beta1",
+                &format!("Adam's beta1 must be in [0, 1), got {}", self.beta1),
+            );
+        }
+        if !(MIN_BETA2..1.0).contains(&self.beta2) {
+            return bad(
+                "beta2",
+                &format!(
+                    "Adam's beta2 must be in [{MIN_BETA2}, 1) (a smaller one lets a step grow without bound), got {}",
+                    self.beta2
+                ),
+            );
         }
         let c = self.guide.init_concentration();
-        if !(c.is_finite() && c > 0.0) {
-            return bad("guide.init_concentration", "must be a finite number > 0");
+        if !(c.is_finite() && (MIN_INIT_CONCENTRATION..=MAX_INIT_CONCENTRATION).contains(&c)) {
+            return bad(
+                "guide.init_concentration",
+                &format!(
+                    "must be a number in [{MIN_INIT_CONCENTRATION}, {MAX_INIT_CONCENTRATION}], got {c}"
+                ),
+            );
         }
         if let GuideFamily::Beta {
             quadrature_nodes,

@@ -360,16 +360,8 @@ fn render_repeats(
                 let c = PALETTE[(i + 1) % PALETTE.len()];
                 scene = scene.trajectory_colored(&r.trajectory, Rgb(c.0, c.1, c.2));
             }
-            let file: String = format!("{base}-{}", m.name)
-                .chars()
-                .map(|c| {
-                    if c.is_ascii_alphanumeric() || "-_.".contains(c) {
-                        c
-                    } else {
-                        '_'
-                    }
-                })
-                .collect();
+            let file =
+                appraise_experiments::explore::method_file_slug(&format!("{base}-{}", m.name));
             render_png(&scene, dir.join(format!("{file}.png")))
                 .with_context(|| format!("rendering plan {base}, method {}", m.name))?;
         }

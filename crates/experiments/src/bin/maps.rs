@@ -4,7 +4,7 @@ use anyhow::{Context, Result, bail};
 use appraise_experiments::config::load_map_file;
 use appraise_gridworld::{
     ConfigSpace, FloorPlan, OccupancyGrid, RasterOptions, Scene, generate_plan_set,
-    load_floor_plan, render_png, render_svg, save_ros_map,
+    load_floor_plan, render_png, render_svg, save_ros_map, short_num,
 };
 use clap::{Parser, Subcommand};
 use std::collections::BTreeMap;
@@ -83,7 +83,52 @@ fn positive(flag: &str, v: f64) -> Result<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        bail!("{flag}: must be a finite number > 0, got {v}")
+        bail!("{flag}: must be a finite number > 0, got {}", short_num(v))
+    }
+}
+
+/// The largest `--resolution`: 200 cells per metre.
+const MAX_RESOLUTION: f64 = 200.0;
+
+fn in_range(flag: &str, v: f64, max: f64, unit: &str) -> Result<()> {
+    positive(flag, v)?;
+    if v > max {
+        bail!("{flag}: must be at most {max} {unit}, got {}", short_num(v));
+    }
+    Ok(())
+}
+
+/// Refuse to write `out` over the input or over any file already there (`what` names it).
+fn refuse_overwrite(input: &Path, out: &Path, what: &str) -> Result<()> {
+    let same = match (std::fs::canonicalize(input), std::fs::canonicalize(out)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if same || input == out {
+        bail!(
+            "convert: {what} {} is the input: name another output",
+            out.display()
+        );
+    }
+    if std::fs::symlink_metadata(out).is_ok() {
+        bail!(
+            "convert: {what} {} exists already: remove it first or name another output",
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+/// The part of a file name used as an id: its stem, which must be UTF-8.
+fn stem_of(p: &Path) -> Result<String> {
+    match p.file_stem() {
+        None => bail!("{}: has no file name", p.display()),
+        Some(s) => s.to_str().map(str::to_string).ok_or_else(|| {
+            anyhow::anyhow!(
+                "{}: the file name is not UTF-8 text, so it cannot name the plan: rename it",
+                p.display()
+            )
+        }),
     }
 }
 
@@ -108,8 +153,18 @@ fn run() -> Result<ExitCode> {
             robot_radius,
             resolution,
         } => {
-            positive("--robot-radius", robot_radius)?;
-            positive("--resolution", resolution)?;
+            in_range(
+                "--robot-radius",
+                robot_radius,
+                appraise_nav::MAX_ROBOT_RADIUS_M,
+                "m",
+            )?;
+            in_range(
+                "--resolution",
+                resolution,
+                MAX_RESOLUTION,
+                "cells per metre",
+            )?;
             let mut all_ok = true;
             for f in &files {
                 all_ok &= check(f, robot_radius, resolution)?;
@@ -125,7 +180,12 @@ fn run() -> Result<ExitCode> {
             out,
             resolution,
         } => {
-            positive("--resolution", resolution)?;
+            in_range(
+                "--resolution",
+                resolution,
+                MAX_RESOLUTION,
+                "cells per metre",
+            )?;
             let svg = match out.extension().and_then(|e| e.to_str()) {
                 Some("svg") => true,
                 Some("png") => false,
@@ -154,7 +214,17 @@ fn run() -> Result<ExitCode> {
             output,
             resolution,
         } => {
-            positive("--resolution", resolution)?;
+            in_range(
+                "--resolution",
+                resolution,
+                MAX_RESOLUTION,
+                "cells per metre",
+            )?;
+            refuse_overwrite(&input, &output, "output")?;
+            if is_yaml(&output) {
+                let pgm = output.with_extension("pgm");
+                refuse_overwrite(&input, &pgm, "the output's image")?;
+            }
             match (is_yaml(&input), is_yaml(&output)) {
                 (false, true) => {
                     let grid = load_map_file(&input, resolution)?;
@@ -163,11 +233,7 @@ fn run() -> Result<ExitCode> {
                 }
                 (true, false) => {
                     let grid = load_map_file(&input, resolution)?;
-                    let id = output
-                        .file_stem()
-                        .and_then(|s| s.to_str())
-                        .unwrap_or("map")
-                        .to_string();
+                    let id = stem_of(&output)?;
                     let plan = grid_to_plan(&grid, &id)
                         .with_context(|| format!("{}: converting to HouseExpo", input.display()))?;
                     plan.save_floor_plan(&output)

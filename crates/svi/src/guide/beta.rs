@@ -171,11 +171,12 @@ impl UnitFamily for BetaFamily {
     }
 
     fn log_prob(&self, theta: [f64; 2], z: f64) -> UnitLogProb {
-        ShapeConstants::new(theta[0].exp(), theta[1].exp()).log_prob(z)
+        let (alpha, beta) = shapes(theta);
+        ShapeConstants::new(alpha, beta).log_prob(z)
     }
 
     fn sample_z(&self, theta: [f64; 2], rng: &mut DecisionRng) -> f64 {
-        let (alpha, beta) = (theta[0].exp(), theta[1].exp());
+        let (alpha, beta) = shapes(theta);
         let dist = rand_distr::Beta::new(alpha, beta).expect("finite positive shapes");
         let z: f64 = dist.sample(rng);
         z.clamp(1e-12, 1.0 - 1e-12)
@@ -186,7 +187,7 @@ impl UnitFamily for BetaFamily {
         theta: [f64; 2],
         rng: &mut DecisionRng,
     ) -> (UnitSample, UnitLogProb) {
-        let (alpha, beta) = (theta[0].exp(), theta[1].exp());
+        let (alpha, beta) = shapes(theta);
         let smaller = alpha.min(beta);
         let asymptotic = self.asymptotic_derivatives
             && smaller >= self.asymptotic_min_shape.max(MIN_ASYMPTOTIC_SHAPE);
@@ -217,6 +218,26 @@ impl UnitFamily for BetaFamily {
         };
         (UnitSample { z, dz }, lq)
     }
+}
+
+/// The smallest Beta shape the guide's parameters stand for: `1e-4`.
+pub const MIN_SHAPE: f64 = 1e-4;
+/// The largest Beta shape the guide's parameters stand for: `1e15`.
+pub const MAX_SHAPE: f64 = 1e15;
+
+/// The shapes `(α, β) = (e^θ_0, e^θ_1)`, each kept in [`MIN_SHAPE`] ..= [`MAX_SHAPE`] (a `NaN`
+/// parameter reads as shape 1). Valid settings keep the shapes far inside (the paper's move
+/// around 500); the bound keeps an optimisation that diverges (a huge learning rate) from
+/// shapes of 0 or infinity, which statrs' and rand's Beta functions refuse with a panic.
+fn shapes(theta: [f64; 2]) -> (f64, f64) {
+    let one = |t: f64| {
+        if t.is_nan() {
+            1.0
+        } else {
+            t.exp().clamp(MIN_SHAPE, MAX_SHAPE)
+        }
+    };
+    (one(theta[0]), one(theta[1]))
 }
 
 /// What the Beta's density, score and CDF derivatives share for one `(α, β)`.
