@@ -135,6 +135,19 @@ pub fn parse_seed(s: &str) -> std::result::Result<u64, String> {
     })
 }
 
+/// Parse a count flag (`--runs`, `--count`, `--threads`, `--decisions`): a whole number
+/// `>= 0` (a negative one is named as such, not taken for a flag; each flag checks its range).
+pub fn parse_count(s: &str) -> std::result::Result<usize, String> {
+    s.trim().parse::<usize>().map_err(|_| {
+        let shown = if s.chars().count() > 40 {
+            format!("{}...", s.chars().take(40).collect::<String>())
+        } else {
+            s.to_string()
+        };
+        format!("`{shown}` is not a count: expected a whole number >= 0")
+    })
+}
+
 /// Check a configuration `name`: it becomes one component of the default output path, so it
 /// must be a non-empty run of `[A-Za-z0-9._+-]`, not `.` or `..`.
 pub fn validate_name(name: &str, source: &str) -> Result<()> {

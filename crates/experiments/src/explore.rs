@@ -959,7 +959,8 @@ pub fn run_study(cfg: &ExploreConfig, plans: &[PlanRef], opts: &RunOptions) -> R
     let _lock = lock_dir(&opts.out)?;
     check_foreign_results(&opts.out, "manifest.json")?;
     let mpath = opts.out.join("manifest.json");
-    let manifest_exists = mpath.exists();
+    let mut manifest_exists = mpath.exists();
+    let mut differs: Option<&str> = None;
     if manifest_exists {
         let old: Manifest = read_json(&mpath)?;
         // Compare as written: the JSON text round trip is not bit-exact for every float.
@@ -972,15 +973,24 @@ pub fn run_study(cfg: &ExploreConfig, plans: &[PlanRef], opts: &RunOptions) -> R
             } else {
                 "another --shard"
             };
-            bail!(
-                "{}: the directory holds results of {what}: use another --out or remove it",
-                opts.out.display()
-            );
+            differs = Some(what);
         }
     }
     let runs_path = opts.out.join("runs.jsonl");
     let contents = read_jsonl_file::<RunRecord>(&runs_path)?;
     let done = &contents.records;
+    if let Some(what) = differs {
+        // A manifest without a single record is what a run that failed before its first
+        // result (a bad plan, a failed start) leaves: it holds no results, so the corrected
+        // rerun replaces it.
+        if !done.is_empty() || opts.out.join("summary.json").exists() {
+            bail!(
+                "{}: the directory holds results of {what}: use another --out or remove it",
+                opts.out.display()
+            );
+        }
+        manifest_exists = false;
+    }
     let mut done_keys: BTreeSet<(String, String)> = BTreeSet::new();
     for r in done {
         if !done_keys.insert((r.plan.clone(), r.method.clone())) {

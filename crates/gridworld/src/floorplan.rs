@@ -75,8 +75,59 @@ fn field_err(source: &str, field: impl Into<String>, reason: impl Into<String>) 
     }
 }
 
+/// The largest coordinate magnitude of a floor plan or map origin: 1e6 m (1000 km). Beyond it
+/// the 0.04 m cells are no longer resolved exactly by `f64` arithmetic at useful precision
+/// (areas and positions drift), so a larger one is refused, naming the field.
+pub const MAX_COORD_M: f64 = 1e6;
+
+/// The keys of a HouseExpo JSON plan; any other is an error.
+pub const PLAN_KEYS: [&str; 5] = ["verts", "id", "room_category", "room_num", "bbox"];
+
+/// The top-level entries of a JSON object in file order, duplicates kept (serde_json's `Value`
+/// keeps only the last of a repeated key).
+struct Entries(Vec<String>);
+
+impl<'de> Deserialize<'de> for Entries {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Entries;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a JSON object")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut m: A,
+            ) -> std::result::Result<Entries, A::Error> {
+                let mut keys = Vec::new();
+                while let Some((k, _)) = m.next_entry::<String, serde::de::IgnoredAny>()? {
+                    keys.push(k);
+                }
+                Ok(Entries(keys))
+            }
+        }
+        d.deserialize_map(V)
+    }
+}
+
+fn short_key(k: &str) -> String {
+    if k.chars().count() > 60 {
+        format!("`{}...`", k.chars().take(60).collect::<String>())
+    } else {
+        format!("`{k}`")
+    }
+}
+
 fn num(source: &str, field: &str, v: &Value) -> Result<f64> {
     match v.as_f64() {
+        Some(x) if x.is_finite() && x.abs() > MAX_COORD_M => Err(field_err(
+            source,
+            field,
+            format!(
+                "{} exceeds the limit of {MAX_COORD_M} m in magnitude (beyond it f64 cannot resolve the map's cells)",
+                crate::error::short_num(x)
+            ),
+        )),
         Some(x) if x.is_finite() => Ok(x),
         Some(x) => Err(GridError::NonFinite {
             source_name: source.to_string(),
@@ -118,6 +169,28 @@ impl FloorPlan {
         let obj = root
             .as_object()
             .ok_or_else(|| field_err(source_name, "<root>", "expected a JSON object"))?;
+        if let Some(k) = obj.keys().find(|k| !PLAN_KEYS.contains(&k.as_str())) {
+            return Err(field_err(
+                source_name,
+                "<root>",
+                format!(
+                    "unknown key {}: a HouseExpo plan has the keys {}",
+                    short_key(k),
+                    PLAN_KEYS.join(", ")
+                ),
+            ));
+        }
+        if let Ok(Entries(keys)) = serde_json::from_str::<Entries>(text) {
+            for (i, k) in keys.iter().enumerate() {
+                if keys[..i].contains(k) {
+                    return Err(field_err(
+                        source_name,
+                        k.as_str(),
+                        "appears twice at the top level: which one is meant is unclear",
+                    ));
+                }
+            }
+        }
         let verts_v = obj
             .get("verts")
             .ok_or_else(|| field_err(source_name, "verts", "missing"))?;

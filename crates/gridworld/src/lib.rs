@@ -72,7 +72,9 @@ pub mod world;
 
 pub use connectivity::{ConfigSpace, disc_collides, reachable};
 pub use error::{GridError, Result, short_num};
-pub use floorplan::{BBox, FloorPlan, RasterOptions, load_floor_plan, save_floor_plan};
+pub use floorplan::{
+    BBox, FloorPlan, MAX_COORD_M, PLAN_KEYS, RasterOptions, load_floor_plan, save_floor_plan,
+};
 pub use free_space::{
     FreeDistance, RayDirection, traverse_ray_skipping_free, traverse_ray_skipping_free_along,
 };

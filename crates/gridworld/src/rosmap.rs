@@ -159,6 +159,17 @@ pub fn parse_ros_map_yaml(text: &str, yaml_path: &Path) -> Result<RosMapMeta> {
     let mut origin = [0.0; 3];
     for (i, v) in seq.iter().enumerate() {
         origin[i] = yaml_num(&src, &format!("origin[{i}]"), v)?;
+        if origin[i].abs() > crate::floorplan::MAX_COORD_M {
+            return Err(field_err(
+                &src,
+                &format!("origin[{i}]"),
+                format!(
+                    "{} exceeds the limit of {} m in magnitude (beyond it f64 cannot resolve the map's cells)",
+                    crate::error::short_num(origin[i]),
+                    crate::floorplan::MAX_COORD_M
+                ),
+            ));
+        }
     }
     if origin[2].abs() > 1e-9 {
         return Err(field_err(

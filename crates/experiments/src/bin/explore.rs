@@ -29,13 +29,13 @@ struct Cli {
     #[arg(long)]
     maps: Option<String>,
     /// Number of plans: generated plans to make, or the first N files (at most 100000).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = appraise_experiments::config::parse_count)]
     count: Option<usize>,
     /// Base seed of the starts and episodes, 0 ..= 2^64-1 (overrides the config).
     #[arg(long, allow_hyphen_values = true, value_parser = appraise_experiments::config::parse_seed)]
     seed: Option<u64>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = appraise_experiments::config::parse_count)]
     threads: Option<usize>,
     /// Output directory (default: results/explore/NAME[/shard-K-of-N], NAME being the config name).
     #[arg(long)]

@@ -34,14 +34,14 @@ struct Cli {
     #[arg(long, global = true)]
     config: Option<PathBuf>,
     /// Runs per scenario (overrides the config; at most 100000).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = appraise_experiments::config::parse_count)]
     runs: Option<usize>,
     /// Base seed, 0 ..= 2^64-1 (overrides the config; `render` needs the seed the run was made
     /// with).
     #[arg(long, global = true, allow_hyphen_values = true, value_parser = parse_seed)]
     seed: Option<u64>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = appraise_experiments::config::parse_count)]
     threads: Option<usize>,
     /// Output directory (default: results/goal-search/NAME, NAME being the config name).
     #[arg(long, global = true)]
@@ -186,7 +186,13 @@ fn run() -> Result<ExitCode> {
         let now: appraise_experiments::config::GoalSearchConfig =
             serde_json::from_str(&serde_json::to_string(&cfg)?)?;
         before.runs = now.runs;
-        if before != now {
+        // A config.json without a single record (left by a run that failed before its first
+        // result) holds no results: the corrected rerun replaces it.
+        let no_runs = read_jsonl_file::<RunRecord>(&out.join("runs.jsonl"))
+            .map(|c| c.records.is_empty())
+            .unwrap_or(false)
+            && !out.join("summary.json").exists();
+        if before != now && !no_runs {
             bail!(
                 "{}: this output directory holds runs of a different configuration; use another --out or remove it",
                 stored.display()
@@ -323,7 +329,11 @@ fn render_run(
         bail!("render --run {run}: the config has runs 0..{}", cfg.runs);
     }
     let dir = frames.unwrap_or_else(|| out.join("frames").join(format!("{}-{run:03}", s.name)));
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    // Everything is checked before the frames directory is made: --out holds no other
+    // program's results, and its logged run (if any) is the one replayed.
+    if out.is_dir() {
+        check_foreign_results(out, "config.json")?;
+    }
     let grid = origin.load_map(&s.map, cfg.meter2pixel)?;
     let settings = cfg.scenario_settings(s);
     let seed = run_seed(cfg, &s.name, run);
@@ -343,6 +353,7 @@ fn render_run(
     }
     let mut world = World::new(grid, settings.world_config(), s.start, Some(s.goal), seed)?;
     let mut controller = settings.controller.build::<2, 2>()?;
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let mut failure: Option<anyhow::Error> = None;
     let mut log = String::from("step,x,y,algorithms,mechanism,collided,decision_ms\n");
     let mut decisions = String::new();

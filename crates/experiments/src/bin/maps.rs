@@ -26,7 +26,7 @@ enum Command {
     /// Generate HouseExpo-style plans (the same set as `explore --count N` with plan seed S).
     Generate {
         /// Number of plans (at most 100000).
-        #[arg(long, default_value_t = 200)]
+        #[arg(long, default_value_t = 200, allow_hyphen_values = true, value_parser = appraise_experiments::config::parse_count)]
         count: usize,
         /// Base seed of the plan set.
         #[arg(long, default_value_t = 2023)]

@@ -34,13 +34,13 @@ struct Cli {
     #[arg(long)]
     config: Option<PathBuf>,
     /// Decisions per setting (overrides the config; at most 100000).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = appraise_experiments::config::parse_count)]
     decisions: Option<usize>,
     /// Output directory (default: results/timing/NAME, NAME being the config name).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Threads of the "all threads" measurement (default: all cores).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = appraise_experiments::config::parse_count)]
     threads: Option<usize>,
     /// Goal-search config to time (default: the embedded paper config). Given twice, the two
     /// are timed side by side (their 1-thread decisions interleaved) and the table adds the
@@ -423,10 +423,36 @@ struct Report {
 struct Comparison {
     first: String,
     second: String,
-    /// (phase, first median ms, second median ms, second / first).
-    phases: Vec<(String, f64, f64, f64)>,
-    /// Decisions per second on one thread, second / first.
-    decisions_per_second_ratio: f64,
+    /// (phase, first median ms, second median ms, second / first: a string, `n/a` when the
+    /// first is 0, e.g. a phase neither setting has).
+    phases: Vec<(String, f64, f64, String)>,
+    /// Decisions per second on one thread, second / first (as the phases' ratios).
+    decisions_per_second_ratio: String,
+}
+
+/// `a / b` to 3 decimals, or `n/a` when it is not a finite number (`b` is 0).
+fn ratio(a: f64, b: f64) -> String {
+    let r = a / b;
+    if r.is_finite() {
+        format!("{r:.3}")
+    } else {
+        "n/a".to_string()
+    }
+}
+
+/// `--explore FILE[:METHOD]`: an existing file as it is (a path with a colon), else split at
+/// the last `:`; `FILE:` (an empty method) is an error.
+fn explore_arg(a: &str, default_method: &str) -> Result<(PathBuf, String)> {
+    if Path::new(a).is_file() {
+        return Ok((PathBuf::from(a), default_method.to_string()));
+    }
+    match a.rsplit_once(':') {
+        Some((_, "")) => bail!(
+            "--explore {a}: no method after the `:` (give FILE:METHOD, or FILE alone for the timing config's exploration_method)"
+        ),
+        Some((f, m)) if Path::new(f).is_file() => Ok((PathBuf::from(f), m.to_string())),
+        _ => Ok((PathBuf::from(a), default_method.to_string())),
+    }
 }
 
 fn main() -> ExitCode {
@@ -475,17 +501,23 @@ fn run() -> Result<ExitCode> {
     };
     for path in &goal_paths {
         let (gs, origin) = load_goal_search(*path)?;
-        let sc = gs.scenarios.iter().find(|s| s.name == cfg.goal_seeking_scenario).ok_or_else(|| {
+        let si = gs.scenarios.iter().position(|s| s.name == cfg.goal_seeking_scenario).ok_or_else(|| {
             anyhow!("{source}: field `goal_seeking_scenario`: no scenario `{}` in the goal-search config {}", cfg.goal_seeking_scenario, origin.display())
         })?;
+        let sc = &gs.scenarios[si];
         let name = if path.is_some() {
             format!("goal seeking ({}, {})", sc.name, gs.name)
         } else {
             format!("goal seeking ({})", sc.name)
         };
+        let grid = origin
+            .load_map(&sc.map, gs.meter2pixel)
+            .with_context(|| format!("scenario {}", sc.name))?;
+        // The checks goal-search makes: the start collision-free, the goal reachable.
+        appraise_experiments::config::check_scenario_on_map(&gs, si, &grid, &origin.display())?;
         settings.push(Setting {
             name,
-            grid: origin.load_map(&sc.map, gs.meter2pixel)?,
+            grid,
             start: sc.start,
             goal: Some(sc.goal),
             settings: gs.scenario_settings(sc),
@@ -496,11 +528,8 @@ fn run() -> Result<ExitCode> {
     } else {
         cli.explore
             .iter()
-            .map(|a| match a.split_once(':') {
-                Some((f, m)) if !m.is_empty() => Some((PathBuf::from(f), m.to_string())),
-                _ => Some((PathBuf::from(a), cfg.exploration_method.clone())),
-            })
-            .collect()
+            .map(|a| explore_arg(a, &cfg.exploration_method).map(Some))
+            .collect::<Result<Vec<_>>>()?
     };
     for arg in &explore_args {
         let (path, method) = match arg {
@@ -535,6 +564,24 @@ fn run() -> Result<ExitCode> {
             goal: None,
             settings: m.settings.clone(),
         });
+    }
+    // The output directory is this process's, and holds no other program's results, before
+    // anything is measured.
+    if out.exists() && !out.is_dir() {
+        bail!("--out {}: exists and is not a directory", out.display());
+    }
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let _lock = appraise_experiments::output::lock_dir(&out)?;
+    appraise_experiments::output::check_foreign_results(&out, "timing.json")?;
+    if out.join("timing.json").exists()
+        && ["runs.jsonl", "config.json", "manifest.json", "summary.json"]
+            .iter()
+            .any(|f| std::fs::symlink_metadata(out.join(f)).is_ok())
+    {
+        bail!(
+            "{}: holds timing.json beside results of goal-search or explore: use another --out",
+            out.display()
+        );
     }
     // Settings timed side by side: the two goal-seeking ones, the two exploration ones.
     let n_goal = goal_paths.len();
@@ -682,12 +729,14 @@ fn run() -> Result<ExitCode> {
                             p.name.clone(),
                             p.median_ms,
                             q.median_ms,
-                            q.median_ms / p.median_ms,
+                            ratio(q.median_ms, p.median_ms),
                         )
                     })
                     .collect(),
-                decisions_per_second_ratio: b.decisions_per_second_single_thread
-                    / a.decisions_per_second_single_thread,
+                decisions_per_second_ratio: ratio(
+                    b.decisions_per_second_single_thread,
+                    a.decisions_per_second_single_thread,
+                ),
             }
         })
         .collect();
@@ -779,10 +828,10 @@ fn table(r: &Report) -> String {
             c.first, c.second
         ));
         for (name, a, b, ratio) in &c.phases {
-            t.push_str(&format!("| {name} | {a:.2} | {b:.2} | {ratio:.3} |\n"));
+            t.push_str(&format!("| {name} | {a:.2} | {b:.2} | {ratio} |\n"));
         }
         t.push_str(&format!(
-            "| decisions/s, 1 thread (ratio) | | | {:.3} |\n",
+            "| decisions/s, 1 thread (ratio) | | | {} |\n",
             c.decisions_per_second_ratio
         ));
     }
