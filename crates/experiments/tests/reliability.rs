@@ -653,3 +653,609 @@ fn item_14_every_shipped_map_passes_maps_check() {
         stderr(&o)
     );
 }
+
+/// Issue 35: no input that passes validation can panic, abort or hang; merge, timing and
+/// picture names never lose or misplace a file. One test per numbered item (`item_NN_...`),
+/// each failing on the code before its fix (scripts/items-before-fix.sh). They start the
+/// binaries (their behaviour is what the items are about), so they also run against an older
+/// revision's binaries (`APPRAISE_BIN_DIR`).
+mod issue35 {
+    use super::*;
+    use appraise_gridworld::GeneratorOptions;
+
+    fn timing() -> Command {
+        Command::new(common::exe("timing", env!("CARGO_BIN_EXE_timing")))
+    }
+
+    /// `tiny_explore()` with `edit` applied to its JSON, written to `dir/ex.json`.
+    fn ex_config(dir: &Path, edit: impl Fn(&mut serde_json::Value)) -> PathBuf {
+        let mut v = serde_json::to_value(tiny_explore()).unwrap();
+        edit(&mut v);
+        let p = dir.join("ex.json");
+        std::fs::write(&p, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+        p
+    }
+
+    fn run_ex(cfg: &Path, out: &Path, extra: &[&str]) -> Output {
+        let mut c = ex();
+        c.args(["--quiet", "--threads", "1", "--config"])
+            .arg(cfg)
+            .arg("--out")
+            .arg(out)
+            .args(extra);
+        output_within(c, 300)
+    }
+
+    fn options(edit: impl Fn(&mut serde_json::Value)) -> serde_json::Value {
+        let mut o = serde_json::to_value(GeneratorOptions::default()).unwrap();
+        edit(&mut o);
+        o
+    }
+
+    fn maps_check(files: &[&Path], extra: &[&str]) -> Output {
+        let mut c = maps();
+        c.arg("check").args(files).args(extra);
+        output_within(c, 30)
+    }
+
+    fn ros_yaml(dir: &Path, name: &str, body: &str) -> PathBuf {
+        let p = dir.join(name);
+        std::fs::write(&p, body).unwrap();
+        p
+    }
+
+    const SQUARE_PGM: &[u8] =
+        b"P5\n4 4\n255\n\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff";
+
+    #[test]
+    fn item_01_merge_never_drops_records_in_out() {
+        let dir = tmp("i35-01");
+        let cfg = tiny_explore();
+        let plans = plan_list(&cfg, Path::new(".")).unwrap();
+        let study = dir.join("study");
+        run_study(&cfg, &plans, &ex_opts(&study, None)).unwrap();
+        let shard = study.join("shard-1-of-2");
+        run_study(&cfg, &plans, &ex_opts(&shard, Some(Shard { k: 1, n: 2 }))).unwrap();
+        let before = std::fs::read_to_string(study.join("runs.jsonl")).unwrap();
+        // The default --out (the shard's parent) and an explicit one naming it.
+        for explicit in [false, true] {
+            let mut c = ex();
+            c.arg("merge").arg(&shard);
+            if explicit {
+                c.arg("--out").arg(&study);
+            }
+            let o = output_within(c, 120);
+            fails_with(&o, &["study", "drop"]);
+            assert_eq!(
+                std::fs::read_to_string(study.join("runs.jsonl")).unwrap(),
+                before,
+                "no record dropped"
+            );
+        }
+    }
+
+    #[test]
+    fn item_02_svi_settings_and_room_sizes_that_panicked_are_refused() {
+        let dir = tmp("i35-02");
+        let cfg = gs_config(&dir, 1, 3, |_| {});
+        for (set, field) in [
+            ("settings.svi.initial_lr=10", "svi.initial_lr"),
+            ("settings.svi.initial_lr=1e6", "svi.initial_lr"),
+            (
+                "settings.svi.guide.init_concentration=1e-6",
+                "init_concentration",
+            ),
+            ("settings.svi.beta2=0", "svi.beta2"),
+        ] {
+            let o = output_within(
+                {
+                    let mut c = gs();
+                    c.args(["--quiet", "--set", set, "--config"])
+                        .arg(&cfg)
+                        .arg("--out")
+                        .arg(dir.join("o"));
+                    c
+                },
+                120,
+            );
+            fails_with(&o, &[field]);
+            // timing too.
+            let o = output_within(
+                {
+                    let mut c = timing();
+                    c.arg("--goal-search")
+                        .arg(dir.join("set.json"))
+                        .args(["--decisions", "1", "--out"])
+                        .arg(dir.join("t"));
+                    let mut v: serde_json::Value =
+                        serde_json::from_str(&std::fs::read_to_string(&cfg).unwrap()).unwrap();
+                    let (path, value) = set.split_once('=').unwrap();
+                    let mut at = &mut v;
+                    for k in path.split('.') {
+                        at = &mut at[k];
+                    }
+                    *at = serde_json::from_str(value).unwrap();
+                    std::fs::write(dir.join("set.json"), v.to_string()).unwrap();
+                    c
+                },
+                120,
+            );
+            fails_with(&o, &[field]);
+        }
+        // explore, and the plan generator's room sizes.
+        let o = run_ex(
+            &ex_config(&dir, |v| {
+                v["methods"][0]["settings"]["svi"]["initial_lr"] = 10.0.into();
+            }),
+            &dir.join("e1"),
+            &[],
+        );
+        fails_with(&o, &["methods[0].settings.svi.initial_lr"]);
+        let o = run_ex(
+            &ex_config(&dir, |v| {
+                v["plans"]["generate"]["options"] =
+                    options(|o| o["room_size_m"] = serde_json::json!([1e300, 1e300]));
+            }),
+            &dir.join("e2"),
+            &[],
+        );
+        fails_with(&o, &["room_size_m", "1e300"]);
+    }
+
+    #[test]
+    fn item_03_scenario_names_are_checked_before_anything_runs() {
+        let dir = tmp("i35-03");
+        let long = "s".repeat(300);
+        for name in ["../../../../x", "a/b", long.as_str(), "a b"] {
+            let cfg = gs_config(&dir, 1, 2, |v| {
+                v["scenarios"][0]["name"] = name.into();
+            });
+            let out = dir.join("deep/er/out");
+            let o = run_gs(&cfg, &out, &[]);
+            fails_with(&o, &["scenarios[0].name"]);
+            assert!(!out.exists(), "nothing run or written for {name:?}");
+        }
+        assert!(!dir.join("x.png").exists() && !dir.join("deep/x.png").exists());
+    }
+
+    #[test]
+    fn item_04_huge_values_are_refused_not_aborted_on() {
+        let dir = tmp("i35-04");
+        let cfg = gs_config(&dir, 1, 2, |_| {});
+        for (set, field) in [
+            (
+                "settings.svi.posterior_samples=1000000000",
+                "svi.posterior_samples",
+            ),
+            ("settings.appraisal.n=1000000000", "appraisal.n"),
+            ("settings.appraisal.m=1000000000", "appraisal.m"),
+            ("settings.appraisal.g=1000000000", "appraisal.g"),
+        ] {
+            let mut c = gs();
+            c.args(["--quiet", "--set", set, "--config"])
+                .arg(&cfg)
+                .arg("--out")
+                .arg(dir.join("o"));
+            fails_with(&output_within(c, 60), &[field]);
+        }
+        for (key, value) in [
+            ("width_m", serde_json::json!([1e6, 1e6])),
+            ("height_m", serde_json::json!([1e6, 1e6])),
+            ("min_area_m2", serde_json::json!(1e9)),
+            (
+                "max_attempts",
+                serde_json::json!(1_000_000_000_000_000_000u64),
+            ),
+            ("check_robot_radius", serde_json::json!(1e300)),
+        ] {
+            let o = run_ex(
+                &ex_config(&dir, |v| {
+                    v["plans"]["generate"]["options"] = options(|o| o[key] = value.clone());
+                }),
+                &dir.join("e"),
+                &[],
+            );
+            fails_with(&o, &["plans.generate.options", key]);
+        }
+    }
+
+    #[test]
+    fn item_05_nested_yaml_brackets_are_refused_fast() {
+        let dir = tmp("i35-05");
+        let text = format!("image: {}\n", "[".repeat(50_000));
+        let y = ros_yaml(&dir, "deep.yaml", &text);
+        let t = Instant::now();
+        let o = maps_check(&[&y], &[]);
+        fails_with(&o, &["deep.yaml", "nest"]);
+        assert!(t.elapsed() < Duration::from_secs(5), "{:?}", t.elapsed());
+    }
+
+    #[test]
+    fn item_06_frontier_target_without_frontier_section_is_refused() {
+        let dir = tmp("i35-06");
+        let cfg = gs_config(&dir, 1, 2, |_| {});
+        let o = run_gs(
+            &cfg,
+            &dir.join("o"),
+            &[
+                "--set",
+                "settings.controller.affective_responses.backtracking_target=frontier",
+            ],
+        );
+        fails_with(&o, &["backtracking_target", "`frontier` section"]);
+        assert!(!dir.join("o").exists());
+    }
+
+    #[test]
+    fn item_07_values_that_make_unbounded_work_are_refused() {
+        let dir = tmp("i35-07");
+        let plan = repo().join("configs/goal_seeking/maps/U_shape.json");
+        for r in ["100", "1e300"] {
+            let o = maps_check(&[&plan], &["--robot-radius", r]);
+            fails_with(&o, &["--robot-radius", "at most"]);
+        }
+        let cfg = gs_config(&dir, 1, 2, |_| {});
+        for (set, field) in [
+            ("settings.lidar.resolution_deg=1e-9", "lidar.resolution_deg"),
+            (
+                "settings.svi.mixture_components=1000000",
+                "svi.mixture_components",
+            ),
+            ("settings.svi.epochs=1000000000000", "svi.epochs"),
+            ("settings.t_max=1000000000000", "t_max"),
+        ] {
+            let mut c = gs();
+            c.args(["--quiet", "--set", set, "--config"])
+                .arg(&cfg)
+                .arg("--out")
+                .arg(dir.join("o"));
+            fails_with(&output_within(c, 30), &[field]);
+        }
+    }
+
+    fn crc32(data: &[u8]) -> u32 {
+        let mut c = 0xffff_ffffu32;
+        for &b in data {
+            c ^= b as u32;
+            for _ in 0..8 {
+                c = if c & 1 != 0 {
+                    0xedb8_8320 ^ (c >> 1)
+                } else {
+                    c >> 1
+                };
+            }
+        }
+        !c
+    }
+
+    #[test]
+    fn item_08_huge_png_is_refused_before_decoding() {
+        let dir = tmp("i35-08");
+        // A PNG of 32000 x 32000 grey pixels (1 GB decoded): its header and the start of its
+        // pixel data (the decoder reads the header up to the first IDAT chunk).
+        let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+        let mut chunk = |kind_and_data: Vec<u8>| {
+            png.extend_from_slice(&(kind_and_data.len() as u32 - 4).to_be_bytes());
+            png.extend_from_slice(&kind_and_data);
+            png.extend_from_slice(&crc32(&kind_and_data).to_be_bytes());
+        };
+        let mut ihdr = b"IHDR".to_vec();
+        ihdr.extend_from_slice(&32000u32.to_be_bytes());
+        ihdr.extend_from_slice(&32000u32.to_be_bytes());
+        ihdr.extend_from_slice(&[8, 0, 0, 0, 0]);
+        chunk(ihdr);
+        chunk(b"IDAT\x78\x9c\x00\x00\x00".to_vec());
+        std::fs::write(dir.join("big.png"), &png).unwrap();
+        // 1 mm pixels: 32 m, 800 x 800 cells at 25 cells/m.
+        let y = ros_yaml(
+            &dir,
+            "big.yaml",
+            "image: big.png\nresolution: 0.001\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+        );
+        let o = maps_check(&[&y], &[]);
+        fails_with(&o, &["big.png", "too large"]);
+    }
+
+    #[test]
+    fn item_09_a_run_failing_at_run_time_does_not_block_the_corrected_rerun() {
+        let dir = tmp("i35-09");
+        let cfg = ex_config(&dir, |_| {});
+        let bad = dir.join("bad");
+        let good = dir.join("good");
+        std::fs::create_dir_all(&bad).unwrap();
+        std::fs::create_dir_all(&good).unwrap();
+        let plan = repo().join("configs/goal_seeking/maps/U_shape.json");
+        std::fs::copy(&plan, good.join("u.json")).unwrap();
+        // A plan that only fails when it is loaded (at run time): too few vertices.
+        std::fs::write(bad.join("a.json"), r#"{"verts": [[0,0],[1,0]]}"#).unwrap();
+        std::fs::copy(&plan, bad.join("u.json")).unwrap();
+        let out = dir.join("out");
+        let o = run_ex(&cfg, &out, &["--maps", bad.to_str().unwrap()]);
+        assert!(!o.status.success(), "the bad plan fails the run");
+        assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+        let o = run_ex(&cfg, &out, &["--maps", good.to_str().unwrap()]);
+        assert!(o.status.success(), "the corrected rerun: {}", stderr(&o));
+        assert_eq!(lines(&out.join("runs.jsonl")), tiny_explore().methods.len());
+    }
+
+    #[test]
+    fn item_10_timing_refuses_a_directory_of_other_results() {
+        let dir = tmp("i35-10");
+        let cfg = gs_config(&dir, 1, 2, |_| {});
+        let out = dir.join("gs");
+        assert!(run_gs(&cfg, &out, &[]).status.success());
+        let table = std::fs::read_to_string(out.join("table.md")).unwrap();
+        let mut c = timing();
+        c.args(["--decisions", "1", "--threads", "1", "--out"])
+            .arg(&out);
+        let o = output_within(c, 300);
+        fails_with(&o, &["gs", "timing.json"]);
+        assert_eq!(
+            std::fs::read_to_string(out.join("table.md")).unwrap(),
+            table
+        );
+        // A held lock is refused too.
+        let free = dir.join("t");
+        std::fs::create_dir_all(&free).unwrap();
+        let lock = lock_dir(&free).unwrap();
+        let mut c = timing();
+        c.args(["--decisions", "1", "--threads", "1", "--out"])
+            .arg(&free);
+        fails_with(&output_within(c, 300), &["another process"]);
+        drop(lock);
+    }
+
+    #[test]
+    fn item_11_unknown_keys_and_duplicate_verts_are_refused() {
+        let dir = tmp("i35-11");
+        std::fs::write(dir.join("sq.pgm"), SQUARE_PGM).unwrap();
+        let y = ros_yaml(
+            &dir,
+            "extra.yaml",
+            "image: sq.pgm\nresolution: 0.5\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\nfree_tresh: 0.2\n",
+        );
+        fails_with(&maps_check(&[&y], &[]), &["extra.yaml", "free_tresh"]);
+        let j = dir.join("extra.json");
+        std::fs::write(
+            &j,
+            r#"{"verts": [[0,0],[10,0],[10,10],[0,10]], "vertz": []}"#,
+        )
+        .unwrap();
+        fails_with(&maps_check(&[&j], &[]), &["extra.json", "vertz"]);
+        let d = dir.join("dup.json");
+        std::fs::write(
+            &d,
+            r#"{"verts": [[0,0],[10,0],[10,10],[0,10]], "verts": [[0,0],[20,0],[20,20],[0,20]]}"#,
+        )
+        .unwrap();
+        fails_with(&maps_check(&[&d], &[]), &["dup.json", "verts", "twice"]);
+        let o = run_ex(
+            &ex_config(&dir, |v| {
+                v["plans"]["generate"]["options"] = options(|o| o["room_sise_m"] = 3.0.into());
+            }),
+            &dir.join("e"),
+            &[],
+        );
+        fails_with(&o, &["plans.generate.options", "room_sise_m"]);
+    }
+
+    #[test]
+    fn item_12_timing_refuses_what_goal_search_refuses() {
+        let dir = tmp("i35-12");
+        std::fs::write(
+            dir.join("t.json"),
+            r#"{"name": "t", "decisions": 1, "seed": 1, "goal_seeking_scenario": "V_shape", "exploration_method": "AR"}"#,
+        )
+        .unwrap();
+        for (field, at, why) in [
+            ("start", [0.05, 0.05], "not collision-free"),
+            ("goal", [50.0, 3.0], "outside the map"),
+        ] {
+            let cfg = gs_config(&dir, 1, 2, |v| {
+                v["scenarios"][0][field] = serde_json::json!(at);
+            });
+            let mut c = timing();
+            c.arg("--config")
+                .arg(dir.join("t.json"))
+                .arg("--goal-search")
+                .arg(&cfg)
+                .args(["--threads", "1", "--out"])
+                .arg(dir.join("out"));
+            let o = output_within(c, 300);
+            fails_with(&o, &[&format!("scenarios[0].{field}"), why]);
+        }
+    }
+
+    #[test]
+    fn item_13_coordinates_beyond_what_f64_resolves_are_refused() {
+        let dir = tmp("i35-13");
+        let j = dir.join("far.json");
+        std::fs::write(
+            &j,
+            r#"{"verts": [[1e15,0],[1.00000000000001e15,0],[1.00000000000001e15,10],[1e15,10]]}"#,
+        )
+        .unwrap();
+        fails_with(
+            &maps_check(&[&j], &[]),
+            &["far.json", "verts[0][0]", "exceeds the limit"],
+        );
+        std::fs::write(dir.join("sq.pgm"), SQUARE_PGM).unwrap();
+        for v in ["1e15", "1e300"] {
+            let y = ros_yaml(
+                &dir,
+                "far.yaml",
+                &format!(
+                    "image: sq.pgm\nresolution: 0.5\norigin: [{v}, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
+                ),
+            );
+            fails_with(
+                &maps_check(&[&y], &[]),
+                &["far.yaml", "origin[0]", "exceeds the limit"],
+            );
+        }
+    }
+
+    #[test]
+    fn item_14_convert_never_overwrites_its_input_or_another_file() {
+        let dir = tmp("i35-14");
+        let plan = dir.join("u.json");
+        std::fs::copy(repo().join("configs/goal_seeking/maps/U_shape.json"), &plan).unwrap();
+        let y = dir.join("u.yaml");
+        let o = maps().arg("convert").arg(&plan).arg(&y).output().unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = std::fs::read(&y).unwrap();
+        let o = maps().arg("convert").arg(&y).arg(&y).output().unwrap();
+        fails_with(&o, &["u.yaml"]);
+        assert_eq!(std::fs::read(&y).unwrap(), text, "the source is intact");
+        // An unrelated .pgm of the output's name.
+        std::fs::write(dir.join("v.pgm"), b"mine").unwrap();
+        let o = maps()
+            .arg("convert")
+            .arg(&plan)
+            .arg(dir.join("v.yaml"))
+            .output()
+            .unwrap();
+        fails_with(&o, &["v.pgm", "exists"]);
+        assert_eq!(std::fs::read(dir.join("v.pgm")).unwrap(), b"mine");
+    }
+
+    #[test]
+    fn item_15_method_names_giving_one_picture_file_are_refused() {
+        let dir = tmp("i35-15");
+        let cfg = ex_config(&dir, |v| {
+            let m = v["methods"][0].clone();
+            let mut a = m.clone();
+            a["name"] = "AR small".into();
+            let mut b = m;
+            b["name"] = "AR_small".into();
+            v["methods"] = serde_json::json!([a, b]);
+            v["repeats"] = 2.into();
+            v["plans"]["generate"]["count"] = 1.into();
+        });
+        let o = run_ex(&cfg, &dir.join("o"), &["--render"]);
+        fails_with(&o, &["methods[1].name", "AR_small", "same picture file"]);
+    }
+
+    #[test]
+    fn item_16_a_refused_render_creates_no_frames_directory() {
+        let dir = tmp("i35-16");
+        let cfg = gs_config(&dir, 1, 2, |_| {});
+        let foreign = dir.join("foreign");
+        std::fs::create_dir_all(&foreign).unwrap();
+        std::fs::write(foreign.join("runs.jsonl"), "not ours\n").unwrap();
+        let o = gs()
+            .arg("--config")
+            .arg(&cfg)
+            .arg("--out")
+            .arg(&foreign)
+            .args(["--scenario", "V_shape", "render", "--run", "0"])
+            .output()
+            .unwrap();
+        fails_with(&o, &["foreign"]);
+        assert!(!foreign.join("frames").exists(), "no frames/ made");
+    }
+
+    #[test]
+    fn item_17_timing_explore_argument_splits_at_the_last_colon() {
+        let dir = tmp("i35-17");
+        let colon = dir.join("a:b");
+        std::fs::create_dir_all(&colon).unwrap();
+        let cfg = ex_config(&colon, |_| {});
+        let o = timing()
+            .arg("--explore")
+            .arg(format!("{}:NoSuchMethod", cfg.display()))
+            .args(["--decisions", "1", "--out"])
+            .arg(dir.join("t"))
+            .output()
+            .unwrap();
+        fails_with(&o, &["no method `NoSuchMethod`"]);
+        let o = timing()
+            .arg("--explore")
+            .arg(format!("{}:", cfg.display()))
+            .args(["--decisions", "1", "--out"])
+            .arg(dir.join("t"))
+            .output()
+            .unwrap();
+        fails_with(&o, &["no method after the `:`"]);
+    }
+
+    #[test]
+    fn item_18_no_nan_inf_or_301_digit_numbers_in_outputs_and_errors() {
+        let dir = tmp("i35-18");
+        let plan = repo().join("configs/goal_seeking/maps/U_shape.json");
+        let o = maps_check(&[&plan], &["--resolution", "1e-300"]);
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(!out.contains("NaN") && !out.contains("inf"), "{out}");
+        fails_with(&o, &["--resolution"]);
+        let cfg = gs_config(&dir, 1, 2, |_| {});
+        let o = run_gs(
+            &cfg,
+            &dir.join("o"),
+            &["--set", "settings.lidar.range=1e300"],
+        );
+        fails_with(&o, &["lidar.range", "1e300"]);
+        assert!(!stderr(&o).contains("0000000000"), "{}", stderr(&o));
+    }
+
+    #[test]
+    fn item_19_messages_say_what_happened() {
+        let dir = tmp("i35-19");
+        // No start given: the message does not speak of one.
+        let cfg = ex_config(&dir, |v| {
+            for m in v["methods"].as_array_mut().unwrap() {
+                m["settings"]["robot"]["radius"] = 9.0.into();
+            }
+        });
+        let o = run_ex(&cfg, &dir.join("e"), &[]);
+        assert!(!o.status.success());
+        assert!(!stderr(&o).contains("the start given"), "{}", stderr(&o));
+        // beta2 is named as beta2.
+        let gcfg = gs_config(&dir, 1, 2, |_| {});
+        let o = run_gs(&gcfg, &dir.join("o"), &["--set", "settings.svi.beta2=1"]);
+        fails_with(&o, &["svi.beta2"]);
+        // A map file name that is not UTF-8 cannot be a plan id.
+        use std::os::unix::ffi::OsStrExt;
+        let odd = dir.join("odd");
+        std::fs::create_dir_all(&odd).unwrap();
+        std::fs::copy(
+            repo().join("configs/goal_seeking/maps/U_shape.json"),
+            odd.join(std::ffi::OsStr::from_bytes(b"\xff.json")),
+        )
+        .unwrap();
+        let o = run_ex(&cfg, &dir.join("e2"), &["--maps", odd.to_str().unwrap()]);
+        fails_with(&o, &["UTF-8"]);
+        // Negative counts are named as such.
+        for (mut c, flag) in [
+            (gs(), "--runs"),
+            (ex(), "--count"),
+            (gs(), "--threads"),
+            (timing(), "--decisions"),
+            (maps(), "--count"),
+        ] {
+            if flag == "--count" && c.get_program().to_string_lossy().ends_with("maps") {
+                c.arg("generate");
+            }
+            let o = c.args([flag, "-1"]).output().unwrap();
+            let e = stderr(&o);
+            assert!(
+                !o.status.success() && e.contains("not a count"),
+                "{flag}: {e}"
+            );
+            assert!(!e.contains("unexpected argument"), "{flag}: {e}");
+        }
+    }
+
+    #[test]
+    fn item_20_names_have_a_length_bound() {
+        let dir = tmp("i35-20");
+        let big = "n".repeat(1 << 20);
+        let cfg = gs_config(&dir, 1, 2, |v| v["name"] = big.clone().into());
+        let o = run_gs(&cfg, &dir.join("o"), &[]);
+        fails_with(&o, &["field `name`", "too long"]);
+        assert!(stderr(&o).len() < 2000, "{} bytes", stderr(&o).len());
+        let ecfg = ex_config(&dir, |v| v["methods"][0]["name"] = big.clone().into());
+        let o = run_ex(&ecfg, &dir.join("e"), &[]);
+        fails_with(&o, &["methods[0].name", "too long"]);
+        assert!(stderr(&o).len() < 2000, "{} bytes", stderr(&o).len());
+    }
+}

@@ -90,10 +90,19 @@ fn positive(flag: &str, v: f64) -> Result<()> {
 /// The largest `--resolution`: 200 cells per metre.
 const MAX_RESOLUTION: f64 = 200.0;
 
+/// The smallest `--resolution`: 0.1 cells per metre.
+const MIN_RESOLUTION: f64 = 0.1;
+
 fn in_range(flag: &str, v: f64, max: f64, unit: &str) -> Result<()> {
     positive(flag, v)?;
     if v > max {
         bail!("{flag}: must be at most {max} {unit}, got {}", short_num(v));
+    }
+    if flag == "--resolution" && v < MIN_RESOLUTION {
+        bail!(
+            "{flag}: must be at least {MIN_RESOLUTION} {unit}, got {}",
+            short_num(v)
+        );
     }
     Ok(())
 }
