@@ -498,9 +498,10 @@ fn item_12_oversized_pgm_is_refused_from_its_header() {
 #[test]
 fn item_13_messages_name_the_config_scenario_map_and_file() {
     let dir = tmp("item13");
-    // Radius 100: the explicit start is named, no "random draws".
+    // Radius 9.5 (100 until issue 35 bounded radii at 10 m): the explicit start is named, no
+    // "random draws".
     let cfg = gs_config(&dir, 1, 2, |v| {
-        v["scenarios"][0]["robot_radius"] = 100.0.into();
+        v["scenarios"][0]["robot_radius"] = 9.5.into();
     });
     let o = run_gs(&cfg, &dir.join("o1"), &[]);
     fails_with(&o, &["tiny.json", "V_shape", "start"]);
