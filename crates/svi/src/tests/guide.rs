@@ -193,3 +193,27 @@ fn sixteen_node_beta_quadrature_is_close_to_thirty_two() {
     let err = cfg.validate(2).unwrap_err().to_string();
     assert!(err.contains("guide.quadrature_nodes"), "{err}");
 }
+
+/// Issue 35 item 2: parameters of a fit that diverged (a shape of 0, infinity or NaN after
+/// `exp`) reach statrs' and rand's Beta functions, which panic on such shapes, only within
+/// `[MIN_SHAPE, MAX_SHAPE]`: sampling, `log q` and the derivatives stay finite.
+#[test]
+fn item_02_diverged_beta_parameters_do_not_panic() {
+    use crate::guide::UnitFamily;
+    let beta = BetaFamily::new(500.0);
+    for theta in [
+        [-1000.0, 5.0],
+        [5.0, -1000.0],
+        [1000.0, 1000.0],
+        [-800.0, 800.0],
+        [f64::NAN, 3.0],
+        [-11.0, -11.0],
+    ] {
+        let mut rng = stream_rng(7, 1);
+        let (s, lq) = beta.sample_with_log_prob(theta, &mut rng);
+        assert!(s.z > 0.0 && s.z < 1.0, "{theta:?}: z {}", s.z);
+        assert!(!lq.value.is_nan(), "{theta:?}: log q {}", lq.value);
+        let _ = beta.log_prob(theta, 0.5);
+        let _ = beta.sample_z(theta, &mut rng);
+    }
+}
