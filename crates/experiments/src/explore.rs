@@ -588,6 +588,18 @@ pub fn run_one(
     m: &MethodConfig,
     start: [f64; 2],
 ) -> Result<RunRecord> {
+    run_one_observed(cfg, plan, m, start, |_| {})
+}
+
+/// [`run_one`], calling `observe` after every decision (recordings and replays,
+/// [`crate::recording`]); the run is the same.
+pub fn run_one_observed(
+    cfg: &ExploreConfig,
+    plan: &LoadedPlan,
+    m: &MethodConfig,
+    start: [f64; 2],
+    observe: impl FnMut(&appraise_nav::StepReport<'_>),
+) -> Result<RunRecord> {
     let seed = run_seed(cfg, &plan.id, &m.name);
     let settings = &m.settings;
     let mut world = World::new(
@@ -603,7 +615,7 @@ pub fn run_one(
         .build::<2, 2>()
         .map_err(|e| anyhow!("method {}: controller: {e}", m.name))?;
     let first = world.explored_fraction();
-    let outcome = run_episode(&mut world, settings, controller.as_mut(), seed, |_| {});
+    let outcome = run_episode(&mut world, settings, controller.as_mut(), seed, observe);
     let mut explored = vec![first];
     explored.extend(outcome.trajectory.iter().map(|t| t.explored));
     Ok(RunRecord {
@@ -883,6 +895,8 @@ pub struct RunOptions {
     pub shard: Option<Shard>,
     /// Progress bar.
     pub quiet: bool,
+    /// Record every decision of the runs made (not of those resumed).
+    pub recorder: Option<std::sync::Arc<crate::recording::Recorder>>,
 }
 
 /// What a study run did.
@@ -995,7 +1009,17 @@ pub fn run_study(cfg: &ExploreConfig, plans: &[PlanRef], opts: &RunOptions) -> R
             let start = shared_start(cfg, &plan)?;
             ms.par_iter().try_for_each(|&mi| -> Result<()> {
                 let m = &cfg.methods[mi];
-                let rec = run_one(cfg, &plan, m, start)?;
+                let label = crate::recording::RunLabel {
+                    name: format!("{}/{}", plan.id, m.name),
+                    robot_radius: m.settings.robot.radius,
+                    start,
+                    goal: None,
+                };
+                let rec = run_one_observed(cfg, &plan, m, start, |r| {
+                    if let Some(recorder) = &opts.recorder {
+                        recorder.step(&label, r);
+                    }
+                })?;
                 writer
                     .lock()
                     .map_err(|_| anyhow!("writer poisoned"))?

@@ -29,3 +29,4 @@ pub mod goal_search;
 pub mod output;
 pub mod plot;
 pub mod progress;
+pub mod recording;

@@ -32,6 +32,7 @@ fn opts(out: &Path, threads: usize, shard: Option<Shard>) -> RunOptions {
         threads,
         shard,
         quiet: true,
+        recorder: None,
     }
 }
 

@@ -114,6 +114,7 @@ fn ex_opts(out: &Path, shard: Option<Shard>) -> RunOptions {
         threads: 1,
         shard,
         quiet: true,
+        recorder: None,
     }
 }
 

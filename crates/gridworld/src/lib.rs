@@ -59,6 +59,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod animation;
 pub mod connectivity;
 pub mod error;
 pub mod floorplan;
@@ -70,6 +71,7 @@ pub mod render;
 pub mod rosmap;
 pub mod world;
 
+pub use animation::AnimatedPng;
 pub use connectivity::{ConfigSpace, disc_collides, reachable};
 pub use error::{GridError, Result};
 pub use floorplan::{BBox, FloorPlan, RasterOptions, load_floor_plan, save_floor_plan};
@@ -85,7 +87,8 @@ pub use generator::{
 };
 pub use grid::{CellClass, FREE, GridSpec, OCCUPIED, OccupancyGrid, UNKNOWN, traverse_ray};
 pub use render::{
-    Rgb, Scene, Trajectory, render_png, render_png_bytes, render_svg, render_svg_string,
+    Raster, Rgb, Scene, Trajectory, render_png, render_png_bytes, render_raster, render_svg,
+    render_svg_string,
 };
 pub use rosmap::{RosMapMeta, load_ros_map, parse_ros_map_yaml, save_ros_map};
 pub use world::{Observation, StepOutcome, World, WorldConfig};

@@ -483,14 +483,21 @@ impl Canvas {
                 reason: e.to_string(),
             };
             let mut wr = enc.write_header().map_err(err)?;
-            let data: Vec<u8> = self
+            wr.write_image_data(&self.to_raster().rgb).map_err(err)?;
+        }
+        Ok(out)
+    }
+
+    fn to_raster(&self) -> Raster {
+        Raster {
+            width: self.w,
+            height: self.h,
+            rgb: self
                 .px
                 .iter()
                 .flat_map(|p| p.map(|v| v.round().clamp(0.0, 255.0) as u8))
-                .collect();
-            wr.write_image_data(&data).map_err(err)?;
+                .collect(),
         }
-        Ok(out)
     }
 }
 
@@ -562,8 +569,29 @@ fn fmt_len(v: f64) -> String {
     }
 }
 
+/// An 8-bit RGB picture, row-major, three bytes a pixel: what [`render_raster`] draws and
+/// [`AnimatedPng`](crate::animation::AnimatedPng) takes as a frame.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Raster {
+    /// Width, pixels.
+    pub width: usize,
+    /// Height, pixels.
+    pub height: usize,
+    /// `width * height * 3` bytes, red, green, blue.
+    pub rgb: Vec<u8>,
+}
+
 /// Renders the scene as PNG bytes.
 pub fn render_png_bytes(scene: &Scene) -> Result<Vec<u8>> {
+    draw(scene)?.to_png()
+}
+
+/// Renders the scene as an RGB raster (the pixels of [`render_png_bytes`]).
+pub fn render_raster(scene: &Scene) -> Result<Raster> {
+    Ok(draw(scene)?.to_raster())
+}
+
+fn draw(scene: &Scene) -> Result<Canvas> {
     let l = Layout::new(scene)?;
     let font = font()?;
     let mut c = Canvas::new(l.width, l.height, Rgb(255, 255, 255));
@@ -702,7 +730,7 @@ pub fn render_png_bytes(scene: &Scene) -> Result<Vec<u8>> {
         );
         c.text(&font, bx + 22.0, by1, 13.0, &fmt_len(lo), Rgb(0, 0, 0));
     }
-    c.to_png()
+    Ok(c)
 }
 
 /// Renders the scene to a PNG file.

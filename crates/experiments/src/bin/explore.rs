@@ -4,13 +4,16 @@
 use anyhow::{Context, Result, bail};
 use appraise_experiments::explore::{
     ExploreConfig, MAX_PLANS, PlanRef, PlanSource, RunOptions, RunRecord, Shard, load_explore,
-    load_plan, merge, plan_list, repeated_plan, run_study, table_md,
+    load_plan, merge, plan_list, repeated_plan, run_one_observed, run_study, shared_start,
+    table_md,
 };
 use appraise_experiments::plot::PALETTE;
+use appraise_experiments::recording::{Recorder, Replay, RunLabel};
 use appraise_gridworld::{Rgb, Scene, render_png, render_svg};
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -61,6 +64,25 @@ struct Cli {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Record every decision of the runs made to this Rerun file (`.rrd`; open it with `rerun
+    /// FILE`): maps, robot, every mechanism's posterior samples and appraisals, algorithms,
+    /// impasses. Needs a build with `--features rerun`.
+    #[arg(long, value_name = "FILE")]
+    rerun: Option<PathBuf>,
+    /// Instead of the study: replay the runs of this plan (its id, as in runs.jsonl: a file
+    /// stem or `gen-0003`) with the study's seeds and write each as an animated PNG, one frame
+    /// a decision, to OUT/replays/PLAN-METHOD.png (and to --rerun).
+    #[arg(long, value_name = "PLAN")]
+    replay: Option<String>,
+    /// With --replay: only this method.
+    #[arg(long, requires = "replay")]
+    method: Option<String>,
+    /// With --replay: milliseconds a frame, 10 ..= 10000.
+    #[arg(long, requires = "replay", default_value_t = 120, value_parser = clap::value_parser!(u16).range(10..=10000))]
+    frame_ms: u16,
+    /// With --replay: pixels per metre of the frames, 1 ..= 200 (default: the pictures' own).
+    #[arg(long, requires = "replay", value_parser = appraise_experiments::recording::parse_ppm)]
+    ppm: Option<f64>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -166,14 +188,34 @@ fn run() -> Result<ExitCode> {
             None => d,
         }
     });
+    let recorder = Recorder::create(cli.rerun.as_deref(), "--rerun", "appraise explore")?;
+    if let Some(plan) = &cli.replay {
+        let replay = ReplayRequest {
+            plan,
+            method: cli.method.as_deref(),
+            frame_ms: cli.frame_ms,
+            ppm: cli.ppm,
+        };
+        replay_plan(&cfg, &plans, &replay, recorder.as_ref(), &out)?;
+        if let Some(r) = recorder {
+            r.finish()?;
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let recorder = recorder.map(Arc::new);
     let opts = RunOptions {
         out: out.clone(),
         threads: cli.threads.unwrap_or(0),
         shard,
         quiet: cli.quiet,
+        recorder: recorder.clone(),
     };
     let overlay = cli.overlay.as_deref().map(read_overlay).transpose()?;
     let report = run_study(&cfg, &plans, &opts)?;
+    drop(opts);
+    if let Some(r) = recorder.and_then(|r| Arc::into_inner(r)) {
+        r.finish()?;
+    }
     if cli.render {
         let dir = out.join("trajectories");
         if cfg.repeats > 1 {
@@ -191,6 +233,101 @@ fn run() -> Result<ExitCode> {
         out.display()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// What `--replay` draws.
+struct ReplayRequest<'a> {
+    plan: &'a str,
+    method: Option<&'a str>,
+    frame_ms: u16,
+    ppm: Option<f64>,
+}
+
+/// `--replay PLAN`: run the plan's methods again with the study's seeds and start, and write
+/// each run as an animated PNG (and into the recording).
+fn replay_plan(
+    cfg: &ExploreConfig,
+    plans: &[PlanRef],
+    req: &ReplayRequest<'_>,
+    recorder: Option<&Recorder>,
+    out: &Path,
+) -> Result<()> {
+    let Some(p) = plans.iter().find(|p| p.id == req.plan) else {
+        let some: Vec<&str> = plans.iter().take(5).map(|p| p.id.as_str()).collect();
+        bail!(
+            "--replay {}: no such plan in the plan list ({} plans, e.g. {})",
+            req.plan,
+            plans.len(),
+            some.join(", ")
+        );
+    };
+    let methods: Vec<(usize, &appraise_experiments::explore::MethodConfig)> = cfg
+        .methods
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| req.method.is_none_or(|n| m.name == n))
+        .collect();
+    if methods.is_empty() {
+        let names: Vec<&str> = cfg.methods.iter().map(|m| m.name.as_str()).collect();
+        bail!(
+            "--method {}: no such method (have: {})",
+            req.method.unwrap_or_default(),
+            names.join(", ")
+        );
+    }
+    let plan = load_plan(cfg, p)?;
+    let start = shared_start(cfg, &plan)?;
+    let dir = out.join("replays");
+    for (i, m) in methods {
+        let label = RunLabel {
+            name: format!("{}/{}", plan.id, m.name),
+            robot_radius: m.settings.robot.radius,
+            start,
+            goal: None,
+        };
+        // The animation announces its number of frames: a first run counts the decisions.
+        let steps = run_one_observed(cfg, &plan, m, start, |_| {})?.steps;
+        let path = dir.join(format!("{}-{}", plan.id, method_file_name(i, &m.name)));
+        let mut replay = Replay::new(&path, steps, req.frame_ms, req.ppm)?;
+        let rec = run_one_observed(cfg, &plan, m, start, |r| {
+            if let Some(recorder) = recorder {
+                recorder.step(&label, r);
+            }
+            replay.step(r, &label);
+        })?;
+        replay.finish()?;
+        println!(
+            "{} {}: {:.1} % explored after {} decisions; {} frames in {}",
+            plan.id,
+            m.name,
+            100.0 * rec.final_explored(),
+            rec.steps,
+            rec.steps,
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+/// The file name of method `i`'s replay: its name with every character but letters, digits,
+/// `-` and `_` as `_`, and its index where that makes two names alike (`AR small` and
+/// `AR_small`).
+fn method_file_name(i: usize, name: &str) -> String {
+    let clean: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if clean == name {
+        format!("{clean}.png")
+    } else {
+        format!("{clean}-{i}.png")
+    }
 }
 
 fn same_dir(a: &Path, b: &Path) -> bool {

@@ -11,6 +11,9 @@ use appraise_experiments::output::{
     write_atomic, write_json_atomic,
 };
 use appraise_experiments::progress;
+use appraise_experiments::recording::{
+    Recorder, Replay, RunLabel, decision_caption, decision_scene,
+};
 use appraise_gridworld::render::{Scene, render_png};
 use appraise_gridworld::{OccupancyGrid, World};
 use appraise_idiom::{derive_seed, name_stream};
@@ -57,6 +60,11 @@ struct Cli {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Record every decision of the runs made to this Rerun file (`.rrd`; open it with `rerun
+    /// FILE`): maps, robot, every mechanism's posterior samples and appraisals, algorithms,
+    /// impasses. Needs a build with `--features rerun`.
+    #[arg(long, global = true, value_name = "FILE")]
+    rerun: Option<PathBuf>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -69,6 +77,18 @@ enum Command {
         /// Frames directory (default: OUT/frames/SCENARIO-RUN).
         #[arg(long)]
         frames: Option<PathBuf>,
+        /// Also write the run as one animated PNG (one frame a decision) to this file.
+        #[arg(long, value_name = "FILE.png")]
+        animation: Option<PathBuf>,
+        /// Only the animation: no PNG frame per step (needs --animation).
+        #[arg(long, requires = "animation")]
+        no_frames: bool,
+        /// Milliseconds a frame of the animation, 10 ..= 10000.
+        #[arg(long, default_value_t = 120, value_parser = clap::value_parser!(u16).range(10..=10000))]
+        frame_ms: u16,
+        /// Pixels per metre of the pictures (default: the pictures' own scale).
+        #[arg(long, value_parser = appraise_experiments::recording::parse_ppm)]
+        ppm: Option<f64>,
     },
 }
 
@@ -160,11 +180,38 @@ fn run() -> Result<ExitCode> {
         grids.push((s.clone(), grid));
     }
 
-    if let Some(Command::Render { run, frames }) = &cli.command {
+    let recorder = Recorder::create(cli.rerun.as_deref(), "--rerun", "appraise goal-search")?;
+    if let Some(Command::Render {
+        run,
+        frames,
+        animation,
+        no_frames,
+        frame_ms,
+        ppm,
+    }) = &cli.command
+    {
         if scenarios.len() != 1 {
             bail!("render: name exactly one --scenario");
         }
-        return render_run(&cfg, &origin, &scenarios[0], *run, frames.clone(), &out);
+        let pictures = RenderOptions {
+            frames: (!no_frames).then(|| frames.clone()),
+            animation: animation.clone(),
+            frame_ms: *frame_ms,
+            ppm: *ppm,
+        };
+        let code = render_run(
+            &cfg,
+            &origin,
+            &scenarios[0],
+            *run,
+            &pictures,
+            recorder.as_ref(),
+            &out,
+        )?;
+        if let Some(r) = recorder {
+            r.finish()?;
+        }
+        return Ok(code);
     }
 
     if out.exists() && !out.is_dir() {
@@ -237,7 +284,17 @@ fn run() -> Result<ExitCode> {
                 .with_context(|| format!("{source}: scenario {} (map `{}`)", s.name, s.map))?;
                 let mut controller = settings.controller.build::<2, 2>()?;
                 // Each run's decisions run on this worker; nested parallelism stays in the pool.
-                let outcome = run_episode(&mut world, &settings, controller.as_mut(), seed, |_| {});
+                let label = RunLabel {
+                    name: format!("{}/run{k:03}", s.name),
+                    robot_radius: settings.robot.radius,
+                    start: s.start,
+                    goal: Some((s.goal, settings.goal_radius)),
+                };
+                let outcome = run_episode(&mut world, &settings, controller.as_mut(), seed, |r| {
+                    if let Some(rec) = &recorder {
+                        rec.step(&label, r);
+                    }
+                });
                 let ms: Vec<f64> = outcome.trajectory.iter().map(|t| t.decision_ms).collect();
                 let rec = RunRecord {
                     scenario: s.name.clone(),
@@ -270,6 +327,9 @@ fn run() -> Result<ExitCode> {
     pb.finish_and_clear();
     for r in results {
         r?;
+    }
+    if let Some(r) = recorder {
+        r.finish()?;
     }
 
     let all: Vec<RunRecord> = read_jsonl(&runs_path)?;
@@ -309,21 +369,34 @@ fn draw_trajectories(
     Ok(())
 }
 
+/// What `render` draws: PNG frames (into `frames`, or the default directory when
+/// `Some(None)`), an animated PNG, both.
+struct RenderOptions {
+    frames: Option<Option<PathBuf>>,
+    animation: Option<PathBuf>,
+    frame_ms: u16,
+    ppm: Option<f64>,
+}
+
 /// Replay run `run` of scenario `s` (same seed, so the same run) and draw every step: belief map,
-/// the chosen mechanism's planned-trajectory samples, the trajectory so far and the mechanism.
+/// the chosen mechanism's planned-trajectory samples, the trajectory so far and the mechanism,
+/// as PNG frames and/or one animated PNG; with a recorder, record it too.
 fn render_run(
     cfg: &GoalSearchConfig,
     origin: &Origin,
     s: &Scenario,
     run: usize,
-    frames: Option<PathBuf>,
+    pictures: &RenderOptions,
+    recorder: Option<&Recorder>,
     out: &Path,
 ) -> Result<ExitCode> {
     if run >= cfg.runs {
         bail!("render --run {run}: the config has runs 0..{}", cfg.runs);
     }
-    let dir = frames.unwrap_or_else(|| out.join("frames").join(format!("{}-{run:03}", s.name)));
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let dir = pictures.frames.as_ref().map(|f| {
+        f.clone()
+            .unwrap_or_else(|| out.join("frames").join(format!("{}-{run:03}", s.name)))
+    });
     let grid = origin.load_map(&s.map, cfg.meter2pixel)?;
     let settings = cfg.scenario_settings(s);
     let seed = run_seed(cfg, &s.name, run);
@@ -341,50 +414,65 @@ fn render_run(
             )?;
         }
     }
-    let mut world = World::new(grid, settings.world_config(), s.start, Some(s.goal), seed)?;
+    if let Some(dir) = &dir {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let new_world = || {
+        World::new(
+            grid.clone(),
+            settings.world_config(),
+            s.start,
+            Some(s.goal),
+            seed,
+        )
+    };
+    // An animated PNG announces its number of frames: a first replay counts the decisions.
+    let mut replay = match &pictures.animation {
+        Some(path) => {
+            let mut world = new_world()?;
+            let mut controller = settings.controller.build::<2, 2>()?;
+            let n = run_episode(&mut world, &settings, controller.as_mut(), seed, |_| {}).steps;
+            Some(Replay::new(path, n, pictures.frame_ms, pictures.ppm)?)
+        }
+        None => None,
+    };
+    let label = RunLabel {
+        name: format!("{}/run{run:03}", s.name),
+        robot_radius: settings.robot.radius,
+        start: s.start,
+        goal: Some((s.goal, settings.goal_radius)),
+    };
+    let mut world = new_world()?;
     let mut controller = settings.controller.build::<2, 2>()?;
     let mut failure: Option<anyhow::Error> = None;
     let mut log = String::from("step,x,y,algorithms,mechanism,collided,decision_ms\n");
     let mut decisions = String::new();
     let outcome = run_episode(&mut world, &settings, controller.as_mut(), seed, |r| {
+        if let Some(rec) = recorder {
+            rec.step(&label, r);
+        }
+        if let Some(replay) = replay.as_mut() {
+            replay.step(r, &label);
+        }
         if failure.is_some() {
             return;
         }
-        let chosen = r.decision.chosen();
-        let planned: Vec<Vec<[f64; 2]>> = chosen
-            .trajectories
-            .iter()
-            .map(|t| {
-                std::iter::once(r.position)
-                    .chain(t.iter().map(|z| [z.x, z.y]))
-                    .collect()
-            })
-            .collect();
-        let algorithms: Vec<&str> = r
-            .decision
-            .record
-            .algorithms
-            .iter()
-            .map(|a| a.name())
-            .collect();
-        let scene = Scene::new()
-            .truth(r.world.truth())
-            .belief(r.world.belief())
-            .trajectory(r.world.trajectory())
-            .planned(&planned)
-            .robot(r.world.position(), settings.robot.radius)
-            .start(s.start)
-            .goal(s.goal, settings.goal_radius)
-            .title(format!(
-                "{} run {run} step {}: {} via {}",
+        if let Some(dir) = &dir {
+            let title = format!(
+                "{} run {run} step {}: {}",
                 s.name,
                 r.step,
-                r.decision.record.chosen,
-                algorithms.join(" > ")
-            ));
-        let path = dir.join(format!("step-{:04}.png", r.step));
-        if let Err(e) = render_png(&scene, &path) {
-            failure = Some(anyhow::Error::new(e).context(format!("writing {}", path.display())));
+                decision_caption(r)
+            );
+            let mut scene = decision_scene(r, &label, title);
+            if let Some(ppm) = pictures.ppm {
+                scene = scene.pixels_per_metre(ppm);
+            }
+            let path = dir.join(format!("step-{:04}.png", r.step));
+            if let Err(e) = render_png(&scene, &path) {
+                failure =
+                    Some(anyhow::Error::new(e).context(format!("writing {}", path.display())));
+            }
         }
         match serde_json::to_string(&r.decision.record) {
             Ok(line) => {
@@ -393,6 +481,13 @@ fn render_run(
             }
             Err(e) => failure = Some(anyhow::Error::new(e).context("serialising a decision")),
         }
+        let algorithms: Vec<&str> = r
+            .decision
+            .record
+            .algorithms
+            .iter()
+            .map(|a| a.name())
+            .collect();
         log.push_str(&format!(
             "{},{:.3},{:.3},{},{},{},{:.2}\n",
             r.step,
@@ -407,16 +502,25 @@ fn render_run(
     if let Some(e) = failure {
         return Err(e);
     }
-    write_atomic(&dir.join("steps.csv"), log.as_bytes())?;
-    write_atomic(&dir.join("decisions.jsonl"), decisions.as_bytes())?;
+    if let Some(replay) = replay {
+        replay.finish()?;
+    }
+    let mut wrote = Vec::new();
+    if let Some(dir) = &dir {
+        write_atomic(&dir.join("steps.csv"), log.as_bytes())?;
+        write_atomic(&dir.join("decisions.jsonl"), decisions.as_bytes())?;
+        wrote.push(format!("{} frames in {}", outcome.steps, dir.display()));
+    }
+    if let Some(a) = &pictures.animation {
+        wrote.push(format!("{} frames in {}", outcome.steps, a.display()));
+    }
     println!(
-        "{} run {run}: reached {} after {} steps, {:.2} m; {} frames in {}",
+        "{} run {run}: reached {} after {} steps, {:.2} m; {}",
         s.name,
         outcome.reached_goal,
         outcome.steps,
         outcome.travelled,
-        outcome.steps,
-        dir.display()
+        wrote.join("; ")
     );
     Ok(ExitCode::SUCCESS)
 }
