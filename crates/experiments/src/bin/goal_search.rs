@@ -425,9 +425,6 @@ fn render_run(
             )?;
         }
     }
-    if let Some(dir) = &dir {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
     let new_world = || {
         World::new(
             grid.clone(),
@@ -455,7 +452,9 @@ fn render_run(
     };
     let mut world = new_world()?;
     let mut controller = settings.controller.build::<2, 2>()?;
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    if let Some(dir) = &dir {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
     let mut failure: Option<anyhow::Error> = None;
     let mut log = String::from("step,x,y,algorithms,mechanism,collided,decision_ms\n");
     let mut decisions = String::new();
