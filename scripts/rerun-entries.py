@@ -1,27 +1,23 @@
 #!/usr/bin/env python3
-"""Counts the entries of every entity path of a Rerun recording (.rrd) on the `decision`
-timeline, read with Rerun's own reader (the dataframe API of the rerun-sdk Python package, the
-version of the Rust crate: pip install rerun-sdk==0.36.3). Prints a JSON object
-{entity path: number of decisions with data}; used by crates/experiments/tests/replay.rs.
+"""Counts the entries (rows) of every entity path of a Rerun recording (.rrd), read with Rerun's
+own reader: `rerun rrd print` of the rerun-sdk package, the version of the Rust crate
+(`pip install rerun-sdk==0.36.3`). Prints a JSON object {entity path: rows}; used by
+crates/experiments/tests/replay.rs (one row a decision on every per-decision path).
 
     python3 scripts/rerun-entries.py run.rrd
 """
 import json
+import re
+import subprocess
 import sys
 
-import rerun.dataframe as rd
-
-recording = rd.load_recording(sys.argv[1])
-view = recording.view(index="decision", contents="/**")
-table = view.select().read_all()
+out = subprocess.run(
+    ["rerun", "rrd", "print", sys.argv[1]], capture_output=True, text=True, check=True
+).stdout
 counts = {}
-for name in table.column_names:
-    if ":" not in name or name.startswith("decision"):
-        continue
-    entity = name.split(":")[0]
-    n = table.column(name).drop_null().length() if hasattr(table.column(name), "drop_null") else None
-    if n is None:
-        n = sum(1 for v in table.column(name).to_pylist() if v is not None)
-    counts[entity] = max(counts.get(entity, 0), n)
+for m in re.finditer(r"with (\d+) rows \([^)]*\) - (\S+) - data columns", out):
+    counts[m.group(2)] = counts.get(m.group(2), 0) + int(m.group(1))
+if not counts:
+    sys.exit(f"{sys.argv[1]}: no chunk found in `rerun rrd print` output")
 json.dump(counts, sys.stdout, sort_keys=True)
 print()

@@ -208,12 +208,17 @@ impl std::fmt::Debug for Recorder {
 impl Recorder {
     /// The recording asked for by `flag` (`--rerun FILE`): `None` without a file, an error in a
     /// build without the feature.
-    pub fn create(path: Option<&Path>, flag: &str, application: &str) -> Result<Option<Self>> {
+    pub fn create(
+        path: Option<&Path>,
+        flag: &str,
+        application: &'static str,
+    ) -> Result<Option<Self>> {
         let Some(path) = path else {
             return Ok(None);
         };
         #[cfg(feature = "rerun")]
         {
+            let _ = flag;
             Ok(Some(Recorder {
                 inner: RerunRecorder::create(path, application)?,
             }))
@@ -262,7 +267,7 @@ mod rerun_recorder {
     use super::{RunLabel, role_color};
     use anyhow::{Context, Result};
     use appraise_affect::Role;
-    use appraise_gridworld::{OccupancyGrid, Rgb};
+    use appraise_gridworld::OccupancyGrid;
     use appraise_nav::StepReport;
     use std::collections::HashSet;
     use std::path::Path;
@@ -291,33 +296,73 @@ mod rerun_recorder {
     pub struct RerunRecorder {
         rec: rerun::RecordingStream,
         started: Mutex<HashSet<String>>,
+        mechanisms: Mutex<std::collections::HashMap<String, HashSet<String>>>,
         failure: Mutex<Option<String>>,
     }
 
-    fn map_png(grid: &OccupancyGrid) -> Result<Vec<u8>> {
+    /// The map as a PNG, one pixel a cell, north up. The true map is drawn light (walls grey);
+    /// the belief map opaque where known (free white, walls black) and transparent where
+    /// unknown, so the truth shows through what the robot has not seen, as in the pictures.
+    fn map_png(grid: &OccupancyGrid, belief: bool) -> Result<Vec<u8>> {
         let (w, h) = (grid.spec.width, grid.spec.height);
-        let mut rgb = Vec::with_capacity(w * h * 3);
+        let mut rgba = Vec::with_capacity(w * h * 4);
         for row in (0..h).rev() {
             for ix in 0..w {
                 let v = grid.get(ix, row);
-                let c = if v >= 0.75 {
-                    Rgb(20, 20, 20)
-                } else if v <= 0.25 {
-                    Rgb(255, 255, 255)
-                } else {
-                    Rgb(170, 170, 170)
+                let c: [u8; 4] = match (belief, v >= 0.75, v <= 0.25) {
+                    (true, true, _) => [20, 20, 20, 255],
+                    (true, _, true) => [255, 255, 255, 255],
+                    (true, _, _) => [0, 0, 0, 0],
+                    (false, true, _) => [140, 140, 150, 255],
+                    (false, _, _) => [214, 218, 230, 255],
                 };
-                rgb.extend_from_slice(&[c.0, c.1, c.2]);
+                rgba.extend_from_slice(&c);
             }
         }
         let mut out = Vec::new();
         let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
-        enc.set_color(png::ColorType::Rgb);
+        enc.set_color(png::ColorType::Rgba);
         enc.set_depth(png::BitDepth::Eight);
         let mut wr = enc.write_header()?;
-        wr.write_image_data(&rgb)?;
+        wr.write_image_data(&rgba)?;
         wr.finish()?;
         Ok(out)
+    }
+
+    /// The layout of the viewer for the first run recorded: its map beside its appraisals,
+    /// algorithm and impasse tracks, decision times and log (other runs: the blueprint panel's
+    /// "add view", or `rerun` with its own heuristics after "reset blueprint").
+    fn send_blueprint(rec: &rerun::RecordingStream, run: &str) -> Result<()> {
+        use rerun::blueprint::{
+            Blueprint, BlueprintActivation, Horizontal, Spatial2DView, TextLogView, TimeSeriesView,
+            Vertical,
+        };
+        let right = Vertical::new([
+            TimeSeriesView::new("expected appraisals")
+                .with_origin(format!("/{run}/appraisals"))
+                .into(),
+            TimeSeriesView::new("algorithm (1-3), impasses")
+                .with_contents([format!("+ /{run}/algorithm"), format!("+ /{run}/impasses")])
+                .into(),
+            TimeSeriesView::new("decision ms")
+                .with_origin(format!("/{run}/decision_ms"))
+                .into(),
+            TextLogView::new("decisions")
+                .with_origin(format!("/{run}/log"))
+                .into(),
+        ]);
+        let root = Horizontal::new([
+            Spatial2DView::new(format!("{run}: map"))
+                .with_origin(format!("/{run}/map"))
+                .into(),
+            right.into(),
+        ])
+        .with_column_shares([0.6, 0.4]);
+        Blueprint::new(root)
+            .with_auto_views(false)
+            .send(rec, BlueprintActivation::default())
+            .context("sending the viewer layout")?;
+        Ok(())
     }
 
     /// Metres to the map images' pixel coordinates (x right, y down).
@@ -348,13 +393,14 @@ mod rerun_recorder {
 
     impl RerunRecorder {
         /// Creates the recording file `path` (application id `application`).
-        pub fn create(path: &Path, application: &str) -> Result<Self> {
+        pub fn create(path: &Path, application: &'static str) -> Result<Self> {
             let rec = rerun::RecordingStreamBuilder::new(application)
                 .save(path)
                 .with_context(|| format!("creating the Rerun recording {}", path.display()))?;
             Ok(RerunRecorder {
                 rec,
                 started: Mutex::new(HashSet::new()),
+                mechanisms: Mutex::new(std::collections::HashMap::new()),
                 failure: Mutex::new(None),
             })
         }
@@ -378,10 +424,12 @@ mod rerun_recorder {
                 .unwrap_or_else(|p| p.into_inner())
                 .insert(run.clone());
             if first {
+                if self.started.lock().unwrap_or_else(|p| p.into_inner()).len() == 1 {
+                    send_blueprint(rec, run)?;
+                }
                 rec.log_static(
                     format!("{run}/map/truth"),
-                    &rerun::EncodedImage::from_file_contents(map_png(r.world.truth())?)
-                        .with_opacity(0.25)
+                    &rerun::EncodedImage::from_file_contents(map_png(r.world.truth(), false)?)
                         .with_draw_order(-20.0),
                 )?;
                 rec.log_static(
@@ -404,7 +452,7 @@ mod rerun_recorder {
             rec.set_time_sequence("decision", r.step as i64);
             rec.log(
                 format!("{run}/map/belief"),
-                &rerun::EncodedImage::from_file_contents(map_png(r.world.belief())?)
+                &rerun::EncodedImage::from_file_contents(map_png(r.world.belief(), true)?)
                     .with_draw_order(-10.0),
             )?;
             rec.log(
@@ -464,6 +512,22 @@ mod rerun_recorder {
                 {
                     targets.push(vec![px.at(r.position), px.at([t[0], t[1]])]);
                 }
+            }
+            // A mechanism drawn at an earlier decision but not evaluated now is cleared, so
+            // the map shows this decision's posteriors only.
+            let now: HashSet<String> = record.mechanisms.iter().map(|m| m.name.clone()).collect();
+            let stale: Vec<String> = {
+                let mut seen = self.mechanisms.lock().unwrap_or_else(|p| p.into_inner());
+                let names = seen.entry(run.clone()).or_default();
+                let stale = names.difference(&now).cloned().collect();
+                names.extend(now.iter().cloned());
+                stale
+            };
+            for name in stale {
+                rec.log(
+                    format!("{run}/map/mechanisms/{name}"),
+                    &rerun::Clear::flat(),
+                )?;
             }
             if targets.is_empty() {
                 rec.log(format!("{run}/map/targets"), &rerun::Clear::flat())?;

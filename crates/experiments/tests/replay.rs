@@ -203,7 +203,7 @@ fn rerun_without_the_feature_is_a_clear_error_before_any_run() {
     assert!(!dir.join("x.rrd").exists());
 }
 
-/// Reads a recording back with Rerun's own reader (the `rerun` Python SDK's dataframe API, the
+/// Reads a recording back with Rerun's own reader (`rerun rrd print` of the Python SDK, the
 /// version of the Rust crate: `pip install rerun-sdk==0.36.3`) and checks one entry a
 /// decision on every path. Needs the feature and that SDK: `cargo test --release -p
 /// appraise-experiments --features rerun --test replay -- --ignored`.
@@ -243,11 +243,13 @@ fn rerun_recording_holds_one_entry_per_decision_on_each_path() {
         "impasses",
         "log",
         "decision_ms",
-        "map/mechanisms/SR",
-        "appraisals/SR/progress",
-        "appraisals/SR/desirability",
-        "appraisals/SR/constraint",
-        "appraisals/SR/information_gain",
+        // CA is evaluated at every decision of A1-A3; other mechanisms where proposed.
+        "map/mechanisms/CA",
+        "appraisals/CA/progress",
+        "appraisals/CA/desirability",
+        "appraisals/CA/constraint",
+        "appraisals/CA/information_gain",
+        "appraisals/CA/accumulated_constraints",
     ] {
         let key = format!("{run}/{path}");
         assert_eq!(
@@ -256,4 +258,12 @@ fn rerun_recording_holds_one_entry_per_decision_on_each_path() {
             "{key}: {text}"
         );
     }
+    let sr = counts[&format!("{run}/map/mechanisms/SR")]
+        .as_u64()
+        .unwrap();
+    assert!(
+        sr >= 1 && sr <= steps,
+        "SR evaluated {sr} times in {steps} decisions"
+    );
+    assert_eq!(counts[&format!("{run}/map/truth")].as_u64(), Some(1));
 }
