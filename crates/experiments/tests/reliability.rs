@@ -867,8 +867,10 @@ mod issue35 {
         let y = ros_yaml(&dir, "deep.yaml", &text);
         let t = Instant::now();
         let o = maps_check(&[&y], &[]);
-        fails_with(&o, &["deep.yaml", "nest"]);
+        // Before the fix: 7.8 s for these 50 KB (quadratic in the depth), then the parser's
+        // "recursion limit exceeded".
         assert!(t.elapsed() < Duration::from_secs(5), "{:?}", t.elapsed());
+        fails_with(&o, &["deep.yaml", "nest"]);
     }
 
     #[test]
