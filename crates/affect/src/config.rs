@@ -80,6 +80,48 @@ pub struct ResponseConfig {
     /// starts cold after a decision that did not evaluate it.
     #[serde(default)]
     pub lazy_evaluation: bool,
+    /// Beyond the paper: what the distances of the state tree are measured on: the path
+    /// shortcuts ([`path_shortcut_radius`](Self::path_shortcut_radius)), sighted backtracking
+    /// ([`sighted_backtracking`](Self::sighted_backtracking)) and the spread rule
+    /// ([`consume_within_spread`](Self::consume_within_spread)). Default [`Metric::State`]
+    /// (the paper's: the state means in their [`StateSpace`](appraise_idiom::StateSpace)).
+    #[serde(default, skip_serializing_if = "Metric::is_state")]
+    pub metric: Metric,
+    /// Beyond the paper (default `None`, the paper's rule): before A3 evaluates the backtracking
+    /// path, the path states nearest first that lie within `k` spreads of the current state
+    /// leave the path (the cursor moves to the last of them), for `Some(k)`. The spread is
+    /// that of the current state on the [`metric`](Self::metric)'s coordinates: the largest
+    /// distance one standard deviation along any state coordinate moves them (on the goal
+    /// coordinates of an arm, the end effector's). Such a state is as good as reached: SR
+    /// towards it cannot become desirable above `P_min_backtracking` (its KL baseline is about
+    /// as small as the prediction's own spread), so it would never be taken, never consumed, and
+    /// A3 would fall back to ConstraintAvoidance decision after decision. When a new path's
+    /// states all lie within the spread, its last one stays.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub consume_within_spread: Option<f64>,
+}
+
+/// What the controller's distances are measured on ([`ResponseConfig::metric`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Metric {
+    /// The state means in the states' [`StateSpace`](appraise_idiom::StateSpace) (the paper's;
+    /// metres for the navigation robot). A distance then depends on the units given to every
+    /// state coordinate, e.g. a heading's.
+    #[default]
+    State,
+    /// The goal coordinates `g(z)` of the state means
+    /// ([`MechanismEvaluator::goal_coordinates`](crate::MechanismEvaluator::goal_coordinates))
+    /// in the planning model's goal space
+    /// ([`MechanismEvaluator::goal_space`](crate::MechanismEvaluator::goal_space)): metres for a
+    /// mobile base whatever the unit of its heading.
+    GoalCoordinates,
+}
+
+impl Metric {
+    fn is_state(&self) -> bool {
+        *self == Metric::State
+    }
 }
 
 /// The parameters of sighted backtracking ([`ResponseConfig::sighted_backtracking`]).
@@ -201,6 +243,8 @@ impl ResponseConfig {
             sighted_backtracking: None,
             replan_after_fallback: false,
             lazy_evaluation: false,
+            metric: Metric::State,
+            consume_within_spread: None,
         }
     }
 
@@ -249,6 +293,14 @@ impl ResponseConfig {
                     ));
                 }
             }
+        }
+        if let Some(k) = self.consume_within_spread
+            && !(k.is_finite() && k >= 0.0)
+        {
+            return Err(ConfigError::new(
+                "consume_within_spread",
+                format!("must be a finite non-negative number of spreads, got {k}"),
+            ));
         }
         if self.max_backtracking_evaluations == 0 {
             return Err(ConfigError::new(

@@ -1,7 +1,7 @@
 //! The controllers: the affective-response controller (Algorithms A1-A3, Figure 4) and the AKS
 //! controller (one fixed mechanism, Eq. 2), behind one [`Controller`] trait.
 
-use crate::config::{BacktrackingTarget, ConfigError, PathConsumption, ResponseConfig};
+use crate::config::{BacktrackingTarget, ConfigError, Metric, PathConsumption, ResponseConfig};
 use crate::evaluator::{Evaluation, MechanismEvaluator};
 use crate::proposal::{
     Algorithm, MechanismProposal, PaperProposal, ProposalContext, ProposedMechanism, Role,
@@ -13,7 +13,7 @@ use crate::response::{
     respond_a3_reading,
 };
 use crate::tree::{NodeId, StateTree};
-use appraise_idiom::{Appraisals, IsoGaussian, name_stream, stream_rng};
+use appraise_idiom::{Appraisals, IsoGaussian, StateSpace, name_stream, stream_rng};
 use nalgebra::SVector;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -738,11 +738,12 @@ impl<const DS: usize> AffectiveController<DS> {
             // for: what it sees then says nothing about that state.
             self.tree.cursor().filter(|&c| {
                 self.config.sighted_backtracking.is_none_or(|sight| {
-                    input
-                        .state
-                        .space
-                        .distance(&self.tree.node(c).state.mean, &input.state.mean)
-                        <= sight.step
+                    self.distance(
+                        evaluator,
+                        &input.state.space,
+                        &self.tree.node(c).state.mean,
+                        &input.state.mean,
+                    ) <= sight.step
                 })
             })
         } else {
@@ -760,6 +761,9 @@ impl<const DS: usize> AffectiveController<DS> {
             let t = Instant::now();
             // Time spent evaluating deferred mechanisms inside another phase.
             let mut waited = Duration::ZERO;
+            if algorithm == Algorithm::A3 {
+                self.consume_within_spread(&input.state, evaluator, 0);
+            }
             if algorithm == Algorithm::A3 && self.tree.path().is_empty() {
                 waited += self.new_backtracking_path(
                     here,
@@ -792,6 +796,7 @@ impl<const DS: usize> AffectiveController<DS> {
                     seed: input.seed,
                     goal_coordinates: Some(evaluator.goal_coordinates(&input.state.mean)),
                     backtracking_goal_coordinates: &bt_goal_coordinates,
+                    goal_space: evaluator.goal_space(),
                 },
             );
             let roles = RoleNames::of(algorithm, &proposals)?;
@@ -992,7 +997,20 @@ impl<const DS: usize> AffectiveController<DS> {
         if !found {
             self.tree.set_path_to_backtrack(rng);
         }
-        self.tree.shortcut_path(self.config.path_shortcut_radius);
+        match self.config.metric {
+            Metric::State => {
+                self.tree.shortcut_path(self.config.path_shortcut_radius);
+            }
+            Metric::GoalCoordinates => {
+                let space = current.space;
+                let radius = self.config.path_shortcut_radius;
+                let mut tree = std::mem::take(&mut self.tree);
+                tree.shortcut_path_by(radius, |a, b| self.distance(evaluator, &space, a, b));
+                self.tree = tree;
+            }
+        }
+        // The new path's first states may lie at the robot's feet too; its last one stays.
+        self.consume_within_spread(current, evaluator, 1);
         Ok(waited)
     }
 
@@ -1016,6 +1034,59 @@ impl<const DS: usize> AffectiveController<DS> {
 }
 
 impl<const DS: usize> AffectiveController<DS> {
+    /// The distance of two state means under [`ResponseConfig::metric`]: in `space` (the states'
+    /// own, exactly as before metrics existed) or on their goal coordinates in the goal space.
+    fn distance<const DA: usize>(
+        &self,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+        space: &StateSpace<DS>,
+        a: &SVector<f64, DS>,
+        b: &SVector<f64, DS>,
+    ) -> f64 {
+        match self.config.metric {
+            Metric::State => space.distance(a, b),
+            Metric::GoalCoordinates => evaluator.goal_space().unwrap_or(*space).distance(
+                &evaluator.goal_coordinates(a),
+                &evaluator.goal_coordinates(b),
+            ),
+        }
+    }
+
+    /// The spread of `state` under [`ResponseConfig::metric`]: the largest distance from its
+    /// mean of the mean moved by one standard deviation along one state coordinate (its `sd` on
+    /// the state's own space; on goal coordinates, how far that moves them).
+    fn spread<const DA: usize>(
+        &self,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+        state: &IsoGaussian<DS>,
+    ) -> f64 {
+        (0..DS)
+            .filter(|&i| state.space.weights[i] > 0.0)
+            .map(|i| {
+                let moved = state.reparameterise(&SVector::from_fn(|j, _| f64::from(j == i)));
+                self.distance(evaluator, &state.space, &state.mean, &moved)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// The spread rule ([`ResponseConfig::consume_within_spread`]), keeping `keep` path states.
+    fn consume_within_spread<const DA: usize>(
+        &mut self,
+        state: &IsoGaussian<DS>,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+        keep: usize,
+    ) {
+        let Some(k) = self.config.consume_within_spread else {
+            return;
+        };
+        let radius = k * self.spread(evaluator, state);
+        let mut tree = std::mem::take(&mut self.tree);
+        tree.consume_near(keep, |n| {
+            self.distance(evaluator, &state.space, &n.state.mean, &state.mean) <= radius
+        });
+        self.tree = tree;
+    }
+
     /// Sighted backtracking: cut the path to its farthest state within range whose way from
     /// `here` is clear.
     fn sight_along_path<const DA: usize>(
@@ -1033,7 +1104,8 @@ impl<const DS: usize> AffectiveController<DS> {
             .unwrap_or_default();
         let farthest = (1..path.len()).rev().find(|&j| {
             let m = self.tree.node(path[j]).state.mean;
-            space.distance(&m, here) <= sight.range && evaluator.way_is_clear(here, &m)
+            self.distance(evaluator, &space, &m, here) <= sight.range
+                && evaluator.way_is_clear(here, &m)
         });
         if let Some(j) = farthest {
             self.tree.skip_path_to(j);
@@ -1050,7 +1122,7 @@ impl<const DS: usize> AffectiveController<DS> {
     ) -> IsoGaussian<DS> {
         let mut state = self.tree.node(n).state;
         if let Some(sight) = self.config.sighted_backtracking {
-            let len = state.space.distance(&state.mean, here);
+            let len = self.distance(evaluator, &state.space, &state.mean, here);
             if len > sight.step && evaluator.way_is_clear(here, &state.mean) {
                 state.mean = state
                     .space
@@ -1133,6 +1205,7 @@ impl<const DS: usize, const DA: usize> Controller<DS, DA> for AksController {
                 seed: input.seed,
                 goal_coordinates: None,
                 backtracking_goal_coordinates: &[],
+                goal_space: None,
             },
         );
         rec.timings.proposal_seconds = t.elapsed().as_secs_f64();

@@ -4,7 +4,7 @@
 
 use appraise_idiom::{
     Appraisals, AttentionMechanism, DecisionModel, DecisionRng, PerceptionModel, PlanningModel,
-    information_gain,
+    StateSpace, information_gain,
 };
 pub use appraise_svi::Evaluation;
 use appraise_svi::{SviConfig, SviError};
@@ -64,6 +64,12 @@ pub trait MechanismEvaluator<const DS: usize, const DA: usize>: Sync {
     /// states'. The default is the state itself.
     fn goal_coordinates(&self, state: &SVector<f64, DS>) -> SVector<f64, DS> {
         *state
+    }
+
+    /// The space of the goal coordinates ([`PlanningModel::goal_space`]), `None` when unknown
+    /// (the default: then the state's own space is used).
+    fn goal_space(&self) -> Option<StateSpace<DS>> {
+        None
     }
 
     /// Whether `mechanism` can be evaluated (e.g. every user appraisal it reads exists,
@@ -158,6 +164,10 @@ where
 
     fn goal_coordinates(&self, state: &SVector<f64, DS>) -> SVector<f64, DS> {
         self.decision.planning.goal_coordinates(state)
+    }
+
+    fn goal_space(&self) -> Option<StateSpace<DS>> {
+        Some(self.decision.planning.goal_space())
     }
 
     fn check(&self, mechanism: &dyn AttentionMechanism<DS>) -> Result<(), String> {

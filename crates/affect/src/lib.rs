@@ -128,7 +128,7 @@ pub use agent::{
     AgentConfig, AgentError, AgentOutcome, AgentStep, Environment, StepResult, run_agent,
 };
 pub use config::{
-    BacktrackingTarget, ConfigError, PathConsumption, ResponseConfig, SightedBacktracking,
+    BacktrackingTarget, ConfigError, Metric, PathConsumption, ResponseConfig, SightedBacktracking,
 };
 pub use controller::{
     AffectiveController, AksController, Controller, ControllerSpec, Decision, DecisionError,

@@ -2,8 +2,8 @@
 
 use crate::tree::NodeId;
 use appraise_idiom::{
-    AttentionMechanism, IsoGaussian, MechanismKind, StandardMechanism, Target, name_stream,
-    standard_normal, stream_rng,
+    AttentionMechanism, IsoGaussian, MechanismKind, StandardMechanism, StateSpace, Target,
+    name_stream, standard_normal, stream_rng,
 };
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
@@ -207,6 +207,11 @@ pub struct ProposalContext<'a, const DS: usize> {
     /// The goal coordinates of the means of [`backtracking`](Self::backtracking), in the same
     /// order (empty when unknown, then the means themselves are used).
     pub backtracking_goal_coordinates: &'a [SVector<f64, DS>],
+    /// The space of the goal coordinates ([`PlanningModel::goal_space`]); backtracking targets
+    /// on goal coordinates take it when no goal is given (`None`: the visited state's space).
+    ///
+    /// [`PlanningModel::goal_space`]: appraise_idiom::PlanningModel::goal_space
+    pub goal_space: Option<StateSpace<DS>>,
 }
 
 impl<const DS: usize> ProposalContext<'_, DS> {
@@ -312,6 +317,8 @@ fn propose_with<const DS: usize>(
                     if let Some(g) = ctx.goal {
                         dist.sd = g.sd;
                         dist.space = g.space;
+                    } else if let Some(space) = ctx.goal_space {
+                        dist.space = space;
                     }
                 }
                 let t = ctx.target(

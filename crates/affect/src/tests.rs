@@ -819,6 +819,116 @@ mod controller {
         }
     }
 
+    /// The issue-36 stall: the robot explored to x = -1, then crept in 2 cm steps; every state
+    /// of the first backtracking path but the start lies at its feet, and SR towards them is
+    /// never desirable. With the paper's rule A3 evaluates the two nearest, takes neither and
+    /// falls back to CA at every decision; with `consume_within_spread` they leave the path
+    /// and A3 heads for the start.
+    fn crept_then_stuck(
+        c: &mut AffectiveController<2>,
+        at: impl Fn(f64) -> DecisionInput<2>,
+    ) -> Eval {
+        let mut e = base();
+        explorable(&mut e);
+        for (k, x) in [-1.0, 0.0, 0.02, 0.04, 0.06].into_iter().enumerate() {
+            let d = c.decide_with(
+                &DecisionInput {
+                    seed: k as u64,
+                    ..at(x)
+                },
+                &e,
+            );
+            assert_eq!(d.record.chosen, E);
+        }
+        exhausted(&mut e);
+        e.set("SR[bt 0]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(10.0)]);
+        e
+    }
+
+    #[test]
+    fn a3_consumes_path_states_within_the_spread_and_moves_on() {
+        let at = |x: f64| input(x, false, 0);
+        for rule in [None, Some(3.0)] {
+            let mut c = AffectiveController::new(ResponseConfig {
+                consume_within_spread: rule,
+                ..ResponseConfig::paper()
+            })
+            .unwrap();
+            let e = crept_then_stuck(&mut c, at);
+            let d = c.decide_with(&input(0.08, false, 100), &e);
+            assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
+            if rule.is_none() {
+                assert_eq!(d.record.chosen, CA);
+                assert_eq!(d.record.backtracking_path, vec![4, 3, 2, 1, 0]);
+                for k in 0..4 {
+                    let d = c.decide_with(&input(0.08, false, 101 + k), &e);
+                    assert_eq!(d.record.algorithms, vec![Algorithm::A3]);
+                    assert_eq!(d.record.chosen, CA, "the paper's rule stalls");
+                }
+            } else {
+                assert_eq!(d.record.chosen, "SR[bt 0]", "A3 heads for the start");
+                // Only SR towards the start was proposed: the crept states left the path.
+                assert!(d.record.mechanism("SR[bt 4]").is_none());
+                assert!(d.record.mechanism("SR[bt 1]").is_none());
+            }
+        }
+    }
+
+    /// The goal coordinates of a state `(x, θ)`: `(x, 0)`, θ ignored in the goal space.
+    struct OnX(Eval);
+
+    impl MechanismEvaluator<2, 2> for OnX {
+        fn evaluate(
+            &self,
+            mechanism: &dyn appraise_idiom::AttentionMechanism<2>,
+            rng: &mut appraise_idiom::DecisionRng,
+        ) -> Evaluation<2, 2> {
+            self.0.evaluate(mechanism, rng)
+        }
+        fn goal_coordinates(&self, state: &SVector<f64, 2>) -> SVector<f64, 2> {
+            Vector2::new(state[0], 0.0)
+        }
+        fn goal_space(&self) -> Option<appraise_idiom::StateSpace<2>> {
+            Some(appraise_idiom::StateSpace::euclidean().ignoring(1))
+        }
+    }
+
+    /// On the goal coordinates the spread rule does not hinge on the unit of a coordinate the
+    /// goal ignores: the robot crept along x while turning (θ steps of 0.3 rad); with θ in units
+    /// of 0.01 rad the crept states are far apart on the state metric (not consumed: CA), and
+    /// at the feet on the goal coordinates (consumed: A3 heads for the start), whatever the unit.
+    #[test]
+    fn the_spread_rule_on_goal_coordinates_ignores_the_heading_unit() {
+        for (metric, unit, moves_on) in [
+            (crate::Metric::State, 0.01, false),
+            (crate::Metric::GoalCoordinates, 0.01, true),
+            (crate::Metric::GoalCoordinates, 1.0, true),
+            (crate::Metric::GoalCoordinates, 100.0, true),
+        ] {
+            let space = appraise_idiom::StateSpace::euclidean().with_unit(1, unit);
+            let theta = std::cell::Cell::new(0.0);
+            let at = |x: f64| {
+                theta.set(theta.get() + 0.3);
+                DecisionInput {
+                    state: IsoGaussian::new(Vector2::new(x, theta.get()), 0.2 / 3.0)
+                        .in_space(space),
+                    goal: None,
+                    seed: 0,
+                }
+            };
+            let mut c = AffectiveController::new(ResponseConfig {
+                consume_within_spread: Some(3.0),
+                metric,
+                ..ResponseConfig::paper()
+            })
+            .unwrap();
+            let e = OnX(crept_then_stuck(&mut c, at));
+            let d = c.decide_with(&at(0.08), &e);
+            let expected = if moves_on { "SR[bt 0]" } else { CA };
+            assert_eq!(d.record.chosen, expected, "{metric:?}, unit {unit}");
+        }
+    }
+
     /// Sighted backtracking: the path (here the paper's first one, back to the start at x = 0)
     /// is cut to its farthest state within range whose way is clear, and SR aims at most `step`
     /// along that way; the state stays the target until the robot is within `step` of it.
@@ -1133,6 +1243,7 @@ mod controller {
                         seed: 1,
                         goal_coordinates: None,
                         backtracking_goal_coordinates: &[],
+                        goal_space: None,
                     },
                 )
                 .iter()
@@ -1192,6 +1303,7 @@ mod controller {
                 seed: 1,
                 goal_coordinates: None,
                 backtracking_goal_coordinates: &[],
+                goal_space: None,
             },
         );
         assert_eq!(p[3].mechanism.target().unwrap().distribution, state(4.0));
@@ -1222,6 +1334,7 @@ mod controller {
             seed: 5,
             goal_coordinates: None,
             backtracking_goal_coordinates: &[],
+            goal_space: None,
         };
         let mut forward = EvaluationCache::<2, 2>::new(5);
         forward
@@ -1259,6 +1372,7 @@ mod controller {
             seed: 9,
             goal_coordinates: None,
             backtracking_goal_coordinates: &[],
+            goal_space: None,
         };
         let a = propose(Algorithm::A1, &ctx);
         let b = propose(Algorithm::A1, &ctx);
@@ -1818,6 +1932,7 @@ mod downstream {
             seed: 1,
             goal_coordinates: Some(Doubling(ScriptedEvaluator::new()).goal_coordinates(&s.mean)),
             backtracking_goal_coordinates: &[],
+            goal_space: None,
         };
         let on = PaperProposal {
             goal_on_goal_coordinates: true,

@@ -1,6 +1,7 @@
 //! The state tree of visited decision steps and the backtracking path through it.
 
 use appraise_idiom::{DecisionRng, IsoGaussian};
+use nalgebra::SVector;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
@@ -332,19 +333,30 @@ impl<const DS: usize> StateTree<DS> {
     /// `radius` of 0 leaves the path as it is. Returns the number of states removed.
     pub fn shortcut_path(&mut self, radius: f64) -> usize {
         let Some(c) = self.cursor else { return 0 };
+        let space = self.nodes[c].state.space;
+        self.shortcut_path_by(radius, |a, b| space.distance(a, b))
+    }
+
+    /// [`shortcut_path`](Self::shortcut_path) with the distance of two state means given by
+    /// `distance` (e.g. on goal coordinates, [`Metric::GoalCoordinates`](crate::Metric)).
+    pub fn shortcut_path_by(
+        &mut self,
+        radius: f64,
+        distance: impl Fn(&SVector<f64, DS>, &SVector<f64, DS>) -> f64,
+    ) -> usize {
+        let Some(c) = self.cursor else { return 0 };
         if radius <= 0.0 || self.path.is_empty() {
             return 0;
         }
         let before = self.path.len();
         let mean = |n: NodeId| self.nodes[n].state.mean;
-        let space = self.nodes[c].state.space;
         let mut out = Vec::with_capacity(before);
         let mut from = mean(c);
         let mut i = 0;
         while i < before {
             let next = (i..before)
                 .rev()
-                .find(|&j| space.distance(&mean(self.path[j]), &from) <= radius)
+                .find(|&j| distance(&mean(self.path[j]), &from) <= radius)
                 .unwrap_or(i);
             out.push(self.path[next]);
             from = mean(self.path[next]);
@@ -410,6 +422,27 @@ impl<const DS: usize> StateTree<DS> {
     /// straight for path state `index`). The cursor does not move.
     pub fn skip_path_to(&mut self, index: usize) {
         self.path.drain(..index.min(self.path.len()));
+    }
+
+    /// The spread rule ([`ResponseConfig::consume_within_spread`](crate::ResponseConfig)): drop
+    /// the path states, nearest first, for which `near` holds, keeping at least `keep` states,
+    /// and move the cursor to the last state dropped (the robot is there, or as good as there).
+    /// Returns how many states left the path.
+    pub fn consume_near(
+        &mut self,
+        keep: usize,
+        mut near: impl FnMut(&TreeNode<DS>) -> bool,
+    ) -> usize {
+        let most = self.path.len().saturating_sub(keep);
+        let k = self.path[..most]
+            .iter()
+            .take_while(|&&n| near(&self.nodes[n]))
+            .count();
+        if k > 0 {
+            self.cursor = Some(self.path[k - 1]);
+            self.path.drain(..k);
+        }
+        k
     }
 
     /// The next `count` states of the backtracking path, nearest first.

@@ -31,6 +31,17 @@ pub trait PlanningModel<const DS: usize, const DA: usize>: Sync {
         *z
     }
 
+    /// The [`StateSpace`](crate::StateSpace) of the goal coordinates `y = g(z_s)`: how two goal
+    /// coordinate vectors are compared (metres for the position of a mobile base, the heading
+    /// ignored). A controller measuring distances on the goal coordinates (the state tree, path
+    /// shortcuts, sighted backtracking, targets of backtracking towards goal coordinates when no
+    /// goal is given) reads it, so those distances do not hinge on the units of state
+    /// coordinates the goal does not constrain. Default: the current state's space (the goal
+    /// coordinates default to the state itself).
+    fn goal_space(&self) -> crate::StateSpace<DS> {
+        self.current_state().space
+    }
+
     /// A user appraisal `P(z_name = 1)` at predicted state `z`, in `[0, 1]` and differentiable:
     /// what [`Phi::User`](crate::Phi::User) reads (for example a heading-alignment term next to
     /// the paper's appraisals). `None` when the model has no appraisal of that name (the
