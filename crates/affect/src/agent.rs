@@ -5,6 +5,7 @@
 //! [`Controller`] on it. [`decide`] and [`past_states`] are the loop's parts, for applications
 //! that drive the loop themselves.
 
+use crate::config::ConfigError;
 use crate::controller::{Controller, Decision, DecisionError, DecisionInput};
 use crate::evaluator::SviEvaluator;
 use appraise_idiom::{
@@ -90,6 +91,10 @@ pub enum AgentError {
     /// The controller could not decide.
     #[error(transparent)]
     Decision(#[from] DecisionError),
+    /// The controller's configuration is invalid (building it, e.g.
+    /// [`AffectiveController::new`](crate::AffectiveController::new), failed).
+    #[error(transparent)]
+    Config(#[from] ConfigError),
 }
 
 /// One step of the loop, as handed to the observer.

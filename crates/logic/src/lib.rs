@@ -9,6 +9,9 @@
 //! * `p(z ∨ y) = p(z) + p(y) − p(z) p(y)` — [`or`], n-ary [`or_all`],
 //! * `p(¬z) = 1 − p(z)` — [`not`].
 //!
+//! Beside the logic, the smooth helpers appraisals are built from: [`sigmoid`], [`relu`],
+//! [`log_sum_exp`], and [`safe_sqrt`] / [`safe_norm`], whose gradients stay finite at 0.
+//!
 //! Every operation is generic over [`Scalar`], which admits `f64` and the forward-mode dual number
 //! [`Grad<N>`] (value plus an `N`-wide gradient), so an attention formula written once gives both
 //! its value and its exact gradient.
@@ -120,6 +123,31 @@ pub fn log_sum_exp<S: Scalar>(xs: &[S]) -> S {
 #[inline]
 pub fn min_by_value<S: Scalar>(a: S, b: S) -> S {
     if b.value() < a.value() { b } else { a }
+}
+
+/// `√x` with a finite derivative everywhere: `√x` and `1/(2√x)` above [`SAFE_SQRT_MIN`]; at and
+/// below it (0, or a negative `x` from rounding) the value `√max(x, 0)` and derivative 0, where
+/// the plain square root's derivative is infinite (and would turn a gradient into NaN).
+#[inline]
+pub fn safe_sqrt<S: Scalar>(x: S) -> S {
+    let v = x.value();
+    if v > SAFE_SQRT_MIN {
+        let s = v.sqrt();
+        x.chain(s, 0.5 / s)
+    } else {
+        x.chain(v.max(0.0).sqrt(), 0.0)
+    }
+}
+
+/// Below this argument [`safe_sqrt`] has derivative 0.
+pub const SAFE_SQRT_MIN: f64 = 1e-300;
+
+/// The Euclidean norm `|v| = √(Σ_i v_i²)`, differentiable with a finite gradient everywhere: at
+/// `v = 0` (a predicted position exactly at a sampled obstacle) the gradient is 0 instead of NaN
+/// ([`safe_sqrt`]).
+#[inline]
+pub fn safe_norm<S: Scalar>(v: &[S]) -> S {
+    safe_sqrt(v.iter().fold(S::zero(), |acc, &x| acc + x * x))
 }
 
 #[cfg(test)]

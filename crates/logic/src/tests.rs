@@ -150,3 +150,32 @@ fn log_sum_exp_matches_direct_sum_and_its_gradient_is_softmax() {
     }
     assert_eq!(log_sum_exp::<f64>(&[]), f64::NEG_INFINITY);
 }
+
+#[test]
+fn safe_sqrt_and_safe_norm_have_finite_gradients_at_zero() {
+    // Away from 0: the square root and its derivative, the norm and its gradient.
+    let x = Grad::<1>::variable(4.0, 0);
+    let r = safe_sqrt(x);
+    assert!((r.value() - 2.0).abs() < 1e-15);
+    assert!((r.gradient()[0] - 0.25).abs() < 1e-15);
+    let v = [Grad::<2>::variable(3.0, 0), Grad::<2>::variable(-4.0, 1)];
+    let n = safe_norm(&v);
+    assert!((n.value() - 5.0).abs() < 1e-15);
+    assert!((n.gradient()[0] - 0.6).abs() < 1e-15);
+    assert!((n.gradient()[1] + 0.8).abs() < 1e-15);
+    // At 0: value 0, gradient 0 (the plain square root gives an infinite derivative, NaN after
+    // the chain rule through x²).
+    let z = [Grad::<2>::variable(0.0, 0), Grad::<2>::variable(0.0, 1)];
+    let n = safe_norm(&z);
+    assert_eq!(n.value(), 0.0);
+    assert!(n.gradient().iter().all(|g| g.is_finite()));
+    assert_eq!(n.gradient()[0], 0.0);
+    let plain = nalgebra::ComplexField::sqrt(z[0] * z[0] + z[1] * z[1]);
+    assert!(plain.gradient().iter().any(|g| !g.is_finite()));
+    let r = safe_sqrt(Grad::<1>::variable(0.0, 0));
+    assert_eq!((r.value(), r.gradient()[0]), (0.0, 0.0));
+    // A negative argument from rounding: 0, not NaN.
+    assert_eq!(safe_sqrt(-1e-18_f64), 0.0);
+    // Plain f64 agrees with sqrt.
+    assert_eq!(safe_norm(&[3.0_f64, 4.0]), 5.0);
+}

@@ -1,0 +1,100 @@
+//! The unicycle over seeds and heading units: how many runs reach the goal, collisions, mean
+//! decisions, A3 fallbacks to CA.
+//!
+//! Run: `cargo run --release -p appraise-example-heading --example heading -- [--seeds 20]
+//! [--units 0.5,1,1.5,2,3] [--max-steps N] [--paper-metric]` (`--paper-metric`: the distances
+//! on the state and no spread rule, for comparison).
+
+use appraise_affect::prelude::*;
+use appraise_affect::Metric;
+use appraise_example_heading::{Layout, MAX_STEPS, response_config, run_with};
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let value = |flag: &str| {
+        args.iter()
+            .position(|a| a == flag)
+            .and_then(|i| args.get(i + 1).cloned())
+    };
+    let fail = |flag: &str, e: String| -> ! {
+        eprintln!("{flag}: {e}");
+        std::process::exit(2);
+    };
+    let seeds: u64 = value("--seeds")
+        .map(|s| s.parse().unwrap_or_else(|e| fail("--seeds", format!("{e}"))))
+        .unwrap_or(20);
+    let max_steps: usize = value("--max-steps")
+        .map(|s| s.parse().unwrap_or_else(|e| fail("--max-steps", format!("{e}"))))
+        .unwrap_or(MAX_STEPS);
+    let units: Vec<f64> = value("--units")
+        .map(|s| {
+            s.split(',')
+                .map(|x| x.trim().parse::<f64>())
+                .collect::<Result<Vec<_>, _>>()
+                .unwrap_or_else(|e| fail("--units", format!("{e}")))
+        })
+        .unwrap_or_else(|| vec![0.5, 1.0, 1.5, 2.0, 3.0]);
+    let config = if args.iter().any(|a| a == "--paper-metric") {
+        ResponseConfig {
+            metric: Metric::State,
+            consume_within_spread: None,
+            ..response_config()
+        }
+    } else {
+        response_config()
+    };
+    if args.iter().any(|a| a == "--verbose") {
+        let unit = units[0];
+        let mut world = appraise_example_heading::HeadingWorld::new(Layout::default(), unit);
+        let mut ctrl = appraise_example_heading::controller_with(config.clone())
+            .unwrap_or_else(|e| fail("controller", e.to_string()));
+        let out = run_agent(
+            &mut world,
+            &mut ctrl,
+            &appraise_example_heading::agent_config(max_steps),
+            0,
+            |w, s| {
+                let r = &s.decision.record;
+                let ex: Vec<String> = r
+                    .mechanisms
+                    .iter()
+                    .map(|m| {
+                        let e = &m.expected;
+                        format!(
+                            "{}(c{:.2} d{:.2} p{:.2} i{:.3})",
+                            m.name, e.accumulated_constraints, e.desirability, e.progress,
+                            e.information_gain
+                        )
+                    })
+                    .collect();
+                println!(
+                    "{} at ({:.2},{:.2},{:.2}) {:?} -> {} a=({:.2},{:.2}) path {:?} {}",
+                    s.step, w.state[0], w.state[1], w.state[2], r.algorithms, r.chosen,
+                    s.decision.action[0], s.decision.action[1], r.backtracking_path,
+                    ex.join(" ")
+                );
+            },
+        )
+        .unwrap_or_else(|e| fail("run", e.to_string()));
+        println!("reached {}", out.reached_goal);
+        return;
+    }
+    println!("| heading unit (rad) | reached | collisions | mean decisions | A3 fallbacks |");
+    println!("|---|---|---|---|---|");
+    for unit in units {
+        let mut reached = 0;
+        let (mut collisions, mut decisions, mut fallbacks) = (0, 0, 0);
+        for seed in 0..seeds {
+            let r = run_with(&Layout::default(), unit, config.clone(), seed, max_steps)
+                .unwrap_or_else(|e| fail("run", e.to_string()));
+            reached += usize::from(r.reached_goal);
+            collisions += r.collisions;
+            decisions += r.decisions;
+            fallbacks += r.a3_fallbacks;
+        }
+        println!(
+            "| {unit} | {reached}/{seeds} | {collisions} | {:.1} | {fallbacks} |",
+            decisions as f64 / seeds as f64
+        );
+    }
+}
