@@ -53,7 +53,11 @@ fn framework_crates_depend_only_on_lower_layers() {
         }
     }
     // The downstream examples use the framework, never the grid world.
-    for example in ["crates/example-corridor", "crates/example-arm"] {
+    for example in [
+        "crates/example-corridor",
+        "crates/example-arm",
+        "crates/example-heading",
+    ] {
         assert!(
             !appraise_deps(example)
                 .iter()

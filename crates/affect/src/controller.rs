@@ -799,6 +799,14 @@ impl<const DS: usize> AffectiveController<DS> {
                     goal_space: evaluator.goal_space(),
                 },
             );
+            // Whatever a user's proposal wrote, its mechanisms are proposed by this algorithm.
+            let proposals: Vec<ProposedMechanism<DS>> = proposals
+                .into_iter()
+                .map(|mut p| {
+                    p.proposed_by = algorithm;
+                    p
+                })
+                .collect();
             let roles = RoleNames::of(algorithm, &proposals)?;
             rec.timings.proposal_seconds += t.elapsed().saturating_sub(waited).as_secs_f64();
             rec.timings.evaluation_wall_seconds += waited.as_secs_f64();

@@ -26,6 +26,7 @@
 //! | the AKS idiom (Eq. 2) | [`AksController`] |
 //! | (beyond the paper) proposal as an extension point | [`MechanismProposal`], [`PaperProposal`], [`AffectiveController::with_proposal`] |
 //! | (beyond the paper) the generic agent loop | [`agent`]: [`Environment`], [`run_agent`] |
+//! | (beyond the paper) distances on the goal coordinates, no A3 stall on states at the robot's feet | [`Metric`], [`ResponseConfig::metric`], [`ResponseConfig::consume_within_spread`], [`MechanismEvaluator::goal_space`] |
 //! | (beyond the paper) lazy evaluation, exact: CA and the backtracking SRs only when read | [`ResponseConfig::lazy_evaluation`], [`respond_a1_reading`], [`EvaluationCache::evaluate_deferring`], [`EvaluationCache::promise`] |
 //!
 //! ## Example

@@ -124,6 +124,15 @@ impl<const DS: usize> ProposedMechanism<DS> {
         }
     }
 
+    /// A user's mechanism for the algorithm at hand: the [`AffectiveController`] sets
+    /// [`proposed_by`](Self::proposed_by) to the algorithm whose proposal returned it, so a
+    /// [`MechanismProposal`] need not repeat it (until then it reads [`Algorithm::A1`]).
+    ///
+    /// [`AffectiveController`]: crate::AffectiveController
+    pub fn user(role: Role, mechanism: impl AttentionMechanism<DS> + 'static) -> Self {
+        Self::custom(role, Algorithm::A1, mechanism)
+    }
+
     /// Its name.
     pub fn name(&self) -> &str {
         self.mechanism.name()

@@ -1767,9 +1767,8 @@ mod downstream {
                 && let Some(g) = ctx.goal
             {
                 let target = ctx.target(*g, false, "target goal");
-                v.push(ProposedMechanism::custom(
+                v.push(ProposedMechanism::user(
                     Role::Goal,
-                    a,
                     CustomMechanism {
                         name: "ALIGN".into(),
                         intermediate: Phi::AccumulatedConstraints,
@@ -1799,6 +1798,8 @@ mod downstream {
         assert_eq!(d.record.next_algorithm, Algorithm::A1); // a goal role
         let rec = d.record.mechanism("ALIGN").unwrap();
         assert_eq!(rec.kind, None);
+        // `ProposedMechanism::user` left the algorithm to the controller.
+        assert_eq!(rec.proposed_by, Algorithm::A1);
         assert_eq!(
             d.record.mechanism(SR).unwrap().kind,
             Some(appraise_idiom::MechanismKind::StateReach)

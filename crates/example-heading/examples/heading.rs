@@ -6,7 +6,7 @@
 //! on the state and no spread rule, for comparison).
 
 use appraise_affect::prelude::*;
-use appraise_affect::Metric;
+use appraise_affect::{BacktrackingTarget, Metric};
 use appraise_example_heading::{Layout, MAX_STEPS, response_config, run_with};
 
 fn main() {
@@ -21,10 +21,16 @@ fn main() {
         std::process::exit(2);
     };
     let seeds: u64 = value("--seeds")
-        .map(|s| s.parse().unwrap_or_else(|e| fail("--seeds", format!("{e}"))))
+        .map(|s| {
+            s.parse()
+                .unwrap_or_else(|e| fail("--seeds", format!("{e}")))
+        })
         .unwrap_or(20);
     let max_steps: usize = value("--max-steps")
-        .map(|s| s.parse().unwrap_or_else(|e| fail("--max-steps", format!("{e}"))))
+        .map(|s| {
+            s.parse()
+                .unwrap_or_else(|e| fail("--max-steps", format!("{e}")))
+        })
         .unwrap_or(MAX_STEPS);
     let units: Vec<f64> = value("--units")
         .map(|s| {
@@ -34,7 +40,7 @@ fn main() {
                 .unwrap_or_else(|e| fail("--units", format!("{e}")))
         })
         .unwrap_or_else(|| vec![0.5, 1.0, 1.5, 2.0, 3.0]);
-    let config = if args.iter().any(|a| a == "--paper-metric") {
+    let mut config = if args.iter().any(|a| a == "--paper-metric") {
         ResponseConfig {
             metric: Metric::State,
             consume_within_spread: None,
@@ -43,6 +49,24 @@ fn main() {
     } else {
         response_config()
     };
+    if let Some(t) = value("--target") {
+        config.backtracking_target = match t.as_str() {
+            "random_leaf" => BacktrackingTarget::RandomLeaf,
+            "informative" => BacktrackingTarget::Informative,
+            "obtainable" => BacktrackingTarget::Obtainable,
+            "reappraised" => BacktrackingTarget::Reappraised,
+            other => fail("--target", format!("unknown backtracking target `{other}`")),
+        };
+    }
+    if let Some(k) = value("--spread") {
+        config.consume_within_spread = match k.as_str() {
+            "off" => None,
+            k => Some(
+                k.parse()
+                    .unwrap_or_else(|e| fail("--spread", format!("{e}"))),
+            ),
+        };
+    }
     if args.iter().any(|a| a == "--verbose") {
         let unit = units[0];
         let mut world = appraise_example_heading::HeadingWorld::new(Layout::default(), unit);
@@ -62,15 +86,25 @@ fn main() {
                         let e = &m.expected;
                         format!(
                             "{}(c{:.2} d{:.2} p{:.2} i{:.3})",
-                            m.name, e.accumulated_constraints, e.desirability, e.progress,
+                            m.name,
+                            e.accumulated_constraints,
+                            e.desirability,
+                            e.progress,
                             e.information_gain
                         )
                     })
                     .collect();
                 println!(
                     "{} at ({:.2},{:.2},{:.2}) {:?} -> {} a=({:.2},{:.2}) path {:?} {}",
-                    s.step, w.state[0], w.state[1], w.state[2], r.algorithms, r.chosen,
-                    s.decision.action[0], s.decision.action[1], r.backtracking_path,
+                    s.step,
+                    w.state[0],
+                    w.state[1],
+                    w.state[2],
+                    r.algorithms,
+                    r.chosen,
+                    s.decision.action[0],
+                    s.decision.action[1],
+                    r.backtracking_path,
                     ex.join(" ")
                 );
             },

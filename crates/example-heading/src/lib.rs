@@ -167,7 +167,11 @@ impl UnicycleModel {
     fn mean_step<S: Scalar>(&self, p: &SVector<S, 3>, z_a: &SVector<S, 2>) -> SVector<S, 3> {
         let a = self.transform(z_a);
         let mid = p[2] + a[1] * S::from(0.5);
-        SVector::<S, 3>::new(p[0] + a[0] * mid.cos(), p[1] + a[0] * mid.sin(), p[2] + a[1])
+        SVector::<S, 3>::new(
+            p[0] + a[0] * mid.cos(),
+            p[1] + a[0] * mid.sin(),
+            p[2] + a[1],
+        )
     }
 }
 
@@ -360,15 +364,19 @@ impl PerceptionModel<3> for RangePerception<'_> {
     ) -> Option<[f64; 2]> {
         let a = self.directions[*beam as usize];
         let mut hit = None;
-        self.map
-            .march([z[0], z[1]], [a.cos(), a.sin()], self.likelihood.range, |i| {
+        self.map.march(
+            [z[0], z[1]],
+            [a.cos(), a.sin()],
+            self.likelihood.range,
+            |i| {
                 let p = self.map.cells[i];
                 if p > 0.0 && (p >= 1.0 || rng.random::<f32>() < p) {
                     hit = Some(self.map.center(i));
                     return false;
                 }
                 true
-            });
+            },
+        );
         hit
     }
 
@@ -549,10 +557,12 @@ pub fn response_config() -> ResponseConfig {
 /// The affective-response controller of the unicycle with `config`: the goal and the
 /// backtracking targets on the position.
 pub fn controller_with(config: ResponseConfig) -> Result<AffectiveController<3>, AgentError> {
-    Ok(AffectiveController::new(config)?.with_proposal(PaperProposal {
-        goal_on_goal_coordinates: true,
-        backtracking_on_goal_coordinates: true,
-    }))
+    Ok(
+        AffectiveController::new(config)?.with_proposal(PaperProposal {
+            goal_on_goal_coordinates: true,
+            backtracking_on_goal_coordinates: true,
+        }),
+    )
 }
 
 /// The agent's parameters: the paper's appraisal and SVI parameters with the constraint also

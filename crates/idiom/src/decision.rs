@@ -143,7 +143,7 @@ where
             Phi::User(name) => self
                 .model
                 .planning
-                .user_appraisal(name, &self.z)
+                .user_appraisal(name, &self.z, self.target)
                 .unwrap_or_else(|| {
                     panic!("unknown user appraisal `{name}` (DecisionModel::check reports it)")
                 }),
@@ -207,7 +207,12 @@ where
         let mut missing = None;
         for phi in [mechanism.intermediate(), mechanism.last()] {
             phi.visit_user(&mut |name| {
-                if missing.is_none() && self.planning.user_appraisal::<f64>(name, &at).is_none() {
+                if missing.is_none()
+                    && self
+                        .planning
+                        .user_appraisal::<f64>(name, &at, None)
+                        .is_none()
+                {
                     missing = Some(name.to_string());
                 }
             });

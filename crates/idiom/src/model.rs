@@ -44,11 +44,18 @@ pub trait PlanningModel<const DS: usize, const DA: usize>: Sync {
 
     /// A user appraisal `P(z_name = 1)` at predicted state `z`, in `[0, 1]` and differentiable:
     /// what [`Phi::User`](crate::Phi::User) reads (for example a heading-alignment term next to
-    /// the paper's appraisals). `None` when the model has no appraisal of that name (the
-    /// default); [`DecisionModel::check`](crate::DecisionModel::check) reports it as an error
-    /// before inference.
-    fn user_appraisal<S: Scalar>(&self, name: &str, z: &SVector<S, DS>) -> Option<S> {
-        let _ = (name, z);
+    /// the paper's appraisals). `target` is the evaluated mechanism's target `p(Z_s^*)` (`None`
+    /// for a mechanism without one, and when [`DecisionModel::check`](crate::DecisionModel::check)
+    /// asks whether the appraisal exists), so an appraisal may face the goal or a backtracking
+    /// state. `None` when the model has no appraisal of that name (the default);
+    /// `DecisionModel::check` reports it as an error before inference.
+    fn user_appraisal<S: Scalar>(
+        &self,
+        name: &str,
+        z: &SVector<S, DS>,
+        target: Option<&crate::Target<DS>>,
+    ) -> Option<S> {
+        let _ = (name, z, target);
         None
     }
 

@@ -390,8 +390,23 @@ mod downstream {
         fn goal_coordinates<S: Scalar>(&self, z: &SVector<S, 2>) -> SVector<S, 2> {
             SVector::<S, 2>::new(z[0] + z[1], S::zero())
         }
-        fn user_appraisal<S: Scalar>(&self, name: &str, z: &SVector<S, 2>) -> Option<S> {
-            (name == "east").then(|| appraise_logic::sigmoid(z[0] * S::from(4.0)))
+        fn user_appraisal<S: Scalar>(
+            &self,
+            name: &str,
+            z: &SVector<S, 2>,
+            target: Option<&Target<2>>,
+        ) -> Option<S> {
+            match name {
+                "east" => Some(appraise_logic::sigmoid(z[0] * S::from(4.0))),
+                // East of the target's mean (0.5 without a target).
+                "past target" => Some(match target {
+                    Some(t) => appraise_logic::sigmoid(
+                        (z[0] - S::from(t.distribution.mean[0])) * S::from(4.0),
+                    ),
+                    None => S::from(0.5),
+                }),
+                _ => None,
+            }
         }
     }
 
@@ -473,6 +488,41 @@ mod downstream {
         let err = decision.check(&unknown).unwrap_err();
         assert_eq!(err.appraisal, "north");
         assert!(err.to_string().contains("EAST") && err.to_string().contains("north"));
+    }
+
+    /// `user_appraisal` sees the mechanism's target: "past target" is high east of it.
+    #[test]
+    fn a_user_appraisal_sees_the_mechanisms_target() {
+        let params = AppraisalParams::paper_goal_seeking();
+        let (m, w) = (robot(), free_world());
+        let decision = DecisionModel {
+            planning: &m,
+            perception: &w,
+            params: &params,
+            past_states: &[],
+        };
+        let eps = [Vector2::zeros(), Vector2::zeros()];
+        let score = |target_x: f64| {
+            let target =
+                Target::with_baseline(IsoGaussian::new(Vector2::new(target_x, 0.0), 0.1), 1.0);
+            let past = CustomMechanism::<2> {
+                name: "PAST".into(),
+                intermediate: Phi::Constant(1.0),
+                last: Phi::user("past target"),
+                target: Some(target),
+            };
+            assert_eq!(decision.check(&past), Ok(()));
+            let plan = [Vector2::new(0.5, 0.5); 2];
+            let mut rng = stream_rng(2, 2);
+            decision.log_attention::<f64>(&past, &Vector2::zeros(), &plan, &eps, &mut rng)
+        };
+        // The plan stays at x = 0: east of a target at x = -1, west of one at x = 1.
+        assert!(
+            score(-1.0) > score(1.0) + 1.0,
+            "{} {}",
+            score(-1.0),
+            score(1.0)
+        );
     }
 
     #[test]
