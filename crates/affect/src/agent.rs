@@ -8,11 +8,13 @@
 use crate::config::ConfigError;
 use crate::controller::{Controller, Decision, DecisionError, DecisionInput};
 use crate::evaluator::SviEvaluator;
+use crate::proposal::Algorithm;
 use appraise_idiom::{
     AppraisalParams, DecisionModel, IsoGaussian, PerceptionModel, PlanningModel, derive_seed,
 };
 use appraise_svi::{SviConfig, SviError};
 use nalgebra::SVector;
+use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 /// The environment side of the agent loop: what the world tells the agent before a decision,
@@ -58,17 +60,34 @@ pub trait Environment<const DS: usize, const DA: usize> {
 
     /// Execute `action` (Gymnasium's `step`).
     fn step(&mut self, action: &SVector<f64, DA>) -> StepResult;
+
+    /// Gymnasium's `reset(seed)`: back to the start of an episode, whatever randomness the
+    /// environment has drawn from `seed`. [`run_agent`] does not call it (it runs the
+    /// environment as given); a loop over episodes does. The default does nothing.
+    fn reset(&mut self, seed: u64) {
+        let _ = seed;
+    }
 }
 
-/// What one action did.
+/// What one action did (Gymnasium's `terminated` and `truncated` told apart).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct StepResult {
     /// The motion was stopped by a constraint (an obstacle).
     pub collided: bool,
     /// The goal is reached.
     pub reached_goal: bool,
-    /// The episode is over (Gymnasium's `terminated || truncated`).
-    pub done: bool,
+    /// The episode ended in a terminal state of the task (the goal reached, a failure).
+    pub terminated: bool,
+    /// The episode was cut short for a reason outside the task (a time limit of the
+    /// environment's own).
+    pub truncated: bool,
+}
+
+impl StepResult {
+    /// Whether the episode is over: `terminated || truncated`.
+    pub fn done(&self) -> bool {
+        self.terminated || self.truncated
+    }
 }
 
 /// The agent's parameters.
@@ -124,6 +143,20 @@ pub struct AgentOutcome<const DS: usize> {
     pub history: Vec<SVector<f64, DS>>,
     /// Wall time of the whole loop.
     pub wall_time: Duration,
+    /// Whether the loop stopped at `config.max_steps` decisions with the episode not over
+    /// (Gymnasium's `truncated`), or the last step said so.
+    pub truncated: bool,
+    /// Impasses met, by algorithm and kind (`"A1 no-change"`: [`ImpasseRecord`]'s algorithm and
+    /// [`Impasse`](crate::Impasse) in its `Debug` form).
+    ///
+    /// [`ImpasseRecord`]: crate::ImpasseRecord
+    pub impasses: BTreeMap<String, usize>,
+    /// Decisions whose action was a fallback to ConstraintAvoidance, by the algorithm that fell
+    /// back.
+    pub fallbacks: BTreeMap<Algorithm, usize>,
+    /// Wall time of the decisions by the algorithm that produced their action (the last of
+    /// [`DecisionRecord::algorithms`](crate::DecisionRecord::algorithms)), seconds.
+    pub decision_seconds: BTreeMap<Algorithm, f64>,
 }
 
 /// The remembered past states of progress `Z_WM\b^{t−}`: the last `l` states of `history`
@@ -216,6 +249,10 @@ where
     let mut reached = env.reached_goal();
     let mut collisions = 0;
     let mut step = 0;
+    let mut impasses = BTreeMap::new();
+    let mut fallbacks = BTreeMap::new();
+    let mut decision_seconds = BTreeMap::new();
+    let mut truncated = false;
     while !reached && step < config.max_steps {
         if env.is_done() {
             break;
@@ -242,6 +279,19 @@ where
         let result = env.step(&decision.action);
         reached = result.reached_goal;
         collisions += usize::from(result.collided);
+        let record = &decision.record;
+        for i in &record.impasses {
+            *impasses
+                .entry(format!("{} {:?}", i.algorithm, i.impasse))
+                .or_insert(0) += 1;
+        }
+        if let Some(&last) = record.algorithms.last() {
+            if record.fallback {
+                *fallbacks.entry(last).or_insert(0) += 1;
+            }
+            *decision_seconds.entry(last).or_insert(0.0) += decision_time.as_secs_f64();
+        }
+        truncated = result.truncated;
         observe(
             env,
             &AgentStep {
@@ -253,15 +303,20 @@ where
             },
         );
         step += 1;
-        if result.done {
+        if result.done() {
             break;
         }
     }
+    let over = reached || env.is_done();
     Ok(AgentOutcome {
         reached_goal: reached,
         steps: step,
         collisions,
         history,
         wall_time: t0.elapsed(),
+        truncated: truncated || (!over && step >= config.max_steps),
+        impasses,
+        fallbacks,
+        decision_seconds,
     })
 }

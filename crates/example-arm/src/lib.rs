@@ -609,6 +609,11 @@ impl Environment<2, 2> for ArmWorld {
         self.at_goal()
     }
 
+    /// [`ArmWorld::reset`] (the world has no randomness of its own).
+    fn reset(&mut self, _seed: u64) {
+        ArmWorld::reset(self)
+    }
+
     /// Move the joints by `action` (clamped to the step limit) in ten sub-steps; a sub-step
     /// that would touch the obstacle or pass the elbow limit stops the motion there.
     fn step(&mut self, action: &Vector2<f64>) -> StepResult {
@@ -630,7 +635,8 @@ impl Environment<2, 2> for ArmWorld {
         StepResult {
             collided,
             reached_goal: reached,
-            done: reached,
+            terminated: reached,
+            truncated: false,
         }
     }
 }

@@ -279,7 +279,8 @@ impl Environment<1, 1> for Corridor {
         StepResult {
             collided: false,
             reached_goal: reached,
-            done: reached,
+            terminated: reached,
+            truncated: false,
         }
     }
 }

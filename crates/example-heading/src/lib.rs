@@ -45,9 +45,11 @@ pub const MAX_STEPS: usize = 300;
 pub const MAX_SPEED: f64 = 1.0;
 /// The largest turn, radians per decision.
 pub const MAX_TURN: f64 = 1.5;
-/// `s_0 = s_m` of the current state and of the motion, in standardised units (metres for the
-/// position; the heading's standard deviation is this times its unit).
+/// `s_0 = s_m` of the current state's position and of its motion, metres.
 pub const STATE_SD: f64 = 0.2 / 3.0;
+/// The standard deviation of the heading in the current state and of its motion noise,
+/// radians, whatever the heading's unit ([`IsoGaussian::with_coordinate_sd`]).
+pub const HEADING_SD: f64 = 0.1 / 3.0;
 /// `σ_d`: the paper's 10 leaves a goal 4 m away almost without desirability.
 pub const DESIRABILITY_SCALE: f64 = 10.0;
 /// The range of the sensor that maps the plane, metres.
@@ -144,8 +146,8 @@ pub fn goal_space() -> StateSpace<3> {
 
 /// The planning model: `p(z_s^t) = N((x, y, θ), s_0²)` on [`state_space`], speed
 /// `v = v_max (2 z_a0 − 1)` and turn `ω = ω_max (2 z_a1 − 1)`, the unicycle step
-/// `θ' = θ + ω`, `(x', y') = (x, y) + v (cos, sin)(θ + ω/2)`, plus noise `s_m` (the heading's
-/// `s_m` times its unit); the position as goal coordinates.
+/// `θ' = θ + ω`, `(x', y') = (x, y) + v (cos, sin)(θ + ω/2)`, plus noise `s_m` on the position
+/// and [`HEADING_SD`] on the heading; the position as goal coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UnicycleModel {
     /// The current state.
@@ -161,7 +163,7 @@ pub struct UnicycleModel {
 impl UnicycleModel {
     fn sds(&self) -> [f64; 3] {
         let s = self.movement_sd;
-        [s, s, s * self.heading_unit]
+        [s, s, HEADING_SD]
     }
 
     fn mean_step<S: Scalar>(&self, p: &SVector<S, 3>, z_a: &SVector<S, 2>) -> SVector<S, 3> {
@@ -177,8 +179,10 @@ impl UnicycleModel {
 
 impl PlanningModel<3, 2> for UnicycleModel {
     fn current_state(&self) -> IsoGaussian<3> {
-        IsoGaussian::new(Vector3::from(self.state), self.initial_sd)
+        let s = self.initial_sd;
+        IsoGaussian::new(Vector3::from(self.state), s)
             .in_space(state_space(self.heading_unit))
+            .with_coordinate_sd(Vector3::new(s, s, HEADING_SD))
     }
 
     /// Progress compares positions: a remembered state constrains where the robot was, not
@@ -514,6 +518,11 @@ impl Environment<3, 2> for HeadingWorld {
         self.at_goal()
     }
 
+    /// [`HeadingWorld::reset`] (the world has no randomness of its own).
+    fn reset(&mut self, _seed: u64) {
+        HeadingWorld::reset(self)
+    }
+
     /// Drive by `action = (v, ω)` (clamped) in ten sub-steps of the unicycle; a sub-step that
     /// would touch a wall stops the motion there.
     fn step(&mut self, action: &Vector2<f64>) -> StepResult {
@@ -538,7 +547,8 @@ impl Environment<3, 2> for HeadingWorld {
         StepResult {
             collided,
             reached_goal: reached,
-            done: reached,
+            terminated: reached,
+            truncated: false,
         }
     }
 }

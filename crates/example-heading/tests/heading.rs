@@ -124,3 +124,20 @@ fn reach_rate_does_not_hinge_on_the_heading_unit() {
     let min = table.iter().map(|t| t.1).min().unwrap();
     assert!(max - min <= 2, "{table:?}");
 }
+
+#[test]
+fn the_agent_loop_reports_truncation_impasses_and_time_per_algorithm() {
+    let mut world = HeadingWorld::new(Layout::default(), 1.0);
+    let mut ctrl = controller_with(response_config()).expect("a valid config");
+    let out = run_agent(&mut world, &mut ctrl, &agent_config(6), 5, |_, _| {}).expect("runs");
+    // Six decisions and no goal: cut short by the budget (Gymnasium's `truncated`).
+    assert_eq!(out.steps, 6);
+    assert!(out.truncated && !out.reached_goal);
+    let timed: f64 = out.decision_seconds.values().sum();
+    assert!(timed > 0.0 && timed <= out.wall_time.as_secs_f64());
+    let counted: usize = out.impasses.values().sum();
+    assert!(counted <= 6 * 2, "{:?}", out.impasses);
+    // Environment::reset(seed) puts the robot back at the start.
+    Environment::reset(&mut world, 9);
+    assert_eq!(world.state, Layout::default().start);
+}

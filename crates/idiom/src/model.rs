@@ -18,8 +18,10 @@ pub trait PlanningModel<const DS: usize, const DA: usize>: Sync {
     /// The distribution the idiom assigns to a remembered (past) state at `state`; progress
     /// compares predicted states against these. Default: same spread as the current state.
     fn remembered_state(&self, state: &SVector<f64, DS>) -> IsoGaussian<DS> {
-        let current = self.current_state();
-        IsoGaussian::new(*state, current.sd).in_space(current.space)
+        IsoGaussian {
+            mean: *state,
+            ..self.current_state()
+        }
     }
 
     /// `y = g(z_s)`: the goal coordinates of a state, which a target "on the goal coordinates"

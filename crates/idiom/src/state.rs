@@ -145,6 +145,13 @@ pub struct IsoGaussian<const D: usize> {
     /// The state space (default Euclidean, then not serialised).
     #[serde(default, skip_serializing_if = "StateSpace::is_euclidean")]
     pub space: StateSpace<D>,
+    /// Beyond the paper: a standard deviation per coordinate, in the coordinate's own units
+    /// (radians for a heading), instead of `σ / w_i` (default `None`, then not serialised). The
+    /// density and samples then no longer depend on the space's weights (only on which
+    /// coordinates count, weight > 0, and on the wrap periods): a coordinate's unit is left to
+    /// distances alone. See [`with_coordinate_sd`](Self::with_coordinate_sd).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coordinate_sd: Option<SVector<f64, D>>,
 }
 
 impl<const D: usize> IsoGaussian<D> {
@@ -154,6 +161,7 @@ impl<const D: usize> IsoGaussian<D> {
             mean,
             sd,
             space: StateSpace::euclidean(),
+            coordinate_sd: None,
         }
     }
 
@@ -163,10 +171,40 @@ impl<const D: usize> IsoGaussian<D> {
         self
     }
 
+    /// The distribution with standard deviation `sds[i]` of coordinate `i` in its own units
+    /// ([`coordinate_sd`](Self::coordinate_sd)): `N(μ, diag(sds²))` over the coordinates of
+    /// weight > 0, wrapped as the space says. `sd` stays what distances in standardised units
+    /// are compared with.
+    pub fn with_coordinate_sd(mut self, sds: SVector<f64, D>) -> Self {
+        self.coordinate_sd = Some(sds);
+        self
+    }
+
+    /// `Σ_i (wrap_i(z_i − μ_i) / s_i)²` over the coordinates of weight > 0, and
+    /// `Σ_i log(s_i √(2π))`, for per-coordinate standard deviations `s`.
+    #[inline]
+    fn per_coordinate<S: Scalar>(&self, s: &SVector<f64, D>, z: &SVector<S, D>) -> (S, f64) {
+        let mut sq = S::zero();
+        let mut log_norm = 0.0;
+        for i in 0..D {
+            if self.space.weights[i] > 0.0 {
+                let u = self.space.wrap_coordinate(i, z[i] - S::from(self.mean[i]))
+                    * S::from(1.0 / s[i]);
+                sq += u * u;
+                log_norm += (s[i] * (2.0 * std::f64::consts::PI).sqrt()).ln();
+            }
+        }
+        (sq, log_norm)
+    }
+
     /// `log N(z; μ, σ² I)`, differentiable in `z`. Off the Euclidean space:
     /// `−k/2 · log(2πσ²) + Σ_i log w_i − |u|²/(2σ²)` over the `k` coordinates of weight `w_i > 0`.
     #[inline]
     pub fn log_prob<S: Scalar>(&self, z: &SVector<S, D>) -> S {
+        if let Some(s) = &self.coordinate_sd {
+            let (sq, log_norm) = self.per_coordinate(s, z);
+            return S::from(-log_norm) - sq * S::from(0.5);
+        }
         if !self.space.is_euclidean() {
             let k = self.space.dimension() as f64;
             let log_w: f64 = self
@@ -191,9 +229,13 @@ impl<const D: usize> IsoGaussian<D> {
             - sq * S::from(0.5 * inv)
     }
 
-    /// `|u|² / σ²`: the squared standardised distance of `z` from the mean.
+    /// `|u|² / σ²`: the squared standardised distance of `z` from the mean (with per-coordinate
+    /// standard deviations `s_i`: `Σ_i (wrap_i(z_i − μ_i) / s_i)²`).
     #[inline]
     pub fn squared_standard_distance<S: Scalar>(&self, z: &SVector<S, D>) -> S {
+        if let Some(s) = &self.coordinate_sd {
+            return self.per_coordinate(s, z).0;
+        }
         self.space.squared_distance_to(z, &self.mean) * S::from(1.0 / (self.sd * self.sd))
     }
 
@@ -201,6 +243,17 @@ impl<const D: usize> IsoGaussian<D> {
     /// coordinates of weight 0 stay at the mean).
     #[inline]
     pub fn reparameterise(&self, eps: &SVector<f64, D>) -> SVector<f64, D> {
+        if let Some(s) = &self.coordinate_sd {
+            let w = self.space.weights;
+            let z = SVector::from_fn(|i, _| {
+                if w[i] > 0.0 {
+                    self.mean[i] + s[i] * eps[i]
+                } else {
+                    self.mean[i]
+                }
+            });
+            return self.space.wrap(&z);
+        }
         if self.space.is_euclidean() {
             return self.mean + eps * self.sd;
         }

@@ -525,6 +525,36 @@ mod downstream {
         );
     }
 
+    /// Per-coordinate standard deviations: the density is the product of the coordinates'
+    /// normals (wrapped), whatever the space's weights; samples move each by its own sd.
+    #[test]
+    fn per_coordinate_standard_deviations_do_not_hinge_on_the_weights() {
+        let sds = nalgebra::Vector3::new(0.1, 0.1, 0.05);
+        let z = nalgebra::Vector3::new(0.05, -0.02, 3.1);
+        let mean = nalgebra::Vector3::new(0.0, 0.0, -3.1);
+        let lp = |unit: f64| {
+            let space = StateSpace::euclidean().with_unit(2, unit).with_angle(2);
+            IsoGaussian::new(mean, 0.1)
+                .in_space(space)
+                .with_coordinate_sd(sds)
+        };
+        let normal = |x: f64, s: f64| {
+            -0.5 * (x / s).powi(2) - (s * (2.0 * std::f64::consts::PI).sqrt()).ln()
+        };
+        // The heading difference wraps: 3.1 − (−3.1) = 6.2 → 6.2 − 2π.
+        let expected =
+            normal(0.05, 0.1) + normal(-0.02, 0.1) + normal(6.2 - 2.0 * std::f64::consts::PI, 0.05);
+        for unit in [0.5, 1.0, 3.0] {
+            let g = lp(unit);
+            assert!((g.log_prob(&z) - expected).abs() < 1e-9, "unit {unit}");
+            let x = g.reparameterise(&nalgebra::Vector3::new(1.0, 0.0, 1.0));
+            assert!((x - nalgebra::Vector3::new(0.1, 0.0, -3.05)).norm() < 1e-12);
+        }
+        // Without it: the isotropic density in standardised units, as before.
+        let plain = IsoGaussian::new(mean, 0.1);
+        assert_eq!(plain.coordinate_sd, None);
+    }
+
     #[test]
     fn the_prelude_is_enough_for_a_downstream_crate() {
         use crate::prelude::*;

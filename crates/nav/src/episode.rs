@@ -262,7 +262,8 @@ impl Environment<2, 2> for NavEnvironment<'_, '_> {
         StepResult {
             collided: out.collided,
             reached_goal: out.reached_goal,
-            done: out.done,
+            terminated: out.done,
+            truncated: false,
         }
     }
 }
