@@ -18,8 +18,10 @@ pub trait PlanningModel<const DS: usize, const DA: usize>: Sync {
     /// The distribution the idiom assigns to a remembered (past) state at `state`; progress
     /// compares predicted states against these. Default: same spread as the current state.
     fn remembered_state(&self, state: &SVector<f64, DS>) -> IsoGaussian<DS> {
-        let current = self.current_state();
-        IsoGaussian::new(*state, current.sd).in_space(current.space)
+        IsoGaussian {
+            mean: *state,
+            ..self.current_state()
+        }
     }
 
     /// `y = g(z_s)`: the goal coordinates of a state, which a target "on the goal coordinates"
@@ -31,13 +33,31 @@ pub trait PlanningModel<const DS: usize, const DA: usize>: Sync {
         *z
     }
 
+    /// The [`StateSpace`](crate::StateSpace) of the goal coordinates `y = g(z_s)`: how two goal
+    /// coordinate vectors are compared (metres for the position of a mobile base, the heading
+    /// ignored). A controller measuring distances on the goal coordinates (the state tree, path
+    /// shortcuts, sighted backtracking, targets of backtracking towards goal coordinates when no
+    /// goal is given) reads it, so those distances do not hinge on the units of state
+    /// coordinates the goal does not constrain. Default: the current state's space (the goal
+    /// coordinates default to the state itself).
+    fn goal_space(&self) -> crate::StateSpace<DS> {
+        self.current_state().space
+    }
+
     /// A user appraisal `P(z_name = 1)` at predicted state `z`, in `[0, 1]` and differentiable:
     /// what [`Phi::User`](crate::Phi::User) reads (for example a heading-alignment term next to
-    /// the paper's appraisals). `None` when the model has no appraisal of that name (the
-    /// default); [`DecisionModel::check`](crate::DecisionModel::check) reports it as an error
-    /// before inference.
-    fn user_appraisal<S: Scalar>(&self, name: &str, z: &SVector<S, DS>) -> Option<S> {
-        let _ = (name, z);
+    /// the paper's appraisals). `target` is the evaluated mechanism's target `p(Z_s^*)` (`None`
+    /// for a mechanism without one, and when [`DecisionModel::check`](crate::DecisionModel::check)
+    /// asks whether the appraisal exists), so an appraisal may face the goal or a backtracking
+    /// state. `None` when the model has no appraisal of that name (the default);
+    /// `DecisionModel::check` reports it as an error before inference.
+    fn user_appraisal<S: Scalar>(
+        &self,
+        name: &str,
+        z: &SVector<S, DS>,
+        target: Option<&crate::Target<DS>>,
+    ) -> Option<S> {
+        let _ = (name, z, target);
         None
     }
 

@@ -390,8 +390,23 @@ mod downstream {
         fn goal_coordinates<S: Scalar>(&self, z: &SVector<S, 2>) -> SVector<S, 2> {
             SVector::<S, 2>::new(z[0] + z[1], S::zero())
         }
-        fn user_appraisal<S: Scalar>(&self, name: &str, z: &SVector<S, 2>) -> Option<S> {
-            (name == "east").then(|| appraise_logic::sigmoid(z[0] * S::from(4.0)))
+        fn user_appraisal<S: Scalar>(
+            &self,
+            name: &str,
+            z: &SVector<S, 2>,
+            target: Option<&Target<2>>,
+        ) -> Option<S> {
+            match name {
+                "east" => Some(appraise_logic::sigmoid(z[0] * S::from(4.0))),
+                // East of the target's mean (0.5 without a target).
+                "past target" => Some(match target {
+                    Some(t) => appraise_logic::sigmoid(
+                        (z[0] - S::from(t.distribution.mean[0])) * S::from(4.0),
+                    ),
+                    None => S::from(0.5),
+                }),
+                _ => None,
+            }
         }
     }
 
@@ -473,6 +488,71 @@ mod downstream {
         let err = decision.check(&unknown).unwrap_err();
         assert_eq!(err.appraisal, "north");
         assert!(err.to_string().contains("EAST") && err.to_string().contains("north"));
+    }
+
+    /// `user_appraisal` sees the mechanism's target: "past target" is high east of it.
+    #[test]
+    fn a_user_appraisal_sees_the_mechanisms_target() {
+        let params = AppraisalParams::paper_goal_seeking();
+        let (m, w) = (robot(), free_world());
+        let decision = DecisionModel {
+            planning: &m,
+            perception: &w,
+            params: &params,
+            past_states: &[],
+        };
+        let eps = [Vector2::zeros(), Vector2::zeros()];
+        let score = |target_x: f64| {
+            let target =
+                Target::with_baseline(IsoGaussian::new(Vector2::new(target_x, 0.0), 0.1), 1.0);
+            let past = CustomMechanism::<2> {
+                name: "PAST".into(),
+                intermediate: Phi::Constant(1.0),
+                last: Phi::user("past target"),
+                target: Some(target),
+            };
+            assert_eq!(decision.check(&past), Ok(()));
+            let plan = [Vector2::new(0.5, 0.5); 2];
+            let mut rng = stream_rng(2, 2);
+            decision.log_attention::<f64>(&past, &Vector2::zeros(), &plan, &eps, &mut rng)
+        };
+        // The plan stays at x = 0: east of a target at x = -1, west of one at x = 1.
+        assert!(
+            score(-1.0) > score(1.0) + 1.0,
+            "{} {}",
+            score(-1.0),
+            score(1.0)
+        );
+    }
+
+    /// Per-coordinate standard deviations: the density is the product of the coordinates'
+    /// normals (wrapped), whatever the space's weights; samples move each by its own sd.
+    #[test]
+    fn per_coordinate_standard_deviations_do_not_hinge_on_the_weights() {
+        let sds = nalgebra::Vector3::new(0.1, 0.1, 0.05);
+        let z = nalgebra::Vector3::new(0.05, -0.02, 3.1);
+        let mean = nalgebra::Vector3::new(0.0, 0.0, -3.1);
+        let lp = |unit: f64| {
+            let space = StateSpace::euclidean().with_unit(2, unit).with_angle(2);
+            IsoGaussian::new(mean, 0.1)
+                .in_space(space)
+                .with_coordinate_sd(sds)
+        };
+        let normal = |x: f64, s: f64| {
+            -0.5 * (x / s).powi(2) - (s * (2.0 * std::f64::consts::PI).sqrt()).ln()
+        };
+        // The heading difference wraps: 3.1 − (−3.1) = 6.2 → 6.2 − 2π.
+        let expected =
+            normal(0.05, 0.1) + normal(-0.02, 0.1) + normal(6.2 - 2.0 * std::f64::consts::PI, 0.05);
+        for unit in [0.5, 1.0, 3.0] {
+            let g = lp(unit);
+            assert!((g.log_prob(&z) - expected).abs() < 1e-9, "unit {unit}");
+            let x = g.reparameterise(&nalgebra::Vector3::new(1.0, 0.0, 1.0));
+            assert!((x - nalgebra::Vector3::new(0.1, 0.0, -3.05)).norm() < 1e-12);
+        }
+        // Without it: the isotropic density in standardised units, as before.
+        let plain = IsoGaussian::new(mean, 0.1);
+        assert_eq!(plain.coordinate_sd, None);
     }
 
     #[test]
