@@ -792,6 +792,7 @@ impl<const DS: usize> AffectiveController<DS> {
                     seed: input.seed,
                     goal_coordinates: Some(evaluator.goal_coordinates(&input.state.mean)),
                     backtracking_goal_coordinates: &bt_goal_coordinates,
+                    goal_distance: goal.and(evaluator.goal_distance(&input.state.mean)),
                 },
             );
             let roles = RoleNames::of(algorithm, &proposals)?;
@@ -1133,6 +1134,7 @@ impl<const DS: usize, const DA: usize> Controller<DS, DA> for AksController {
                 seed: input.seed,
                 goal_coordinates: None,
                 backtracking_goal_coordinates: &[],
+                goal_distance: None,
             },
         );
         rec.timings.proposal_seconds = t.elapsed().as_secs_f64();

@@ -66,6 +66,15 @@ pub trait MechanismEvaluator<const DS: usize, const DA: usize>: Sync {
         *state
     }
 
+    /// The planning model's distance from `state` to the goal
+    /// ([`PlanningModel::goal_distance`]), if it has one: the baseline of a goal target that
+    /// measures it ([`Target::on_goal_distance`](appraise_idiom::Target::on_goal_distance)).
+    /// The default has none.
+    fn goal_distance(&self, state: &SVector<f64, DS>) -> Option<f64> {
+        let _ = state;
+        None
+    }
+
     /// Whether `mechanism` can be evaluated (e.g. every user appraisal it reads exists,
     /// [`DecisionModel::check`]); the controller asks before evaluating and reports a failure as
     /// an error. The default accepts every mechanism.
@@ -158,6 +167,10 @@ where
 
     fn goal_coordinates(&self, state: &SVector<f64, DS>) -> SVector<f64, DS> {
         self.decision.planning.goal_coordinates(state)
+    }
+
+    fn goal_distance(&self, state: &SVector<f64, DS>) -> Option<f64> {
+        self.decision.planning.goal_distance(state)
     }
 
     fn check(&self, mechanism: &dyn AttentionMechanism<DS>) -> Result<(), String> {

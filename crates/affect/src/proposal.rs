@@ -207,6 +207,11 @@ pub struct ProposalContext<'a, const DS: usize> {
     /// The goal coordinates of the means of [`backtracking`](Self::backtracking), in the same
     /// order (empty when unknown, then the means themselves are used).
     pub backtracking_goal_coordinates: &'a [SVector<f64, DS>],
+    /// Beyond the paper: the planning model's distance from the current state's mean to the
+    /// goal ([`PlanningModel::goal_distance`](appraise_idiom::PlanningModel::goal_distance)),
+    /// if it has one; then the goal's target measures that distance
+    /// ([`Target::on_goal_distance`]) whatever the proposal's options. `None`: the paper's.
+    pub goal_distance: Option<f64>,
 }
 
 impl<const DS: usize> ProposalContext<'_, DS> {
@@ -262,8 +267,10 @@ fn propose_with<const DS: usize>(
 ) -> Vec<ProposedMechanism<DS>> {
     let item = |role, mechanism| ProposedMechanism::standard(role, algorithm, mechanism);
     let goal_target = || {
-        ctx.goal
-            .map(|g| ctx.target(*g, on.goal_on_goal_coordinates, "target goal"))
+        ctx.goal.map(|g| match ctx.goal_distance {
+            Some(d) => Target::on_goal_distance(*g, d),
+            None => ctx.target(*g, on.goal_on_goal_coordinates, "target goal"),
+        })
     };
     let ca = || {
         item(

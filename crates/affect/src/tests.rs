@@ -1133,6 +1133,7 @@ mod controller {
                         seed: 1,
                         goal_coordinates: None,
                         backtracking_goal_coordinates: &[],
+                        goal_distance: None,
                     },
                 )
                 .iter()
@@ -1192,6 +1193,7 @@ mod controller {
                 seed: 1,
                 goal_coordinates: None,
                 backtracking_goal_coordinates: &[],
+                goal_distance: None,
             },
         );
         assert_eq!(p[3].mechanism.target().unwrap().distribution, state(4.0));
@@ -1222,6 +1224,7 @@ mod controller {
             seed: 5,
             goal_coordinates: None,
             backtracking_goal_coordinates: &[],
+            goal_distance: None,
         };
         let mut forward = EvaluationCache::<2, 2>::new(5);
         forward
@@ -1259,6 +1262,7 @@ mod controller {
             seed: 9,
             goal_coordinates: None,
             backtracking_goal_coordinates: &[],
+            goal_distance: None,
         };
         let a = propose(Algorithm::A1, &ctx);
         let b = propose(Algorithm::A1, &ctx);
@@ -1818,6 +1822,7 @@ mod downstream {
             seed: 1,
             goal_coordinates: Some(Doubling(ScriptedEvaluator::new()).goal_coordinates(&s.mean)),
             backtracking_goal_coordinates: &[],
+            goal_distance: None,
         };
         let on = PaperProposal {
             goal_on_goal_coordinates: true,

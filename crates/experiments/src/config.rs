@@ -239,6 +239,11 @@ pub struct GoalSearchConfig {
     /// Names of the comparison methods whose distances the scenarios list.
     #[serde(default)]
     pub comparison_methods: Vec<String>,
+    /// Beyond the paper (issue 33): drive with a textbook planner instead of the controller,
+    /// the baseline a robotics user compares with ([`crate::freespace`]). Default `None`: the
+    /// controller of `settings`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub planner: Option<crate::freespace::PlannerSpec>,
 }
 
 impl GoalSearchConfig {
@@ -257,6 +262,10 @@ impl GoalSearchConfig {
         self.settings
             .validate()
             .map_err(|e| anyhow!("{source}: field `settings.{}`: {}", e.field, e.reason))?;
+        if let Some(p) = &self.planner {
+            p.validate(&self.settings)
+                .map_err(|reason| anyhow!("{source}: field `planner`: {reason}"))?;
+        }
         if self.scenarios.is_empty() {
             bail!("{source}: field `scenarios`: at least one scenario is needed");
         }

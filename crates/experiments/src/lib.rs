@@ -24,6 +24,7 @@
 
 pub mod config;
 pub mod explore;
+pub mod freespace;
 pub mod fuzzing;
 pub mod goal_search;
 pub mod output;

@@ -31,6 +31,8 @@
 //! - [`rosmap`]: ROS `map_server` maps ([`load_ros_map`], [`save_ros_map`]).
 //! - [`world`]: [`World`], [`WorldConfig`], motion, lidar, explored fraction.
 //! - [`connectivity`]: configuration space, flood fill, [`reachable`].
+//! - [`geodesic`]: the geodesic distance field of a goal ([`GoalDistance`]), freespace paths and
+//!   the omniscient [`shortest_path_length`].
 //! - [`generator`]: HouseExpo-style multi-room plans ([`generate_floor_plan`]).
 //! - [`render`]: PNG / SVG pictures ([`Scene`], [`render_png`], [`render_svg`]).
 //!
@@ -65,6 +67,7 @@ pub mod floorplan;
 pub mod free_space;
 pub mod frontier;
 pub mod generator;
+pub mod geodesic;
 pub mod grid;
 pub mod render;
 pub mod rosmap;
@@ -80,6 +83,7 @@ pub use frontier::{
     FrontierMap, FrontierPath, FrontierSearch, frontier_clusters, nearest_frontier_path,
     wall_distance,
 };
+pub use geodesic::{GeodesicOptions, GoalDistance, path_length, shortest_path_length};
 pub use generator::{
     GeneratorOptions, generate_floor_plan, generate_plan_set, try_generate_floor_plan,
 };

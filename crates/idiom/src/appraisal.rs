@@ -44,6 +44,11 @@ pub struct Target<const DS: usize> {
     /// `false`, the paper's). See [`Target::on_goal_coordinates`].
     #[serde(default)]
     pub on_goal_coordinates: bool,
+    /// Beyond the paper: whether the desirability of this target measures the planning model's
+    /// [`goal_distance`](PlanningModel::goal_distance) instead of the KL point estimate (default
+    /// `false`, the paper's). See [`Target::on_goal_distance`].
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub on_goal_distance: bool,
 }
 
 impl<const DS: usize> Target<DS> {
@@ -63,6 +68,7 @@ impl<const DS: usize> Target<DS> {
             distribution,
             baseline: b.max(Self::MIN_BASELINE),
             on_goal_coordinates: false,
+            on_goal_distance: false,
         }
     }
 
@@ -72,6 +78,7 @@ impl<const DS: usize> Target<DS> {
             distribution,
             baseline: baseline.max(Self::MIN_BASELINE),
             on_goal_coordinates: false,
+            on_goal_distance: false,
         }
     }
 
@@ -84,7 +91,52 @@ impl<const DS: usize> Target<DS> {
             distribution,
             baseline: goal_kl_point_estimate(&distribution, current).max(Self::MIN_BASELINE),
             on_goal_coordinates: true,
+            on_goal_distance: false,
         }
+    }
+
+    /// A target whose desirability measures a distance to it (beyond the paper): the planning
+    /// model's [`goal_distance`](PlanningModel::goal_distance) `d(ẑ^τ)`, e.g. the way around the
+    /// known obstacles instead of the straight line. Its point estimate is
+    /// [`distance_point_estimate`] `= d² / (2σ²)` (`σ` the target's spread: the KL point
+    /// estimate of a prediction as sharp as the target at straight-line distance `d`), and the
+    /// baseline is that of `current_distance`, the distance of the current state.
+    pub fn on_goal_distance(distribution: IsoGaussian<DS>, current_distance: f64) -> Self {
+        Self {
+            distribution,
+            baseline: distance_point_estimate(&distribution, current_distance)
+                .max(Self::MIN_BASELINE),
+            on_goal_coordinates: false,
+            on_goal_distance: true,
+        }
+    }
+}
+
+/// The point estimate of a target at distance `d` from it: `d² / (2σ²)`, `σ` the target's
+/// spread ([`Target::on_goal_distance`]).
+#[inline]
+pub fn distance_point_estimate<S: Scalar, const DS: usize>(
+    distribution: &IsoGaussian<DS>,
+    d: S,
+) -> S {
+    let u = d / S::from(distribution.sd);
+    u * u * S::from(0.5)
+}
+
+/// Desirability `z_d` (Eq. 5, without gating) at distance `d` from a target built by
+/// [`Target::on_goal_distance`]: `0` if `k > baseline`, else `exp(−σ_d · k / baseline)` with
+/// `k = ` [`distance_point_estimate`].
+#[inline]
+pub fn distance_desirability<S: Scalar, const DS: usize>(
+    params: &AppraisalParams,
+    d: S,
+    target: &Target<DS>,
+) -> S {
+    let k = distance_point_estimate(&target.distribution, d);
+    if k.value() > target.baseline {
+        S::zero()
+    } else {
+        (-k * S::from(params.desirability_scale_factor / target.baseline)).exp()
     }
 }
 

@@ -2,7 +2,8 @@
 //! by an attention mechanism.
 
 use crate::appraisal::{
-    AppraisalScratch, Appraisals, Target, constraint_in, desirability, gate_open,
+    AppraisalScratch, Appraisals, Target, constraint_in, desirability, distance_desirability,
+    gate_open,
     goal_desirability, information_gain_in, progress,
 };
 use crate::mechanism::{AttentionMechanism, Phi};
@@ -89,6 +90,11 @@ where
             return v;
         }
         let v = match self.target {
+            Some(t) if t.on_goal_distance => match self.model.planning.goal_distance(&self.z) {
+                Some(d) => distance_desirability(self.model.params, d, t),
+                // A model without a distance: the straight line (the same estimate).
+                None => goal_desirability(self.model.params, &self.z, t),
+            },
             Some(t) if t.on_goal_coordinates => {
                 let y = self.model.planning.goal_coordinates(&self.z);
                 goal_desirability(self.model.params, &y, t)

@@ -29,6 +29,7 @@
 //! | `Φ(τ)`, Table 2, Eq. 2 | [`Phi`], [`AttentionMechanism`], [`StandardMechanism`], [`MechanismKind`] |
 //! | `Σ_τ log P(x_A^τ = 1)` of a rollout | [`DecisionModel::log_attention`] |
 //! | (beyond the paper) state spaces: per-coordinate units, angle wrapping | [`StateSpace`], [`IsoGaussian::space`] |
+//! | (beyond the paper) desirability of a distance to the goal (the way, not the line) | [`PlanningModel::goal_distance`], [`Target::on_goal_distance`], [`distance_desirability`] |
 //! | (beyond the paper) goals on goal coordinates `y = g(z_s)` | [`PlanningModel::goal_coordinates`], [`Target::on_goal_coordinates`], [`goal_desirability`] |
 //! | (beyond the paper) user appraisals in `Φ` | [`Phi::User`], [`PlanningModel::user_appraisal`] |
 //!
@@ -81,7 +82,7 @@ pub mod toy;
 
 pub use appraisal::{
     AppraisalScratch, Appraisals, MIN_LOG_PROB, Target, accumulated_constraints, constraint,
-    desirability, gate_open, goal_desirability, goal_kl_point_estimate, information_gain,
+    desirability, distance_desirability, distance_point_estimate, gate_open, goal_desirability, goal_kl_point_estimate, information_gain,
     kl_point_estimate, progress, safe_ln, standard_normal, target_for,
 };
 pub use appraise_logic::{Grad, GradExt, Scalar};

@@ -31,6 +31,18 @@ pub trait PlanningModel<const DS: usize, const DA: usize>: Sync {
         *z
     }
 
+    /// Beyond the paper: the distance `d(z)` from predicted state `z` to the goal that the
+    /// goal's desirability measures instead of the KL point estimate (a target built by
+    /// [`Target::on_goal_distance`](crate::Target::on_goal_distance);
+    /// [`distance_desirability`](crate::distance_desirability)), e.g. the length of the way
+    /// around the obstacles known so far (the robot application's geodesic distance on its
+    /// belief map). Differentiable in `z`. `None` (the default): the model has no such distance
+    /// and the goal's desirability is the paper's.
+    fn goal_distance<S: Scalar>(&self, z: &SVector<S, DS>) -> Option<S> {
+        let _ = z;
+        None
+    }
+
     /// A user appraisal `P(z_name = 1)` at predicted state `z`, in `[0, 1]` and differentiable:
     /// what [`Phi::User`](crate::Phi::User) reads (for example a heading-alignment term next to
     /// the paper's appraisals). `None` when the model has no appraisal of that name (the

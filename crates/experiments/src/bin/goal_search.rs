@@ -5,6 +5,7 @@ use appraise_experiments::config::{
     GoalSearchConfig, MAX_RUNS, Origin, Scenario, apply_overrides, check_scenario_on_map,
     load_goal_search, overridden_name, parse_seed,
 };
+use appraise_experiments::freespace::run_freespace;
 use appraise_experiments::goal_search::{RunRecord, median_opt, summarise, table_md};
 use appraise_experiments::output::{
     JsonlWriter, check_foreign_results, drop_cut_off_line, lock_dir, read_jsonl, read_jsonl_file,
@@ -164,6 +165,11 @@ fn run() -> Result<ExitCode> {
         if scenarios.len() != 1 {
             bail!("render: name exactly one --scenario");
         }
+        if cfg.planner.is_some() {
+            bail!(
+                "render: {source} drives with a planner (field `planner`), which has no decisions to draw"
+            );
+        }
         return render_run(&cfg, &origin, &scenarios[0], *run, frames.clone(), &out);
     }
 
@@ -235,6 +241,30 @@ fn run() -> Result<ExitCode> {
                     seed,
                 )
                 .with_context(|| format!("{source}: scenario {} (map `{}`)", s.name, s.map))?;
+                if let Some(planner) = &cfg.planner {
+                    let out = run_freespace(&mut world, &settings, planner);
+                    let rec = RunRecord {
+                        scenario: s.name.clone(),
+                        run: k,
+                        seed,
+                        reached: out.reached_goal,
+                        steps: out.steps,
+                        distance: out.travelled,
+                        collisions: out.collisions,
+                        wall_time_s: out.wall_time_s,
+                        decision_ms_median: median_opt(&out.decision_ms),
+                        start: world.start(),
+                        trajectory: world.trajectory().to_vec(),
+                        mechanisms: out.mechanisms,
+                    };
+                    writer.lock().expect("writer").write(&rec)?;
+                    let mut t = tally.lock().expect("tally");
+                    t.0 += 1;
+                    t.1 += usize::from(rec.reached);
+                    pb.set_message(format!("reached {}/{}", t.1, t.0));
+                    pb.inc(1);
+                    return Ok(());
+                }
                 let mut controller = settings.controller.build::<2, 2>()?;
                 // Each run's decisions run on this worker; nested parallelism stays in the pool.
                 let outcome = run_episode(&mut world, &settings, controller.as_mut(), seed, |_| {});
