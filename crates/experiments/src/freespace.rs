@@ -125,14 +125,14 @@ pub fn run_freespace(world: &mut World, settings: &NavSettings, spec: &PlannerSp
         while !world.reached_goal() && steps < settings.t_max {
             let t = Instant::now();
             let from = world.position();
-            let mut path = GoalDistance::new(world.belief(), goal, options).path(from);
+            let mut path = GoalDistance::until(world.belief(), goal, options, Some((from, 0.0))).path(from);
             if path.is_none() && options.margin > 0.0 {
                 // Nearer a wall than the margin: plan at the robot's radius alone.
                 let tight = GeodesicOptions {
                     margin: 0.0,
                     ..options
                 };
-                path = GoalDistance::new(world.belief(), goal, tight).path(from);
+                path = GoalDistance::until(world.belief(), goal, tight, Some((from, 0.0))).path(from);
             }
             let action = path.as_deref().map_or([0.0, 0.0], |p| motion_along(p, step));
             decision_ms.push(t.elapsed().as_secs_f64() * 1e3);

@@ -119,25 +119,48 @@ pub struct GoalDistance {
 impl GoalDistance {
     /// The field of `goal` over `belief` (unknown cells free).
     pub fn new(belief: &OccupancyGrid, goal: [f64; 2], options: GeodesicOptions) -> Self {
-        let fine = belief.spec;
+        Self::until(belief, goal, options, None)
+    }
+
+    /// [`new`](Self::new), but with `Some((p, extra))` the search stops once it has settled
+    /// every cell up to `extra` metres beyond the value of `p`'s cell: the field is exact there
+    /// (all a descent from `p` or an interpolation near `p` reads) and holds the cap beyond.
+    pub fn until(
+        belief: &OccupancyGrid,
+        goal: [f64; 2],
+        options: GeodesicOptions,
+        until: Option<([f64; 2], f64)>,
+    ) -> Self {
         let need = options.radius + options.margin;
-        let clearance = wall_distance(belief, need + 1.0);
         let k = options.coarsen.max(1);
-        let spec = GridSpec {
-            width: fine.width.div_ceil(k),
-            height: fine.height.div_ceil(k),
-            resolution: fine.resolution / k as f64,
-            origin: fine.origin,
-        };
-        let n = spec.len();
-        // Per field cell: the smallest clearance of its map cells.
-        let mut clear_min = vec![f64::INFINITY; n];
-        for iy in 0..fine.height {
-            for ix in 0..fine.width {
-                let c = spec.index(ix / k, iy / k);
-                clear_min[c] = clear_min[c].min(clearance[fine.index(ix, iy)]);
+        // Coarsened: a field cell is occupied when one of its map cells is, and the clearance
+        // is measured on the field's cells.
+        let coarse;
+        let grid = if k == 1 {
+            belief
+        } else {
+            let spec = GridSpec {
+                width: belief.spec.width.div_ceil(k),
+                height: belief.spec.height.div_ceil(k),
+                resolution: belief.spec.resolution / k as f64,
+                origin: belief.spec.origin,
+            };
+            let mut g = OccupancyGrid::filled(spec, crate::grid::FREE);
+            for iy in 0..belief.spec.height {
+                for ix in 0..belief.spec.width {
+                    if belief.is_occupied(ix, iy) {
+                        g.set(ix / k, iy / k, crate::grid::OCCUPIED);
+                    }
+                }
             }
-        }
+            coarse = g;
+            &coarse
+        };
+        let fine = grid.spec;
+        let spec = grid.spec;
+        let clearance = wall_distance(grid, need + 1.0);
+        let n = spec.len();
+        let clear_min = &clearance;
         let half_cell = 0.5 * fine.cell_size();
         // Cost per metre: 1 clear, band_cost band, None wall.
         let cost: Vec<Option<f64>> = clear_min
@@ -171,11 +194,23 @@ impl GoalDistance {
         } else {
             1.0
         };
+        let stop_cell = until.and_then(|(p, _)| {
+            let (x, y) = spec.cell_of(p);
+            spec.checked_cell(x, y).map(|(x, y)| spec.index(x, y))
+        });
+        let extra = until.map_or(0.0, |u| u.1);
+        let mut stop_at = f64::INFINITY;
         while let Some(Entry(d, i)) = heap.pop() {
             if reached[i] || d > dist[i] {
                 continue;
             }
+            if d > stop_at {
+                break;
+            }
             reached[i] = true;
+            if Some(i) == stop_cell {
+                stop_at = d + extra;
+            }
             let ci = cost[i].unwrap_or(1.0);
             let (x, y) = ((i % spec.width) as i64, (i / spec.width) as i64);
             for &(dx, dy) in &MOVES {

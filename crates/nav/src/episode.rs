@@ -1,5 +1,6 @@
 //! Running one navigation episode: decide, act, repeat.
 
+use crate::geodesic::NavPlanning;
 use crate::perception::LidarPerception;
 use crate::settings::NavSettings;
 use appraise_affect::agent::{self, AgentConfig, Environment, StepResult, run_agent};
@@ -106,9 +107,9 @@ where
     W: FnOnce(LidarPerception<'w>) -> P,
 {
     let position = world.position();
-    let model = planning_model(settings, position);
+    let model = NavPlanning::new(world, settings);
     let perception = wrap(lidar_perception(world, settings));
-    let past = progress_memory(settings, &model, history, position);
+    let past = progress_memory(settings, &model.model, history, position);
     agent::decide_with_past(
         controller,
         &model,
@@ -206,14 +207,14 @@ pub struct NavEnvironment<'w, 's> {
 }
 
 impl Environment<2, 2> for NavEnvironment<'_, '_> {
-    type Planning = GaussianPointModel<2>;
+    type Planning = NavPlanning;
     type Perception<'a>
         = LidarPerception<'a>
     where
         Self: 'a;
 
-    fn planning(&self) -> GaussianPointModel<2> {
-        planning_model(self.settings, self.world.position())
+    fn planning(&self) -> NavPlanning {
+        NavPlanning::new(self.world, self.settings)
     }
 
     fn perception(&self) -> LidarPerception<'_> {
@@ -227,12 +228,12 @@ impl Environment<2, 2> for NavEnvironment<'_, '_> {
     /// [`progress_memory`] (the reference readings of the settings included).
     fn past_states(
         &self,
-        planning: &GaussianPointModel<2>,
+        planning: &NavPlanning,
         history: &[Vector2<f64>],
         _l: usize,
     ) -> Vec<IsoGaussian<2>> {
         let history: Vec<[f64; 2]> = history.iter().map(|p| [p.x, p.y]).collect();
-        progress_memory(self.settings, planning, &history, self.world.position())
+        progress_memory(self.settings, &planning.model, &history, self.world.position())
     }
 
     fn reached_goal(&self) -> bool {

@@ -33,6 +33,7 @@
 #![deny(missing_docs)]
 
 mod episode;
+mod geodesic;
 mod perception;
 mod settings;
 
@@ -41,7 +42,8 @@ pub use episode::{
     lidar_perception, map_sample_reach, past_states, planning_model, progress_memory, run_episode,
     safe_prefix,
 };
+pub use geodesic::{NavPlanning, interpolated_distance};
 pub use perception::{BeamReading, FrontierWay, InformativeBeams, LidarPerception};
 pub use settings::{
-    FrontierSettings, LidarSettings, NavSettings, PlanningSettings, RobotSettings, SettingsError,
+    FrontierSettings, GeodesicSettings, LidarSettings, NavSettings, PlanningSettings, RobotSettings, SettingsError,
 };

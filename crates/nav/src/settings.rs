@@ -158,6 +158,29 @@ pub struct NavSettings {
     /// `false`.
     #[serde(default)]
     pub progress_reference_slice: bool,
+    /// Beyond the paper (issue 33): the goal's desirability measures the way, not the line: the
+    /// geodesic distance to the goal on the current belief map (unknown cells free, walls
+    /// inflated by the robot's radius), a distance field computed once per decision and read
+    /// with bilinear interpolation ([`crate::NavPlanning`]). Default `None`: the paper's
+    /// straight-line KL desirability.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub geodesic: Option<GeodesicSettings>,
+}
+
+/// The geodesic desirability of [`NavSettings::geodesic`] (beyond the paper): the field of
+/// [`appraise_gridworld::GoalDistance`] over the belief map.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeodesicSettings {
+    /// Clearance beyond the robot's radius that clear field cells keep from known walls (metres).
+    pub margin: f64,
+    /// Map cells per side of one field cell (1: the map's own; 4: 0.16 m at 25 cells/m).
+    pub coarsen: usize,
+    /// Cost per metre of cells nearer a wall than radius + margin, relative to clear ones (>= 1).
+    pub band_cost: f64,
+    /// How far (metres of field value) beyond the robot's own value the field is computed
+    /// exactly (it must cover the predicted states of a decision); the rest holds a cap.
+    pub reach: f64,
 }
 
 /// The frontier search of [`NavSettings::frontier`] (beyond the paper).
@@ -258,6 +281,7 @@ impl NavSettings {
             progress_memory_includes_current: false,
             safe_steps: false,
             progress_reference_slice: false,
+            geodesic: None,
         }
     }
 
@@ -281,6 +305,18 @@ impl NavSettings {
                 .validate()
                 .map_err(|e| err("controller.affective_responses", e.to_string()))?,
             ControllerSpec::ActiveKnowledgeSearch => {}
+        }
+        if let Some(g) = &self.geodesic {
+            if !(g.margin.is_finite() && (0.0..=1.0).contains(&g.margin)) {
+                return Err(err("geodesic.margin", format!("must be in [0, 1] metres, got {}", g.margin)));
+            }
+            if !(1..=16).contains(&g.coarsen) {
+                return Err(err("geodesic.coarsen", format!("must be in 1..=16, got {}", g.coarsen)));
+            }
+            if !(g.band_cost.is_finite() && g.band_cost >= 1.0) {
+                return Err(err("geodesic.band_cost", format!("must be a finite number >= 1, got {}", g.band_cost)));
+            }
+            positive("geodesic.reach", g.reach)?;
         }
         positive("planning.initial_3_sigma", self.planning.initial_3_sigma)?;
         positive("planning.movement_3_sigma", self.planning.movement_3_sigma)?;
