@@ -69,6 +69,17 @@ enum Command {
         #[arg(long, default_value_t = 25.0)]
         resolution: f64,
     },
+    /// The omniscient shortest path length of each scenario of a goal-seeking config on its true
+    /// map: the disc robot's any-angle path (a 16-neighbour Dijkstra field on the map inflated
+    /// by the radius, its descent pulled straight), to the goal itself.
+    Shortest {
+        /// Goal-seeking configuration (JSON).
+        #[arg(long)]
+        config: PathBuf,
+        /// Only this scenario (repeatable).
+        #[arg(long)]
+        scenario: Vec<String>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -89,6 +100,33 @@ fn positive(flag: &str, v: f64) -> Result<()> {
 
 fn run() -> Result<ExitCode> {
     match Cli::parse().command {
+        Command::Shortest { config, scenario } => {
+            let (cfg, origin) = appraise_experiments::config::load_goal_search(Some(&config))?;
+            for s in &scenario {
+                if !cfg.scenarios.iter().any(|c| &c.name == s) {
+                    bail!("--scenario {s}: no such scenario in {}", config.display());
+                }
+            }
+            println!("| scenario | shortest path (m) | straight line (m) |");
+            println!("|---|---|---|");
+            for s in cfg
+                .scenarios
+                .iter()
+                .filter(|s| scenario.is_empty() || scenario.contains(&s.name))
+            {
+                let grid = origin
+                    .load_map(&s.map, cfg.meter2pixel)
+                    .with_context(|| format!("scenario {}", s.name))?;
+                let r = cfg.scenario_settings(s).robot.radius;
+                let len = appraise_gridworld::shortest_path_length(&grid, s.start, s.goal, r);
+                let straight = (s.goal[0] - s.start[0]).hypot(s.goal[1] - s.start[1]);
+                match len {
+                    Some(l) => println!("| {} | {l:.2} | {straight:.2} |", s.name),
+                    None => println!("| {} | no way at radius {r} m | {straight:.2} |", s.name),
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Generate { count, seed, out } => {
             let max = appraise_experiments::explore::MAX_PLANS;
             if count == 0 || count > max {
