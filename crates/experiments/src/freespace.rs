@@ -127,7 +127,11 @@ pub fn motion_along(path: &[[f64; 2]], step: f64) -> [f64; 2] {
 
 /// Run one freespace-replanning episode in `world` (already reset) under `settings` until the
 /// goal is reached or `t_max` decisions are taken. Without a goal the episode ends at once.
-pub fn run_freespace(world: &mut World, settings: &NavSettings, spec: &PlannerSpec) -> PlannerOutcome {
+pub fn run_freespace(
+    world: &mut World,
+    settings: &NavSettings,
+    spec: &PlannerSpec,
+) -> PlannerOutcome {
     let t0 = Instant::now();
     let step = spec.step(settings);
     let options = GeodesicOptions {
@@ -161,10 +165,14 @@ pub fn run_freespace(world: &mut World, settings: &NavSettings, spec: &PlannerSp
                     && (0..now.len()).all(|i| {
                         now[i] == occupied.get(i).copied().unwrap_or(false)
                             || !now[i]
-                            || !near_polyline(belief.spec.cell_center(
-                                belief.spec.cell_of_index(i).0,
-                                belief.spec.cell_of_index(i).1,
-                            ), p, clearance)
+                            || !near_polyline(
+                                belief.spec.cell_center(
+                                    belief.spec.cell_of_index(i).0,
+                                    belief.spec.cell_of_index(i).1,
+                                ),
+                                p,
+                                clearance,
+                            )
                     })
             });
             let mut replanned = false;
@@ -183,7 +191,9 @@ pub fn run_freespace(world: &mut World, settings: &NavSettings, spec: &PlannerSp
                 plan = path;
                 occupied = now;
             }
-            let action = plan.as_deref().map_or([0.0, 0.0], |p| motion_along(p, step));
+            let action = plan
+                .as_deref()
+                .map_or([0.0, 0.0], |p| motion_along(p, step));
             decision_ms.push(t.elapsed().as_secs_f64() * 1e3);
             mechanisms.push(match (&plan, replanned) {
                 (None, _) => "freespace (no path)".to_string(),

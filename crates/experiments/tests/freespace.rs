@@ -17,10 +17,10 @@ fn freespace_planner_reaches_the_goal_on_the_three_traps_without_collisions() {
         for s in &cfg.scenarios {
             let grid = origin.load_map(&s.map, cfg.meter2pixel).expect("map");
             let settings = cfg.scenario_settings(s);
-            let shortest = shortest_path_length(&grid, s.start, s.goal, settings.robot.radius)
-                .expect("a way");
-            let mut world = World::new(grid, settings.world_config(), s.start, Some(s.goal), 1)
-                .expect("world");
+            let shortest =
+                shortest_path_length(&grid, s.start, s.goal, settings.robot.radius).expect("a way");
+            let mut world =
+                World::new(grid, settings.world_config(), s.start, Some(s.goal), 1).expect("world");
             let out = run_freespace(&mut world, &settings, &planner);
             assert!(out.reached_goal, "{name} {}: not reached", s.name);
             assert_eq!(out.collisions, 0, "{name} {}", s.name);

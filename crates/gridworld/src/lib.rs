@@ -83,10 +83,10 @@ pub use frontier::{
     FrontierMap, FrontierPath, FrontierSearch, frontier_clusters, nearest_frontier_path,
     wall_distance,
 };
-pub use geodesic::{GeodesicOptions, GoalDistance, path_length, shortest_path_length};
 pub use generator::{
     GeneratorOptions, generate_floor_plan, generate_plan_set, try_generate_floor_plan,
 };
+pub use geodesic::{GeodesicOptions, GoalDistance, path_length, shortest_path_length};
 pub use grid::{CellClass, FREE, GridSpec, OCCUPIED, OccupancyGrid, UNKNOWN, traverse_ray};
 pub use render::{
     Rgb, Scene, Trajectory, render_png, render_png_bytes, render_svg, render_svg_string,

@@ -3,8 +3,7 @@
 
 use crate::appraisal::{
     AppraisalScratch, Appraisals, Target, constraint_in, desirability, distance_desirability,
-    gate_open,
-    goal_desirability, information_gain_in, progress,
+    gate_open, goal_desirability, information_gain_in, progress,
 };
 use crate::mechanism::{AttentionMechanism, Phi};
 use crate::model::{PerceptionModel, PlanningModel};

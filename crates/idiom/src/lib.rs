@@ -82,8 +82,9 @@ pub mod toy;
 
 pub use appraisal::{
     AppraisalScratch, Appraisals, MIN_LOG_PROB, Target, accumulated_constraints, constraint,
-    desirability, distance_desirability, distance_point_estimate, gate_open, goal_desirability, goal_kl_point_estimate, information_gain,
-    kl_point_estimate, progress, safe_ln, standard_normal, target_for,
+    desirability, distance_desirability, distance_point_estimate, gate_open, goal_desirability,
+    goal_kl_point_estimate, information_gain, kl_point_estimate, progress, safe_ln,
+    standard_normal, target_for,
 };
 pub use appraise_logic::{Grad, GradExt, Scalar};
 pub use decision::{AppraisedTrajectory, DecisionModel, RolloutScratch, UnknownAppraisal};

@@ -233,7 +233,12 @@ impl Environment<2, 2> for NavEnvironment<'_, '_> {
         _l: usize,
     ) -> Vec<IsoGaussian<2>> {
         let history: Vec<[f64; 2]> = history.iter().map(|p| [p.x, p.y]).collect();
-        progress_memory(self.settings, &planning.model, &history, self.world.position())
+        progress_memory(
+            self.settings,
+            &planning.model,
+            &history,
+            self.world.position(),
+        )
     }
 
     fn reached_goal(&self) -> bool {

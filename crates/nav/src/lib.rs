@@ -45,5 +45,6 @@ pub use episode::{
 pub use geodesic::{NavPlanning, interpolated_distance};
 pub use perception::{BeamReading, FrontierWay, InformativeBeams, LidarPerception};
 pub use settings::{
-    FrontierSettings, GeodesicSettings, LidarSettings, NavSettings, PlanningSettings, RobotSettings, SettingsError,
+    FrontierSettings, GeodesicSettings, LidarSettings, NavSettings, PlanningSettings,
+    RobotSettings, SettingsError,
 };

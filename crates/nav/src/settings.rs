@@ -308,13 +308,22 @@ impl NavSettings {
         }
         if let Some(g) = &self.geodesic {
             if !(g.margin.is_finite() && (0.0..=1.0).contains(&g.margin)) {
-                return Err(err("geodesic.margin", format!("must be in [0, 1] metres, got {}", g.margin)));
+                return Err(err(
+                    "geodesic.margin",
+                    format!("must be in [0, 1] metres, got {}", g.margin),
+                ));
             }
             if !(1..=16).contains(&g.coarsen) {
-                return Err(err("geodesic.coarsen", format!("must be in 1..=16, got {}", g.coarsen)));
+                return Err(err(
+                    "geodesic.coarsen",
+                    format!("must be in 1..=16, got {}", g.coarsen),
+                ));
             }
             if !(g.band_cost.is_finite() && g.band_cost >= 1.0) {
-                return Err(err("geodesic.band_cost", format!("must be a finite number >= 1, got {}", g.band_cost)));
+                return Err(err(
+                    "geodesic.band_cost",
+                    format!("must be a finite number >= 1, got {}", g.band_cost),
+                ));
             }
             positive("geodesic.reach", g.reach)?;
         }
