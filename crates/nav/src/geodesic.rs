@@ -115,3 +115,104 @@ impl PlanningModel<2, 2> for NavPlanning {
         self.model.transition_log_prob(z, previous, z_a)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use appraise_gridworld::{FREE, GeodesicOptions, GridSpec, OCCUPIED, OccupancyGrid};
+    use appraise_idiom::{Grad, GradExt, Target};
+
+    fn walled() -> OccupancyGrid {
+        let spec = GridSpec {
+            width: 250,
+            height: 150,
+            resolution: 25.0,
+            origin: [0.0, 0.0],
+        };
+        let mut g = OccupancyGrid::filled(spec, FREE);
+        for iy in 0..112 {
+            g.set(125, iy, OCCUPIED);
+        }
+        g
+    }
+
+    #[test]
+    fn interpolated_distance_matches_the_field_and_its_gradient_the_finite_difference() {
+        let opts = GeodesicOptions {
+            coarsen: 4,
+            band_cost: 5.0,
+            ..GeodesicOptions::planner(0.35)
+        };
+        let f = GoalDistance::new(&walled(), [8.0, 1.0], opts);
+        for p in [[2.0, 1.0], [3.33, 2.71], [6.5, 4.9]] {
+            let z = SVector::<Grad<2>, 2>::new(Grad::variable(p[0], 0), Grad::variable(p[1], 1));
+            let d = interpolated_distance(&f, &z);
+            assert!((d.value() - f.distance(p)).abs() < 1e-12);
+            let g = d.gradient();
+            let h = 1e-5;
+            for (i, gi) in g.iter().enumerate() {
+                let mut a = p;
+                let mut b = p;
+                a[i] -= h;
+                b[i] += h;
+                let fd = (f.distance(b) - f.distance(a)) / (2.0 * h);
+                assert!((gi - fd).abs() < 1e-4, "{p:?} {i}: {gi} vs {fd}");
+            }
+        }
+        // Behind the wall the way is longer than the line.
+        assert!(f.distance([2.0, 1.0]) > 6.0 + 3.0);
+    }
+
+    #[test]
+    fn without_the_option_there_is_no_goal_distance_and_with_it_the_desirability_reads_the_way() {
+        let mut settings = NavSettings::paper_goal_seeking();
+        let world = World::new(
+            walled(),
+            settings.world_config(),
+            [2.0, 1.0],
+            Some([8.0, 1.0]),
+            1,
+        )
+        .unwrap();
+        let z = SVector::<f64, 2>::new(2.5, 1.0);
+        assert!(
+            NavPlanning::new(&world, &settings)
+                .goal_distance(&z)
+                .is_none()
+        );
+        settings.geodesic = Some(crate::GeodesicSettings {
+            margin: 0.05,
+            coarsen: 4,
+            band_cost: 5.0,
+            reach: 4.0,
+        });
+        settings.validate().unwrap();
+        let planning = NavPlanning::new(&world, &settings);
+        let d0 = planning
+            .goal_distance(&SVector::<f64, 2>::new(2.0, 1.0))
+            .unwrap();
+        // The first scan has seen the wall 3 m ahead: the way goes round it (over its end at
+        // y = 4.5 m: at least 2 hypot(3, 3.85) ~ 9.8 m, less where the field's wall is not yet
+        // seen), longer than the 6 m line.
+        assert!(d0 > 8.0, "{d0}");
+        let goal = IsoGaussian::new(SVector::<f64, 2>::new(8.0, 1.0), 0.5 / 3.0);
+        let t = Target::on_goal_distance(goal, d0);
+        let towards = appraise_idiom::distance_desirability(
+            &settings.appraisal,
+            planning
+                .goal_distance(&SVector::<f64, 2>::new(3.0, 1.0))
+                .unwrap(),
+            &t,
+        );
+        let away = appraise_idiom::distance_desirability(
+            &settings.appraisal,
+            planning
+                .goal_distance(&SVector::<f64, 2>::new(1.0, 1.0))
+                .unwrap(),
+            &t,
+        );
+        assert!(towards > 0.0 && away == 0.0);
+        settings.geodesic.as_mut().unwrap().coarsen = 0;
+        assert_eq!(settings.validate().unwrap_err().field, "geodesic.coarsen");
+    }
+}
