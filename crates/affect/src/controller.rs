@@ -797,6 +797,7 @@ impl<const DS: usize> AffectiveController<DS> {
                     goal_coordinates: Some(evaluator.goal_coordinates(&input.state.mean)),
                     backtracking_goal_coordinates: &bt_goal_coordinates,
                     goal_space: evaluator.goal_space(),
+                    goal_distance: goal.and(evaluator.goal_distance(&input.state.mean)),
                 },
             );
             // Whatever a user's proposal wrote, its mechanisms are proposed by this algorithm.
@@ -1214,6 +1215,7 @@ impl<const DS: usize, const DA: usize> Controller<DS, DA> for AksController {
                 goal_coordinates: None,
                 backtracking_goal_coordinates: &[],
                 goal_space: None,
+                goal_distance: None,
             },
         );
         rec.timings.proposal_seconds = t.elapsed().as_secs_f64();

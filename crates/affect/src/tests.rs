@@ -1244,6 +1244,7 @@ mod controller {
                         goal_coordinates: None,
                         backtracking_goal_coordinates: &[],
                         goal_space: None,
+                        goal_distance: None,
                     },
                 )
                 .iter()
@@ -1304,6 +1305,7 @@ mod controller {
                 goal_coordinates: None,
                 backtracking_goal_coordinates: &[],
                 goal_space: None,
+                goal_distance: None,
             },
         );
         assert_eq!(p[3].mechanism.target().unwrap().distribution, state(4.0));
@@ -1335,6 +1337,7 @@ mod controller {
             goal_coordinates: None,
             backtracking_goal_coordinates: &[],
             goal_space: None,
+            goal_distance: None,
         };
         let mut forward = EvaluationCache::<2, 2>::new(5);
         forward
@@ -1373,6 +1376,7 @@ mod controller {
             goal_coordinates: None,
             backtracking_goal_coordinates: &[],
             goal_space: None,
+            goal_distance: None,
         };
         let a = propose(Algorithm::A1, &ctx);
         let b = propose(Algorithm::A1, &ctx);
@@ -1934,6 +1938,7 @@ mod downstream {
             goal_coordinates: Some(Doubling(ScriptedEvaluator::new()).goal_coordinates(&s.mean)),
             backtracking_goal_coordinates: &[],
             goal_space: None,
+            goal_distance: None,
         };
         let on = PaperProposal {
             goal_on_goal_coordinates: true,

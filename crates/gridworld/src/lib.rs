@@ -31,6 +31,8 @@
 //! - [`rosmap`]: ROS `map_server` maps ([`load_ros_map`], [`save_ros_map`]).
 //! - [`world`]: [`World`], [`WorldConfig`], motion, lidar, explored fraction.
 //! - [`connectivity`]: configuration space, flood fill, [`reachable`].
+//! - [`geodesic`]: the geodesic distance field of a goal ([`GoalDistance`]), freespace paths and
+//!   the omniscient [`shortest_path_length`].
 //! - [`generator`]: HouseExpo-style multi-room plans ([`generate_floor_plan`]).
 //! - [`render`]: PNG / SVG pictures ([`Scene`], [`render_png`], [`render_svg`]).
 //!
@@ -66,6 +68,7 @@ pub mod floorplan;
 pub mod free_space;
 pub mod frontier;
 pub mod generator;
+pub mod geodesic;
 pub mod grid;
 pub mod render;
 pub mod rosmap;
@@ -89,6 +92,7 @@ pub use generator::{
     MAX_GENERATOR_ROOMS, MAX_GENERATOR_SIDE_M, generate_floor_plan, generate_plan_set,
     try_generate_floor_plan,
 };
+pub use geodesic::{GeodesicOptions, GoalDistance, path_length, shortest_path_length};
 pub use grid::{CellClass, FREE, GridSpec, OCCUPIED, OccupancyGrid, UNKNOWN, traverse_ray};
 pub use render::{
     Raster, Rgb, Scene, Trajectory, render_png, render_png_bytes, render_raster, render_svg,

@@ -33,6 +33,7 @@
 #![deny(missing_docs)]
 
 mod episode;
+mod geodesic;
 mod perception;
 mod settings;
 
@@ -41,9 +42,10 @@ pub use episode::{
     lidar_perception, map_sample_reach, past_states, planning_model, progress_memory, run_episode,
     safe_prefix,
 };
+pub use geodesic::{NavPlanning, interpolated_distance};
 pub use perception::{BeamReading, FrontierWay, InformativeBeams, LidarPerception};
 pub use settings::{
-    FrontierSettings, LidarSettings, MAX_CLUSTER_CELLS, MAX_LENGTH_M, MAX_ROBOT_RADIUS_M,
-    MAX_SUBSTEPS, MAX_T_MAX, MIN_RESOLUTION_DEG, NavSettings, PlanningSettings, RobotSettings,
-    SettingsError,
+    FrontierSettings, GeodesicSettings, LidarSettings, MAX_CLUSTER_CELLS, MAX_LENGTH_M,
+    MAX_ROBOT_RADIUS_M, MAX_SUBSTEPS, MAX_T_MAX, MIN_RESOLUTION_DEG, NavSettings,
+    PlanningSettings, RobotSettings, SettingsError,
 };
