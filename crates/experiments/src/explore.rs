@@ -20,7 +20,8 @@ use crate::output::{
 };
 use anyhow::{Context, Result, anyhow, bail};
 use appraise_gridworld::{
-    FloorPlan, GeneratorOptions, OccupancyGrid, RasterOptions, World, try_generate_floor_plan,
+    FloorPlan, GeneratorOptions, NearestFrontierConfig, NearestFrontierExplorer, OccupancyGrid,
+    RasterOptions, World, try_generate_floor_plan,
 };
 use appraise_idiom::{derive_seed, name_stream};
 use appraise_nav::{NavSettings, run_episode};
@@ -62,6 +63,26 @@ pub struct MethodConfig {
     /// The paper's numbers for this method, if it is in the paper.
     #[serde(default)]
     pub paper: Option<PaperTable3>,
+    /// Beyond the paper: the method is the greedy nearest-frontier baseline
+    /// ([`NearestFrontierExplorer`]) instead of the configured controller: same simulator,
+    /// start, lidar, radius, `substeps` and `t_max` (from `settings`), one `World::step` per
+    /// decision. Its `step` defaults to the longest action of the planning model, the
+    /// half-diagonal of `settings.planning.a_support` (√2 m for [2, 2]). Default `null`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nearest_frontier: Option<NearestFrontierConfig>,
+}
+
+impl MethodConfig {
+    /// The step of the nearest-frontier baseline: its configured `step`, or else the longest
+    /// action of the planning model (`|a_support| / 2`). `None` for other methods.
+    pub fn nearest_frontier_step(&self) -> Option<f64> {
+        self.nearest_frontier.map(|nf| {
+            nf.step.unwrap_or_else(|| {
+                let a = self.settings.planning.a_support;
+                (a[0] / 2.0).hypot(a[1] / 2.0)
+            })
+        })
+    }
 }
 
 /// Where the floor plans come from.
@@ -200,6 +221,14 @@ impl ExploreConfig {
                     e.reason
                 )
             })?;
+            if let Some(nf) = &m.nearest_frontier {
+                nf.validate().map_err(|(field, reason)| {
+                    anyhow!(
+                        "{source}: field `methods[{i}].nearest_frontier.{field}` ({}): {reason}",
+                        m.name
+                    )
+                })?;
+            }
         }
         Ok(())
     }
@@ -598,6 +627,9 @@ pub fn run_one(
         seed,
     )
     .with_context(|| format!("plan {}, method {}: building the world", plan.id, m.name))?;
+    if let (Some(nf), Some(step)) = (m.nearest_frontier, m.nearest_frontier_step()) {
+        return Ok(run_nearest_frontier(plan, m, world, seed, nf, step));
+    }
     let mut controller = settings
         .controller
         .build::<2, 2>()
@@ -625,6 +657,54 @@ pub fn run_one(
             .collect(),
         wall_time_s: outcome.wall_time_s,
     })
+}
+
+/// The mechanism name the nearest-frontier baseline's decisions carry in `runs.jsonl`.
+pub const NEAREST_FRONTIER_MECHANISM: &str = "NearestFrontier";
+
+/// Run the nearest-frontier baseline in `world` (built at the shared start) until it has
+/// explored beyond the done fraction, `t_max` decisions are taken, or no frontier is reachable.
+fn run_nearest_frontier(
+    plan: &LoadedPlan,
+    m: &MethodConfig,
+    mut world: World,
+    seed: u64,
+    nf: NearestFrontierConfig,
+    step: f64,
+) -> RunRecord {
+    let settings = &m.settings;
+    let t0 = std::time::Instant::now();
+    let mut explorer = NearestFrontierExplorer::new(step, nf);
+    let mut explored = vec![world.explored_fraction()];
+    let mut decision_ms = Vec::new();
+    let mut mechanisms = Vec::new();
+    let mut done = world.explored_fraction() > settings.explore_done_fraction;
+    while !done && world.steps() < settings.t_max {
+        let d0 = std::time::Instant::now();
+        let Some(mv) = explorer.decide(&world) else {
+            break;
+        };
+        decision_ms.push(d0.elapsed().as_secs_f64() * 1e3);
+        let out = world.step(mv.action);
+        done = out.done;
+        explored.push(out.explored_fraction);
+        mechanisms.push(NEAREST_FRONTIER_MECHANISM.to_string());
+    }
+    RunRecord {
+        plan: plan.id.clone(),
+        method: m.name.clone(),
+        seed,
+        start: world.start(),
+        free_area_m2: plan.free_area_m2(),
+        steps: world.steps(),
+        finished: world.explored_fraction() > settings.explore_done_fraction,
+        explored,
+        collisions: world.collisions(),
+        decision_ms,
+        trajectory: world.trajectory().to_vec(),
+        mechanisms,
+        wall_time_s: t0.elapsed().as_secs_f64(),
+    }
 }
 
 /// One method's row of `summary.json` (percentages in percent).

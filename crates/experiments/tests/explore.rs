@@ -369,3 +369,74 @@ fn binary_renders_repeats_with_an_overlay_and_names_a_bad_overlay() {
         .collect();
     assert_eq!(pictures, names, "one picture per plan and method");
 }
+
+/// The nearest-frontier baseline (`methods[].nearest_frontier`) runs beside the appraisal-driven
+/// methods from their start, never collides, takes at most its step per decision (√2 m by
+/// default, from `a_support` [2, 2]), and writes `table.md` with its column.
+#[test]
+fn the_nearest_frontier_baseline_shares_the_start_and_never_collides() {
+    let mut cfg = tiny();
+    let mut nf = cfg.methods[0].clone();
+    nf.name = "nearest frontier".into();
+    nf.settings.t_max = 60;
+    nf.nearest_frontier = Some(Default::default());
+    let mut nf06 = nf.clone();
+    nf06.name = "nearest frontier 0.6".into();
+    nf06.nearest_frontier = Some(appraise_gridworld::NearestFrontierConfig {
+        step: Some(0.6),
+        ..Default::default()
+    });
+    assert_eq!(nf.nearest_frontier_step(), Some(std::f64::consts::SQRT_2));
+    assert_eq!(nf06.nearest_frontier_step(), Some(0.6));
+    assert_eq!(cfg.methods[0].nearest_frontier_step(), None);
+    cfg.methods.push(nf);
+    cfg.methods.push(nf06);
+    cfg.validate("test").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let plans = plan_list(&cfg, Path::new(".")).unwrap();
+    let rep = run_study(&cfg, &plans, &opts(dir.path(), 2, None)).unwrap();
+    for p in &plans {
+        let runs: Vec<&RunRecord> = rep.records.iter().filter(|r| r.plan == p.id).collect();
+        assert_eq!(runs.len(), cfg.methods.len());
+        assert!(runs.iter().all(|r| r.start == runs[0].start), "{}", p.id);
+        for r in runs
+            .iter()
+            .filter(|r| r.method.starts_with("nearest frontier"))
+        {
+            let step = if r.method.ends_with("0.6") {
+                0.6
+            } else {
+                2f64.sqrt()
+            };
+            assert_eq!(r.collisions, 0, "{} {}", r.plan, r.method);
+            assert_eq!(r.trajectory[0], r.start);
+            assert_eq!(r.explored.len(), r.steps + 1);
+            assert!(r.steps > 3 && r.steps <= 60);
+            assert!(r.mechanisms.iter().all(|m| m == "NearestFrontier"));
+            for w in r.trajectory.windows(2) {
+                assert!((w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]) <= step + 1e-9);
+            }
+            // It explores more than the first scan and never loses what it saw.
+            assert!(
+                r.final_explored() > r.explored[0] + 0.1,
+                "{} {}",
+                r.plan,
+                r.method
+            );
+            assert!(r.explored.windows(2).all(|w| w[1] >= w[0]));
+        }
+    }
+    let table = std::fs::read_to_string(dir.path().join("table.md")).unwrap();
+    assert!(table.contains("nearest frontier (ours)"), "{table}");
+    // A bad step is refused, naming the file, the field and the method.
+    let mut bad = cfg.clone();
+    bad.methods[1].nearest_frontier = Some(appraise_gridworld::NearestFrontierConfig {
+        step: Some(-1.0),
+        ..Default::default()
+    });
+    let e = bad.validate("cfg.json").unwrap_err().to_string();
+    assert!(
+        e.contains("cfg.json") && e.contains("methods[1].nearest_frontier.step"),
+        "{e}"
+    );
+}

@@ -30,6 +30,8 @@
 //! - [`floorplan`]: HouseExpo JSON [`FloorPlan`] loading, writing and rasterising.
 //! - [`rosmap`]: ROS `map_server` maps ([`load_ros_map`], [`save_ros_map`]).
 //! - [`world`]: [`World`], [`WorldConfig`], motion, lidar, explored fraction.
+//! - [`frontier`], [`frontier_explorer`]: frontiers of a belief map, the way to the nearest one,
+//!   and the greedy nearest-frontier explorer (the exploration baseline).
 //! - [`connectivity`]: configuration space, flood fill, [`reachable`].
 //! - [`generator`]: HouseExpo-style multi-room plans ([`generate_floor_plan`]).
 //! - [`render`]: PNG / SVG pictures ([`Scene`], [`render_png`], [`render_svg`]).
@@ -64,6 +66,7 @@ pub mod error;
 pub mod floorplan;
 pub mod free_space;
 pub mod frontier;
+pub mod frontier_explorer;
 pub mod generator;
 pub mod grid;
 pub mod render;
@@ -80,6 +83,7 @@ pub use frontier::{
     FrontierMap, FrontierPath, FrontierSearch, frontier_clusters, nearest_frontier_path,
     wall_distance,
 };
+pub use frontier_explorer::{FrontierMove, NearestFrontierConfig, NearestFrontierExplorer};
 pub use generator::{
     GeneratorOptions, generate_floor_plan, generate_plan_set, try_generate_floor_plan,
 };
