@@ -390,3 +390,44 @@ fn unseen_as_walls_closes_the_reference_runs_unseen_patch() {
     );
     assert_eq!(as_is.free_area_m2(), walled.free_area_m2());
 }
+
+/// efficient.json is best.json's AR small frontier safe with stretched steps and nothing else,
+/// beside the nearest-frontier baseline (nearest-frontier.json's two methods) at √2 m and 0.6 m;
+/// versus-frontier.json is best.json's methods unchanged beside the same two. Every config
+/// shares best.json's seed and plans, so (with a 0.2 m method) the starts are best.json's.
+#[test]
+fn efficient_and_baseline_configs_are_what_their_docs_say() {
+    let dir = repo().join("configs/exploration");
+    let (best, _, _) = load_explore(Some(&dir.join("best.json"))).unwrap();
+    let (nf, _, _) = load_explore(Some(&dir.join("nearest-frontier.json"))).unwrap();
+    let (eff, _, _) = load_explore(Some(&dir.join("efficient.json"))).unwrap();
+    let (vs, _, _) = load_explore(Some(&dir.join("versus-frontier.json"))).unwrap();
+    let steps: Vec<Option<f64>> = nf
+        .methods
+        .iter()
+        .map(|m| m.nearest_frontier_step())
+        .collect();
+    assert_eq!(steps, [Some(std::f64::consts::SQRT_2), Some(0.6)]);
+    for m in &nf.methods {
+        assert_eq!(m.settings.robot.radius, 0.2, "{}", m.name);
+        assert_eq!(m.settings.t_max, 200);
+        assert_eq!(m.settings.lidar.range, 2.0);
+    }
+    let ours = &eff.methods[0];
+    let mut s = ours.settings.clone();
+    assert!(s.stretch_steps && ours.nearest_frontier.is_none());
+    s.stretch_steps = false;
+    let b = best
+        .methods
+        .iter()
+        .find(|m| m.name == "AR small frontier safe")
+        .unwrap();
+    assert_eq!(s, b.settings);
+    assert_eq!(eff.methods[1..], nf.methods[..]);
+    assert_eq!(vs.methods[..3], best.methods[..]);
+    assert_eq!(vs.methods[3..], nf.methods[..]);
+    for c in [&nf, &eff, &vs] {
+        assert_eq!((c.seed, &c.plans), (best.seed, &best.plans), "{}", c.name);
+        assert_eq!(c.max_radius(), best.max_radius(), "{}", c.name);
+    }
+}

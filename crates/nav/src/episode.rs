@@ -245,13 +245,20 @@ impl Environment<2, 2> for NavEnvironment<'_, '_> {
             && self.world.explored_fraction() > self.settings.explore_done_fraction
     }
 
-    /// The action as planned, or under [`NavSettings::safe_steps`] its [`safe_prefix`].
+    /// The action as planned, or under [`NavSettings::safe_steps`] its [`safe_prefix`]
+    /// (stretched first under [`NavSettings::stretch_steps`], see [`stretched`]).
     fn step(&mut self, action: &Vector2<f64>) -> StepResult {
+        let planned = if self.settings.stretch_steps {
+            let a = self.settings.planning.a_support;
+            stretched([action.x, action.y], [a[0] / 2.0, a[1] / 2.0])
+        } else {
+            [action.x, action.y]
+        };
         let action = if self.settings.safe_steps {
             safe_prefix(
                 self.world.belief(),
                 self.world.position(),
-                [action.x, action.y],
+                planned,
                 self.settings.robot.radius,
                 self.settings.substeps,
             )
@@ -264,6 +271,25 @@ impl Environment<2, 2> for NavEnvironment<'_, '_> {
             reached_goal: out.reached_goal,
             done: out.done,
         }
+    }
+}
+
+/// `action` scaled by the largest factor `s >= 1` that keeps `|s a_i| <= half_support_i`: the same
+/// direction, as long as the action support allows. An action of length below 1 mm, or one
+/// outside the support already, is returned as it is.
+pub fn stretched(action: [f64; 2], half_support: [f64; 2]) -> [f64; 2] {
+    let d = action.map(|v| if v.is_finite() { v } else { 0.0 });
+    if d[0].hypot(d[1]) < 1e-3 {
+        return d;
+    }
+    let s = (0..2)
+        .filter(|&i| d[i] != 0.0)
+        .map(|i| half_support[i] / d[i].abs())
+        .fold(f64::INFINITY, f64::min);
+    if s.is_finite() && s > 1.0 {
+        [s * d[0], s * d[1]]
+    } else {
+        d
     }
 }
 

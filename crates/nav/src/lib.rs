@@ -39,7 +39,7 @@ mod settings;
 pub use episode::{
     EpisodeOutcome, NavEnvironment, StepReport, StepSummary, decide, decide_with_perception,
     lidar_perception, map_sample_reach, past_states, planning_model, progress_memory, run_episode,
-    safe_prefix,
+    safe_prefix, stretched,
 };
 pub use perception::{BeamReading, FrontierWay, InformativeBeams, LidarPerception};
 pub use settings::{

@@ -152,6 +152,13 @@ pub struct NavSettings {
     /// (the motion as planned, the paper).
     #[serde(default)]
     pub safe_steps: bool,
+    /// Beyond the paper (with `safe_steps`): the chosen action's direction is kept and its
+    /// length stretched to the edge of the action support (`|a_i| <= a_support_i / 2`) before
+    /// the safe cut, so a decision moves as far along its direction as the known-free cells
+    /// allow instead of the SVI posterior mean's length (which averages towards the middle of
+    /// the support). Default `false` (the length as planned).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub stretch_steps: bool,
     /// docs/reference-notes.md Corrections 5: the reference's slice of past states starts at a
     /// negative index at decisions `t = 3` and `t = 4` and comes out empty, so progress is 1
     /// there; with this option progress remembers nothing at those two decisions. Default
@@ -257,6 +264,7 @@ impl NavSettings {
             frontier: None,
             progress_memory_includes_current: false,
             safe_steps: false,
+            stretch_steps: false,
             progress_reference_slice: false,
         }
     }
@@ -336,6 +344,12 @@ impl NavSettings {
         }
         if self.substeps == 0 {
             return Err(err("substeps", "must be at least 1"));
+        }
+        if self.stretch_steps && !self.safe_steps {
+            return Err(err(
+                "stretch_steps",
+                "needs `safe_steps: true` (a stretched motion is only safe when it is cut to the known-free cells)",
+            ));
         }
         if let Some(f) = &self.frontier {
             if !(f.clearance_margin.is_finite() && f.clearance_margin >= 0.0) {

@@ -475,3 +475,36 @@ fn an_episode_is_the_same_with_and_without_lazy_evaluation() {
     }
     assert!(reflected_to_a3, "the episodes reach A3");
 }
+
+/// `stretch_steps`: an action keeps its direction and grows to the edge of the action support
+/// (never shrinks, never leaves it); a near-zero action stays as it is; the option needs
+/// `safe_steps` and is checked by name.
+#[test]
+fn stretched_actions_keep_their_direction_up_to_the_support_edge() {
+    use appraise_nav::stretched;
+    let half = [1.0, 1.0];
+    for a in [
+        [0.3, 0.1],
+        [-0.2, 0.4],
+        [0.0, -0.5],
+        [0.7, -0.7],
+        [1.0, 0.2],
+    ] {
+        let s = stretched(a, half);
+        let (la, ls) = (a[0].hypot(a[1]), s[0].hypot(s[1]));
+        assert!(ls >= la - 1e-12, "{a:?} -> {s:?}");
+        // Same direction.
+        assert!((a[0] * s[1] - a[1] * s[0]).abs() < 1e-9 && a[0] * s[0] + a[1] * s[1] > 0.0);
+        // On the edge of the support box.
+        let edge = s[0].abs().max(s[1].abs());
+        assert!((edge - 1.0).abs() < 1e-9, "{a:?} -> {s:?}");
+    }
+    assert_eq!(stretched([0.0004, 0.0], half), [0.0004, 0.0]);
+    assert_eq!(stretched([1.5, 0.0], half), [1.5, 0.0]);
+    let mut settings = NavSettings::paper_goal_seeking();
+    settings.stretch_steps = true;
+    let e = settings.validate().unwrap_err();
+    assert_eq!(e.field, "stretch_steps", "{}", e.reason);
+    settings.safe_steps = true;
+    settings.validate().unwrap();
+}
