@@ -30,6 +30,8 @@
 //! - [`floorplan`]: HouseExpo JSON [`FloorPlan`] loading, writing and rasterising.
 //! - [`rosmap`]: ROS `map_server` maps ([`load_ros_map`], [`save_ros_map`]).
 //! - [`world`]: [`World`], [`WorldConfig`], motion, lidar, explored fraction.
+//! - [`frontier`], [`frontier_explorer`]: frontiers of a belief map, the way to the nearest one,
+//!   and the greedy nearest-frontier explorer (the exploration baseline).
 //! - [`connectivity`]: configuration space, flood fill, [`reachable`].
 //! - [`geodesic`]: the geodesic distance field of a goal ([`GoalDistance`]), freespace paths and
 //!   the omniscient [`shortest_path_length`].
@@ -67,6 +69,7 @@ pub mod error;
 pub mod floorplan;
 pub mod free_space;
 pub mod frontier;
+pub mod frontier_explorer;
 pub mod generator;
 pub mod geodesic;
 pub mod grid;
@@ -87,6 +90,7 @@ pub use frontier::{
     FrontierMap, FrontierPath, FrontierSearch, frontier_clusters, nearest_frontier_path,
     wall_distance,
 };
+pub use frontier_explorer::{FrontierMove, NearestFrontierConfig, NearestFrontierExplorer};
 pub use generator::{
     GeneratorOptions, MAX_GENERATOR_ATTEMPTS, MAX_GENERATOR_RADIUS_M, MAX_GENERATOR_RESOLUTION,
     MAX_GENERATOR_ROOMS, MAX_GENERATOR_SIDE_M, generate_floor_plan, generate_plan_set,
