@@ -71,7 +71,7 @@ pub fn decision_scene<'a>(r: &StepReport<'a>, label: &RunLabel, title: String) -
         .truth(r.world.truth())
         .belief(r.world.belief())
         .trajectory(r.world.trajectory())
-        .planned(&chosen_samples(r))
+        .planned(chosen_samples(r))
         .robot(r.world.position(), label.robot_radius)
         .start(label.start)
         .title(title);

@@ -46,6 +46,6 @@ pub use geodesic::{NavPlanning, interpolated_distance};
 pub use perception::{BeamReading, FrontierWay, InformativeBeams, LidarPerception};
 pub use settings::{
     FrontierSettings, GeodesicSettings, LidarSettings, MAX_CLUSTER_CELLS, MAX_LENGTH_M,
-    MAX_ROBOT_RADIUS_M, MAX_SUBSTEPS, MAX_T_MAX, MIN_RESOLUTION_DEG, NavSettings,
-    PlanningSettings, RobotSettings, SettingsError,
+    MAX_ROBOT_RADIUS_M, MAX_SUBSTEPS, MAX_T_MAX, MIN_RESOLUTION_DEG, NavSettings, PlanningSettings,
+    RobotSettings, SettingsError,
 };

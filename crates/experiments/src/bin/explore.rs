@@ -213,7 +213,7 @@ fn run() -> Result<ExitCode> {
     let overlay = cli.overlay.as_deref().map(read_overlay).transpose()?;
     let report = run_study(&cfg, &plans, &opts)?;
     drop(opts);
-    if let Some(r) = recorder.and_then(|r| Arc::into_inner(r)) {
+    if let Some(r) = recorder.and_then(Arc::into_inner) {
         r.finish()?;
     }
     if cli.render {
