@@ -1,6 +1,6 @@
 //! Seeing every decision: the picture of one decision ([`decision_scene`]), animated replays of
 //! a run ([`Replay`], an animated PNG with one frame a decision) and, with the cargo feature
-//! `rerun`, Rerun recordings ([`RerunRecorder`]) with the belief map, the robot, every evaluated
+//! `rerun`, Rerun recordings ([`Recorder`]; `RerunRecorder` in that build) with the belief map, the robot, every evaluated
 //! mechanism's posterior samples and expected appraisals, the algorithms run, impasses and
 //! decision times on one timeline step a decision.
 //!
