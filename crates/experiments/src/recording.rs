@@ -27,19 +27,22 @@ pub struct RunLabel {
     pub goal: Option<([f64; 2], f64)>,
 }
 
-/// The name of the mechanism the decision chose and the algorithms it ran, `"SR via A1 > A2"`.
-pub fn decision_caption(r: &StepReport<'_>) -> String {
-    let algorithms: Vec<&str> = r
-        .decision
+/// The names of the algorithms the decision ran, in order (`["A1", "A2"]`).
+pub fn algorithm_names(r: &StepReport<'_>) -> Vec<&'static str> {
+    r.decision
         .record
         .algorithms
         .iter()
         .map(|a| a.name())
-        .collect();
+        .collect()
+}
+
+/// The name of the mechanism the decision chose and the algorithms it ran, `"SR via A1 > A2"`.
+pub fn decision_caption(r: &StepReport<'_>) -> String {
     format!(
         "{} via {}",
         r.decision.record.chosen,
-        algorithms.join(" > ")
+        algorithm_names(r).join(" > ")
     )
 }
 

@@ -13,7 +13,7 @@ use appraise_experiments::output::{
 };
 use appraise_experiments::progress;
 use appraise_experiments::recording::{
-    Recorder, Replay, RunLabel, decision_caption, decision_scene,
+    Recorder, Replay, RunLabel, algorithm_names, decision_caption, decision_scene,
 };
 use appraise_gridworld::render::{Scene, render_png};
 use appraise_gridworld::{OccupancyGrid, World};
@@ -522,13 +522,7 @@ fn render_run(
             }
             Err(e) => failure = Some(anyhow::Error::new(e).context("serialising a decision")),
         }
-        let algorithms: Vec<&str> = r
-            .decision
-            .record
-            .algorithms
-            .iter()
-            .map(|a| a.name())
-            .collect();
+        let algorithms = algorithm_names(r);
         log.push_str(&format!(
             "{},{:.3},{:.3},{},{},{},{:.2}\n",
             r.step,
