@@ -20,29 +20,7 @@ fn tmp(name: &str) -> PathBuf {
 /// The paper config cut down to the V_shape scenario, `runs` runs and `t_max` steps, written
 /// next to a copy of the maps.
 fn tiny_config(dir: &Path, runs: usize, t_max: usize) -> PathBuf {
-    let text = std::fs::read_to_string(repo().join("configs/goal_seeking/paper.json")).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v["name"] = "tiny".into();
-    v["runs"] = runs.into();
-    v["settings"]["t_max"] = t_max.into();
-    let sc = v["scenarios"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|s| s["name"] == "V_shape")
-        .unwrap()
-        .clone();
-    v["scenarios"] = serde_json::Value::Array(vec![sc]);
-    let maps = dir.join("maps");
-    std::fs::create_dir_all(&maps).unwrap();
-    std::fs::copy(
-        repo().join("configs/goal_seeking/maps/V_shape.json"),
-        maps.join("V_shape.json"),
-    )
-    .unwrap();
-    let path = dir.join("tiny.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
-    path
+    common::tiny_goal_config(dir, runs, t_max, |_| {})
 }
 
 /// Run goal-search quietly with `cfg` into `out`, plus `extra` flags.

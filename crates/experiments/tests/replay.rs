@@ -63,30 +63,7 @@ fn apng_frames(path: &Path) -> (usize, u32, u32) {
 
 /// The paper's goal-seeking config cut to V_shape, `runs` runs of at most `t_max` decisions.
 fn tiny_goal_config(dir: &Path, runs: usize, t_max: usize) -> PathBuf {
-    let text = std::fs::read_to_string(repo().join("configs/goal_seeking/paper.json")).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v["name"] = "tiny".into();
-    v["runs"] = runs.into();
-    v["settings"]["t_max"] = t_max.into();
-    let scenarios: Vec<serde_json::Value> = v["scenarios"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|s| s["name"] == "V_shape")
-        .cloned()
-        .collect();
-    v["scenarios"] = scenarios.into();
-    // Scenario maps are read relative to the config: a copy of the shipped one beside it.
-    let maps = dir.join("maps");
-    std::fs::create_dir_all(&maps).unwrap();
-    std::fs::copy(
-        repo().join("configs/goal_seeking/maps/V_shape.json"),
-        maps.join("V_shape.json"),
-    )
-    .unwrap();
-    let path = dir.join("tiny.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
-    path
+    common::tiny_goal_config(dir, runs, t_max, |_| {})
 }
 
 #[test]

@@ -29,3 +29,38 @@ pub fn tmp(prefix: &str, name: &str) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// The paper's goal-seeking config cut to its V_shape scenario, `runs` runs of at most `t_max`
+/// decisions, changed by `edit`, written to `dir/tiny.json` beside a copy of the V_shape map
+/// (scenario maps are read relative to the config).
+pub fn tiny_goal_config(
+    dir: &Path,
+    runs: usize,
+    t_max: usize,
+    edit: impl Fn(&mut serde_json::Value),
+) -> PathBuf {
+    let text = std::fs::read_to_string(repo().join("configs/goal_seeking/paper.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["name"] = "tiny".into();
+    v["runs"] = runs.into();
+    v["settings"]["t_max"] = t_max.into();
+    let sc = v["scenarios"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == "V_shape")
+        .unwrap()
+        .clone();
+    v["scenarios"] = serde_json::Value::Array(vec![sc]);
+    edit(&mut v);
+    let maps = dir.join("maps");
+    std::fs::create_dir_all(&maps).unwrap();
+    std::fs::copy(
+        repo().join("configs/goal_seeking/maps/V_shape.json"),
+        maps.join("V_shape.json"),
+    )
+    .unwrap();
+    let path = dir.join("tiny.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    path
+}
