@@ -184,9 +184,6 @@ pub fn parse_ppm(s: &str) -> std::result::Result<f64, String> {
     Ok(v)
 }
 
-/// Whether this build can write Rerun recordings (the cargo feature `rerun`).
-pub const RERUN_BUILT: bool = cfg!(feature = "rerun");
-
 /// The error for `--rerun` in a build without the feature.
 pub fn rerun_not_built(flag: &str) -> anyhow::Error {
     anyhow::anyhow!(
