@@ -5,7 +5,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use appraise_gridworld::{FloorPlan, OccupancyGrid, RasterOptions, load_floor_plan, load_ros_map};
 use appraise_nav::NavSettings;
 use serde::de::DeserializeOwned;
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
 use std::path::{Path, PathBuf};
 
 /// Where a configuration came from: a file (relative map paths resolve against its directory)
@@ -119,6 +119,125 @@ pub fn parse_json<T: DeserializeOwned>(text: &str, source: &str) -> Result<T> {
 pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T> {
     let text = crate::output::read_text_bounded(path, crate::output::MAX_JSON_BYTES)?;
     parse_json(&text, &path.display().to_string())
+}
+
+/// How many configuration files one `extends` chain may hold: 16.
+pub const MAX_EXTENDS_DEPTH: usize = 16;
+
+/// Read a configuration file that may build on another one.
+///
+/// A plain file is [`read_json`]. A file whose top level has `extends` is a base file plus
+/// changes: `{"extends": "beyond.json", "set": {"name": "geodesic", "settings.geodesic.margin":
+/// 0.1}}`. The base (a path relative to this file's directory) is read the same way, so chains
+/// work; then each `set` entry,
+/// in the file's order, replaces one field of the base's effective configuration, with the paths
+/// and values of `--set` ([`apply_overrides`]: dotted fields, array indices, `*`; fields at their
+/// defaults are reachable). The result is parsed again, so an unknown field or a wrong type is
+/// an error naming the file and the field. `extends` and `set` are the only fields such a file
+/// may have. Relative paths of the result (maps, plans) resolve against the extending file's
+/// directory, as for any file: a file that extends one in another directory sets them again.
+/// A cycle, a missing base or a chain longer than [`MAX_EXTENDS_DEPTH`] is an error
+/// naming the files.
+pub fn read_config<T: Serialize + DeserializeOwned>(path: &Path) -> Result<T> {
+    read_config_chain(path, &mut Vec::new())
+}
+
+/// The `extends` form of a configuration file.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Extending {
+    extends: String,
+    #[serde(default)]
+    set: OrderedFields,
+}
+
+/// A JSON object's entries in the order the file gives them.
+#[derive(Default)]
+struct OrderedFields(Vec<(String, serde_json::Value)>);
+
+impl<'de> Deserialize<'de> for OrderedFields {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = OrderedFields;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("an object of field paths and their values")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> std::result::Result<OrderedFields, A::Error> {
+                let mut out = Vec::new();
+                while let Some(entry) = map.next_entry::<String, serde_json::Value>()? {
+                    out.push(entry);
+                }
+                Ok(OrderedFields(out))
+            }
+        }
+        d.deserialize_map(Visitor)
+    }
+}
+
+fn read_config_chain<T: Serialize + DeserializeOwned>(
+    path: &Path,
+    chain: &mut Vec<PathBuf>,
+) -> Result<T> {
+    let source = path.display().to_string();
+    let text = crate::output::read_text_bounded(path, crate::output::MAX_JSON_BYTES)?;
+    let top: serde_json::Value = parse_json(&text, &source)?;
+    if top.get("extends").is_none() {
+        return parse_json(&text, &source);
+    }
+    let ext: Extending = parse_json(&text, &source)?;
+    if ext.extends.is_empty() || Path::new(&ext.extends).is_absolute() {
+        bail!(
+            "{source}: field `extends`: `{}` is not a file name relative to this file's directory",
+            ext.extends
+        );
+    }
+    let here = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+    chain.push(here);
+    if chain.len() > MAX_EXTENDS_DEPTH {
+        bail!("{source}: field `extends`: a chain of more than {MAX_EXTENDS_DEPTH} files");
+    }
+    let base_path = path.parent().unwrap_or(Path::new(".")).join(&ext.extends);
+    if let Ok(b) = std::fs::canonicalize(&base_path)
+        && chain.contains(&b)
+    {
+        let names: Vec<String> = chain
+            .iter()
+            .chain(std::iter::once(&b))
+            .map(|p| {
+                p.file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            })
+            .collect();
+        bail!(
+            "{source}: field `extends`: a cycle ({})",
+            names.join(" extends ")
+        );
+    }
+    let base: T = read_config_chain(&base_path, chain)
+        .with_context(|| format!("{source}: field `extends`: base `{}`", ext.extends))?;
+    chain.pop();
+    let mut value = serde_json::to_value(&base)?;
+    for (field, v) in &ext.set.0 {
+        let keys: Vec<&str> = field.split('.').collect();
+        if keys.iter().any(|k| k.is_empty()) {
+            bail!("{source}: field `set.{field}`: empty field name");
+        }
+        set_path(&mut value, &keys, v, "")
+            .map_err(|e| anyhow!("{source}: field `set.{field}`: {e}"))?;
+    }
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        anyhow!(
+            "{source} (extends `{}`): field `{}`: {}",
+            ext.extends,
+            e.path(),
+            e.inner()
+        )
+    })
 }
 
 /// The largest number of runs per scenario (`runs`, `--runs`): 100 000.
@@ -491,7 +610,7 @@ pub fn embedded_goal_search() -> (&'static str, Origin) {
 /// Load a goal-search configuration from `path`, or the embedded default.
 pub fn load_goal_search(path: Option<&Path>) -> Result<(GoalSearchConfig, Origin)> {
     let (cfg, origin): (GoalSearchConfig, Origin) = match path {
-        Some(p) => (read_json(p)?, Origin::File(p.to_path_buf())),
+        Some(p) => (read_config(p)?, Origin::File(p.to_path_buf())),
         None => {
             let (text, origin) = embedded_goal_search();
             (parse_json(text, &origin.display())?, origin)

@@ -285,7 +285,7 @@ pub const EMBEDDED_PAPER: &str = include_str!("../../../configs/exploration/pape
 pub fn load_explore(path: Option<&Path>) -> Result<(ExploreConfig, PathBuf, String)> {
     let (cfg, base, name): (ExploreConfig, PathBuf, String) = match path {
         Some(p) => (
-            read_json(p)?,
+            crate::config::read_config(p)?,
             p.parent()
                 .map(Path::to_path_buf)
                 .unwrap_or_else(|| PathBuf::from(".")),

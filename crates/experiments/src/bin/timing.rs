@@ -3,7 +3,7 @@
 
 use anyhow::{Context, Result, anyhow, bail};
 use appraise_affect::{Controller, DecisionRecord};
-use appraise_experiments::config::{load_goal_search, parse_json, read_json};
+use appraise_experiments::config::{load_goal_search, parse_json, read_config};
 use appraise_experiments::explore::{load_explore, load_plan, plan_list, shared_start};
 use appraise_experiments::output::{write_atomic, write_json_atomic};
 use appraise_experiments::plot::{Bar, BarChart, PALETTE};
@@ -462,7 +462,7 @@ fn main() -> ExitCode {
 fn run() -> Result<ExitCode> {
     let cli = Cli::parse();
     let (mut cfg, source): (TimingConfig, String) = match &cli.config {
-        Some(p) => (read_json(p)?, p.display().to_string()),
+        Some(p) => (read_config(p)?, p.display().to_string()),
         None => {
             let n = "<embedded configs/timing/paper.json>".to_string();
             (parse_json(EMBEDDED, &n)?, n)

@@ -1,0 +1,198 @@
+//! The effective settings of every shipped configuration, pinned.
+//!
+//! Configuration files may build on each other (`extends` and `set`, see
+//! `appraise_experiments::config::read_config`). Rewriting a file that way must not change what
+//! it runs: this test resolves every shipped configuration and compares its effective settings,
+//! as a flat list of the fields where it differs from its study's `paper.json`, with
+//! `tests/data/effective-configs.json`, written from the files as they were before they were
+//! rewritten. Because only differences from `paper.json` are pinned, an option added later with
+//! today's behaviour as its default changes no entry.
+//!
+//! A change of a configuration that is meant to change what it runs updates the snapshot:
+//! `cargo test -p appraise-experiments --test effective_configs -- --ignored` rewrites it; the
+//! diff of the snapshot then shows every field that changed.
+use appraise_experiments::config::load_goal_search;
+use appraise_experiments::explore::load_explore;
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+mod common;
+use common::repo;
+
+const SNAPSHOT: &str = "crates/experiments/tests/data/effective-configs.json";
+
+/// Marks a field the configuration lacks where its `paper.json` has it.
+const ABSENT: &str = "<absent>";
+
+fn json_files(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    v.sort();
+    v
+}
+
+/// The fields of `v` that differ from `base`, by dotted path. Objects are compared field by
+/// field, arrays element by element (an element beyond the base's last against its last, with
+/// the length as `PATH.#len` when it differs); anything else as a whole.
+fn delta(base: &Value, v: &Value, at: &str, out: &mut BTreeMap<String, Value>) {
+    let join = |k: &str| {
+        if at.is_empty() {
+            k.to_string()
+        } else {
+            format!("{at}.{k}")
+        }
+    };
+    match (base, v) {
+        (Value::Object(b), Value::Object(o)) => {
+            for (k, x) in o {
+                match b.get(k) {
+                    Some(y) => delta(y, x, &join(k), out),
+                    None => flatten(x, &join(k), out),
+                }
+            }
+            for k in b.keys().filter(|k| !o.contains_key(*k)) {
+                out.insert(join(k), Value::String(ABSENT.into()));
+            }
+        }
+        (Value::Array(b), Value::Array(o)) if !b.is_empty() => {
+            if b.len() != o.len() {
+                out.insert(join("#len"), Value::from(o.len()));
+            }
+            for (i, x) in o.iter().enumerate() {
+                delta(&b[i.min(b.len() - 1)], x, &join(&i.to_string()), out);
+            }
+            if b.len() != o.len() && o.is_empty() {
+                out.insert(at.to_string(), v.clone());
+            }
+        }
+        _ if base != v => {
+            out.insert(at.to_string(), v.clone());
+        }
+        _ => {}
+    }
+}
+
+/// Every leaf field of `v` (a field the base lacks), by dotted path: a field added to it later
+/// then shows as one new line.
+fn flatten(v: &Value, at: &str, out: &mut BTreeMap<String, Value>) {
+    match v {
+        Value::Object(o) if !o.is_empty() => {
+            for (k, x) in o {
+                flatten(x, &format!("{at}.{k}"), out);
+            }
+        }
+        _ => {
+            out.insert(at.to_string(), v.clone());
+        }
+    }
+}
+
+/// Every shipped configuration's differences from its study's `paper.json`, by its path in the
+/// repository.
+fn effective_deltas() -> BTreeMap<String, BTreeMap<String, Value>> {
+    let root = repo();
+    let mut all = BTreeMap::new();
+    let name = |p: &Path| p.strip_prefix(&root).unwrap().display().to_string();
+
+    let gs = root.join("configs/goal_seeking");
+    let (paper, _) = load_goal_search(Some(&gs.join("paper.json"))).unwrap();
+    let paper = serde_json::to_value(&paper).unwrap();
+    for p in json_files(&gs)
+        .into_iter()
+        .chain(json_files(&gs.join("variants")))
+    {
+        let (cfg, _) = load_goal_search(Some(&p)).unwrap_or_else(|e| panic!("{e:#}"));
+        let mut d = BTreeMap::new();
+        delta(&paper, &serde_json::to_value(&cfg).unwrap(), "", &mut d);
+        all.insert(name(&p), d);
+    }
+
+    let ex = root.join("configs/exploration");
+    let (paper, _, _) = load_explore(Some(&ex.join("paper.json"))).unwrap();
+    let paper = serde_json::to_value(&paper).unwrap();
+    for p in json_files(&ex) {
+        let (cfg, _, _) = load_explore(Some(&p)).unwrap_or_else(|e| panic!("{e:#}"));
+        let mut d = BTreeMap::new();
+        delta(&paper, &serde_json::to_value(&cfg).unwrap(), "", &mut d);
+        all.insert(name(&p), d);
+    }
+    all
+}
+
+#[test]
+fn every_shipped_config_has_its_pinned_effective_settings() {
+    let path = repo().join(SNAPSHOT);
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{SNAPSHOT}: {e}"));
+    let pinned: BTreeMap<String, BTreeMap<String, Value>> = serde_json::from_str(&text).unwrap();
+    let now = effective_deltas();
+    let mut problems = Vec::new();
+    for (file, d) in &now {
+        match pinned.get(file) {
+            None => problems.push(format!("{file}: not in the snapshot")),
+            Some(p) => {
+                for (field, v) in d {
+                    match p.get(field) {
+                        None => problems.push(format!("{file}: `{field}` = {v}, pinned as paper's")),
+                        Some(w) if w != v => {
+                            problems.push(format!("{file}: `{field}` = {v}, pinned {w}"))
+                        }
+                        _ => {}
+                    }
+                }
+                for (field, w) in p.iter().filter(|(f, _)| !d.contains_key(*f)) {
+                    problems.push(format!("{file}: `{field}` is paper's, pinned {w}"));
+                }
+            }
+        }
+    }
+    for file in pinned.keys().filter(|f| !now.contains_key(*f)) {
+        problems.push(format!("{file}: pinned but not shipped"));
+    }
+    assert!(
+        problems.is_empty(),
+        "effective settings changed ({} differences; if meant, rewrite the snapshot with \
+         `cargo test -p appraise-experiments --test effective_configs -- --ignored`):\n{}",
+        problems.len(),
+        problems.join("\n")
+    );
+}
+
+/// The delta function sees a change anywhere, and only there.
+#[test]
+fn the_delta_names_every_changed_field_and_no_other() {
+    let base: Value = serde_json::json!({"a": 1, "b": {"c": [1, 2], "d": "x"}, "e": [1]});
+    let v: Value = serde_json::json!({"a": 1, "b": {"c": [1, 3], "f": true}, "e": [1, 2]});
+    let mut d = BTreeMap::new();
+    delta(&base, &v, "", &mut d);
+    let keys: Vec<&str> = d.keys().map(String::as_str).collect();
+    assert_eq!(keys, ["b.c.1", "b.d", "b.f", "e.#len", "e.1"]);
+    assert_eq!(d["b.d"], Value::String(ABSENT.into()));
+    assert_eq!(d["e.1"], serde_json::json!(2));
+}
+
+/// Rewrites the snapshot from the shipped files (run by hand when a change is meant).
+#[test]
+#[ignore]
+fn write_the_effective_settings_snapshot() {
+    let path = repo().join(SNAPSHOT);
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    // One line per field, so that a diff of the snapshot names the fields that changed.
+    let mut text = String::from("{\n");
+    let all = effective_deltas();
+    for (i, (file, d)) in all.iter().enumerate() {
+        text += &format!("  {}: {{", Value::from(file.as_str()));
+        for (j, (field, v)) in d.iter().enumerate() {
+            let sep = if j + 1 < d.len() { "," } else { "" };
+            text += &format!("\n    {}: {v}{sep}", Value::from(field.as_str()));
+        }
+        let close = if d.is_empty() { "}" } else { "\n  }" };
+        let sep = if i + 1 < all.len() { "," } else { "" };
+        text += &format!("{close}{sep}\n");
+    }
+    text.push_str("}\n");
+    std::fs::write(&path, text).unwrap();
+}
