@@ -227,7 +227,7 @@ fn read_config_chain<T: Serialize + DeserializeOwned>(
         if keys.iter().any(|k| k.is_empty()) {
             bail!("{source}: field `set.{field}`: empty field name");
         }
-        set_path(&mut value, &keys, v, "")
+        set_path(&mut value, &keys, v, "", true)
             .map_err(|e| anyhow!("{source}: field `set.{field}`: {e}"))?;
     }
     serde_path_to_error::deserialize(value).map_err(|e| {
@@ -644,7 +644,7 @@ pub fn apply_overrides<T: Serialize + DeserializeOwned>(
         if keys.iter().any(|k| k.is_empty()) {
             bail!("--set `{set}`: empty field name in `{path}`");
         }
-        set_path(&mut v, &keys, &value, "").map_err(|e| anyhow!("--set `{set}`: {e}"))?;
+        set_path(&mut v, &keys, &value, "", false).map_err(|e| anyhow!("--set `{set}`: {e}"))?;
     }
     serde_path_to_error::deserialize(v).map_err(|e| {
         anyhow!(
@@ -656,11 +656,15 @@ pub fn apply_overrides<T: Serialize + DeserializeOwned>(
     })
 }
 
+/// Set the field at `keys` under `v` (at path `at`) to `value`. With `create`, a last field that
+/// the object lacks is added (an option left out of the serialised form when unset, such as
+/// `planner`); the parse that follows refuses it when it is no field of the type.
 fn set_path(
     v: &mut serde_json::Value,
     keys: &[&str],
     value: &serde_json::Value,
     at: &str,
+    create: bool,
 ) -> std::result::Result<(), String> {
     let Some((&key, rest)) = keys.split_first() else {
         *v = value.clone();
@@ -678,12 +682,16 @@ fn set_path(
     match v {
         serde_json::Value::Object(map) if key == "*" => {
             for (k, child) in map.iter_mut() {
-                set_path(child, rest, value, &join(k))?;
+                set_path(child, rest, value, &join(k), create)?;
             }
             Ok(())
         }
         serde_json::Value::Object(map) => match map.get_mut(key) {
-            Some(child) => set_path(child, rest, value, &here),
+            Some(child) => set_path(child, rest, value, &here, create),
+            None if create && rest.is_empty() => {
+                map.insert(key.to_string(), value.clone());
+                Ok(())
+            }
             None => Err(format!(
                 "no field `{key}` in {place} (fields: {})",
                 map.keys().cloned().collect::<Vec<_>>().join(", ")
@@ -691,7 +699,7 @@ fn set_path(
         },
         serde_json::Value::Array(items) if key == "*" => {
             for (i, child) in items.iter_mut().enumerate() {
-                set_path(child, rest, value, &join(&i.to_string()))?;
+                set_path(child, rest, value, &join(&i.to_string()), create)?;
             }
             Ok(())
         }
@@ -703,7 +711,7 @@ fn set_path(
             let child = items
                 .get_mut(i)
                 .ok_or_else(|| format!("{place} has {n} elements, no index {i}"))?;
-            set_path(child, rest, value, &here)
+            set_path(child, rest, value, &here, create)
         }
         _ => Err(format!(
             "{place} is a value, not an object: no field `{key}`"

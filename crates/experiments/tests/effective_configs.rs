@@ -136,7 +136,9 @@ fn every_shipped_config_has_its_pinned_effective_settings() {
             Some(p) => {
                 for (field, v) in d {
                     match p.get(field) {
-                        None => problems.push(format!("{file}: `{field}` = {v}, pinned as paper's")),
+                        None => {
+                            problems.push(format!("{file}: `{field}` = {v}, pinned as paper's"))
+                        }
                         Some(w) if w != v => {
                             problems.push(format!("{file}: `{field}` = {v}, pinned {w}"))
                         }
@@ -195,4 +197,145 @@ fn write_the_effective_settings_snapshot() {
     }
     text.push_str("}\n");
     std::fs::write(&path, text).unwrap();
+}
+
+/// `extends` with `set` gives the base with those fields changed, in the file's order, and the
+/// result is what `--set` on the base gives.
+#[test]
+fn an_extending_file_is_its_base_with_the_set_fields() {
+    let dir = common::tmp("effective", "extends");
+    common::tiny_goal_config(&dir, 2, 30, |_| {});
+    let write = |name: &str, text: &str| std::fs::write(dir.join(name), text).unwrap();
+    write(
+        "child.json",
+        r#"{"extends": "tiny.json", "set": {"name": "child", "settings.svi.epochs": 50,
+            "scenarios.*.start": [1.5, 2.5], "scenarios.0.start": [2.0, 2.0]}}"#,
+    );
+    write(
+        "grandchild.json",
+        r#"{"extends": "child.json", "set": {"runs": 3}}"#,
+    );
+    let (base, _) = load_goal_search(Some(&dir.join("tiny.json"))).unwrap();
+    let (child, _) = load_goal_search(Some(&dir.join("child.json"))).unwrap();
+    assert_eq!(child.name, "child");
+    assert_eq!(child.settings.svi.epochs, 50);
+    assert_eq!(child.scenarios[0].start, [2.0, 2.0], "later entries win");
+    let sets: Vec<String> = [
+        "name=child",
+        "settings.svi.epochs=50",
+        "scenarios.*.start=[1.5,2.5]",
+        "scenarios.0.start=[2.0,2.0]",
+    ]
+    .map(String::from)
+    .to_vec();
+    let by_flag = appraise_experiments::config::apply_overrides(&base, &sets, "tiny").unwrap();
+    assert_eq!(
+        serde_json::to_value(&child).unwrap(),
+        serde_json::to_value(&by_flag).unwrap()
+    );
+    let (grand, _) = load_goal_search(Some(&dir.join("grandchild.json"))).unwrap();
+    assert_eq!((grand.runs, grand.settings.svi.epochs), (3, 50));
+}
+
+/// Every way an extending file can be wrong is an error naming the file, the field and why.
+#[test]
+fn bad_extending_files_are_errors_naming_file_field_and_reason() {
+    let dir = common::tmp("effective", "bad-extends");
+    common::tiny_goal_config(&dir, 2, 30, |_| {});
+    let err = |name: &str, text: &str| {
+        std::fs::write(dir.join(name), text).unwrap();
+        format!(
+            "{:#}",
+            load_goal_search(Some(&dir.join(name)))
+                .map(|_| ())
+                .unwrap_err()
+        )
+    };
+    let e = err(
+        "a.json",
+        r#"{"extends": "tiny.json", "set": {"settings.svi.epoch": 5}}"#,
+    );
+    assert!(
+        e.contains("a.json") && e.contains("settings.svi.epoch`") && e.contains("unknown field"),
+        "{e}"
+    );
+    let e = err(
+        "b.json",
+        r#"{"extends": "tiny.json", "set": {"settings.svi.epochs": "many"}}"#,
+    );
+    assert!(
+        e.contains("b.json") && e.contains("settings.svi.epochs") && e.contains("invalid type"),
+        "{e}"
+    );
+    let e = err("c.json", r#"{"extends": "missing.json"}"#);
+    assert!(e.contains("c.json") && e.contains("missing.json"), "{e}");
+    let e = err("d.json", r#"{"extends": "tiny.json", "runs": 4}"#);
+    assert!(
+        e.contains("d.json") && e.contains("unknown field `runs`"),
+        "{e}"
+    );
+    std::fs::write(dir.join("e.json"), r#"{"extends": "f.json"}"#).unwrap();
+    let e = err("f.json", r#"{"extends": "e.json"}"#);
+    assert!(
+        e.contains("cycle") && e.contains("f.json extends e.json extends f.json"),
+        "{e}"
+    );
+    let e = err("g.json", r#"{"extends": "/etc/passwd"}"#);
+    assert!(e.contains("g.json") && e.contains("field `extends`"), "{e}");
+    let e = err(
+        "h.json",
+        r#"{"extends": "tiny.json", "set": {"settings..epochs": 5}}"#,
+    );
+    assert!(e.contains("empty field name"), "{e}");
+    let e = err(
+        "i.json",
+        r#"{"extends": "tiny.json", "set": {"settings.svi.epochs": 0}}"#,
+    );
+    assert!(
+        e.contains("i.json") && e.contains("epochs"),
+        "validated as a file is: {e}"
+    );
+    let e = err(
+        "k.json",
+        r#"{"extends": "tiny.json", "set": {"settings.svi.epochz": 5}}"#,
+    );
+    assert!(
+        e.contains("k.json") && e.contains("epochz"),
+        "a misspelt field is refused: {e}"
+    );
+    let e = err(
+        "l.json",
+        r#"{"extends": "tiny.json", "set": {"plannr": {"kind": "freespace"}}}"#,
+    );
+    assert!(
+        e.contains("l.json") && e.contains("unknown field `plannr`"),
+        "{e}"
+    );
+    let e = err("j.json", r#"{"extends": "j.json"}"#);
+    assert!(e.contains("cycle"), "{e}");
+}
+
+/// Writes every shipped configuration's effective settings to `target/effective-configs/`
+/// (run by hand, e.g. to see what a file that `extends` another resolves to).
+#[test]
+#[ignore]
+fn write_the_effective_settings_of_every_config() {
+    let root = repo();
+    let out = root.join("target/effective-configs");
+    for (dir, explore) in [
+        ("configs/goal_seeking", false),
+        ("configs/goal_seeking/variants", false),
+        ("configs/exploration", true),
+    ] {
+        for p in json_files(&root.join(dir)) {
+            let v = if explore {
+                serde_json::to_value(load_explore(Some(&p)).unwrap().0).unwrap()
+            } else {
+                serde_json::to_value(load_goal_search(Some(&p)).unwrap().0).unwrap()
+            };
+            let dest = out.join(p.strip_prefix(&root).unwrap());
+            std::fs::create_dir_all(dest.parent().unwrap()).unwrap();
+            std::fs::write(dest, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+        }
+    }
 }
