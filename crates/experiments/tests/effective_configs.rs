@@ -15,25 +15,15 @@ use appraise_experiments::config::load_goal_search;
 use appraise_experiments::explore::load_explore;
 use serde_json::Value;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 mod common;
-use common::repo;
+use common::{json_files, repo};
 
 const SNAPSHOT: &str = "crates/experiments/tests/data/effective-configs.json";
 
 /// Marks a field the configuration lacks where its `paper.json` has it.
 const ABSENT: &str = "<absent>";
-
-fn json_files(dir: &Path) -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "json"))
-        .collect();
-    v.sort();
-    v
-}
 
 /// The fields of `v` that differ from `base`, by dotted path. Objects are compared field by
 /// field, arrays element by element (an element beyond the base's last against its last, with
@@ -242,77 +232,67 @@ fn an_extending_file_is_its_base_with_the_set_fields() {
 fn bad_extending_files_are_errors_naming_file_field_and_reason() {
     let dir = common::tmp("effective", "bad-extends");
     common::tiny_goal_config(&dir, 2, 30, |_| {});
-    let err = |name: &str, text: &str| {
+    std::fs::write(dir.join("e.json"), r#"{"extends": "f.json"}"#).unwrap();
+    let tiny = |set: &str| format!(r#"{{"extends": "tiny.json", "set": {{{set}}}}}"#);
+    let cases: [(&str, String, &[&str]); 11] = [
+        (
+            "a.json",
+            tiny(r#""settings.svi.epoch": 5"#),
+            &["settings.svi.epoch`", "unknown field"],
+        ),
+        (
+            "b.json",
+            tiny(r#""settings.svi.epochs": "many""#),
+            &["settings.svi.epochs", "invalid type"],
+        ),
+        (
+            "c.json",
+            r#"{"extends": "missing.json"}"#.into(),
+            &["missing.json"],
+        ),
+        (
+            "d.json",
+            r#"{"extends": "tiny.json", "runs": 4}"#.into(),
+            &["unknown field `runs`"],
+        ),
+        (
+            "f.json",
+            r#"{"extends": "e.json"}"#.into(),
+            &["cycle", "f.json extends e.json extends f.json"],
+        ),
+        (
+            "g.json",
+            r#"{"extends": "/etc/passwd"}"#.into(),
+            &["field `extends`"],
+        ),
+        (
+            "h.json",
+            tiny(r#""settings..epochs": 5"#),
+            &["empty field name"],
+        ),
+        // Validated as a file is.
+        ("i.json", tiny(r#""settings.svi.epochs": 0"#), &["epochs"]),
+        ("k.json", tiny(r#""settings.svi.epochz": 5"#), &["epochz"]),
+        (
+            "l.json",
+            tiny(r#""plannr": {"kind": "freespace"}"#),
+            &["unknown field `plannr`"],
+        ),
+        ("j.json", r#"{"extends": "j.json"}"#.into(), &["cycle"]),
+    ];
+    for (name, text, needles) in cases {
         std::fs::write(dir.join(name), text).unwrap();
-        format!(
+        let e = format!(
             "{:#}",
             load_goal_search(Some(&dir.join(name)))
                 .map(|_| ())
                 .unwrap_err()
-        )
-    };
-    let e = err(
-        "a.json",
-        r#"{"extends": "tiny.json", "set": {"settings.svi.epoch": 5}}"#,
-    );
-    assert!(
-        e.contains("a.json") && e.contains("settings.svi.epoch`") && e.contains("unknown field"),
-        "{e}"
-    );
-    let e = err(
-        "b.json",
-        r#"{"extends": "tiny.json", "set": {"settings.svi.epochs": "many"}}"#,
-    );
-    assert!(
-        e.contains("b.json") && e.contains("settings.svi.epochs") && e.contains("invalid type"),
-        "{e}"
-    );
-    let e = err("c.json", r#"{"extends": "missing.json"}"#);
-    assert!(e.contains("c.json") && e.contains("missing.json"), "{e}");
-    let e = err("d.json", r#"{"extends": "tiny.json", "runs": 4}"#);
-    assert!(
-        e.contains("d.json") && e.contains("unknown field `runs`"),
-        "{e}"
-    );
-    std::fs::write(dir.join("e.json"), r#"{"extends": "f.json"}"#).unwrap();
-    let e = err("f.json", r#"{"extends": "e.json"}"#);
-    assert!(
-        e.contains("cycle") && e.contains("f.json extends e.json extends f.json"),
-        "{e}"
-    );
-    let e = err("g.json", r#"{"extends": "/etc/passwd"}"#);
-    assert!(e.contains("g.json") && e.contains("field `extends`"), "{e}");
-    let e = err(
-        "h.json",
-        r#"{"extends": "tiny.json", "set": {"settings..epochs": 5}}"#,
-    );
-    assert!(e.contains("empty field name"), "{e}");
-    let e = err(
-        "i.json",
-        r#"{"extends": "tiny.json", "set": {"settings.svi.epochs": 0}}"#,
-    );
-    assert!(
-        e.contains("i.json") && e.contains("epochs"),
-        "validated as a file is: {e}"
-    );
-    let e = err(
-        "k.json",
-        r#"{"extends": "tiny.json", "set": {"settings.svi.epochz": 5}}"#,
-    );
-    assert!(
-        e.contains("k.json") && e.contains("epochz"),
-        "a misspelt field is refused: {e}"
-    );
-    let e = err(
-        "l.json",
-        r#"{"extends": "tiny.json", "set": {"plannr": {"kind": "freespace"}}}"#,
-    );
-    assert!(
-        e.contains("l.json") && e.contains("unknown field `plannr`"),
-        "{e}"
-    );
-    let e = err("j.json", r#"{"extends": "j.json"}"#);
-    assert!(e.contains("cycle"), "{e}");
+        );
+        assert!(e.contains(name), "{name}: the error names the file: {e}");
+        for n in needles {
+            assert!(e.contains(n), "{name}: `{n}` missing in: {e}");
+        }
+    }
 }
 
 /// Writes every shipped configuration's effective settings to `target/effective-configs/`
@@ -328,11 +308,11 @@ fn write_the_effective_settings_of_every_config() {
         ("configs/exploration", true),
     ] {
         for p in json_files(&root.join(dir)) {
-            let v = if explore {
-                serde_json::to_value(load_explore(Some(&p)).unwrap().0).unwrap()
-            } else {
-                serde_json::to_value(load_goal_search(Some(&p)).unwrap().0).unwrap()
-            };
+            let v = match explore {
+                true => serde_json::to_value(load_explore(Some(&p)).unwrap().0),
+                false => serde_json::to_value(load_goal_search(Some(&p)).unwrap().0),
+            }
+            .unwrap();
             let dest = out.join(p.strip_prefix(&root).unwrap());
             std::fs::create_dir_all(dest.parent().unwrap()).unwrap();
             std::fs::write(dest, serde_json::to_string_pretty(&v).unwrap()).unwrap();

@@ -4,20 +4,10 @@ use appraise_affect::{BacktrackingTarget, ControllerSpec, SightedBacktracking};
 use appraise_experiments::config::load_goal_search;
 use appraise_experiments::explore::{load_explore, plan_list};
 use appraise_nav::NavSettings;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 mod common;
-use common::repo;
-
-fn json_files(dir: &Path) -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "json"))
-        .collect();
-    v.sort();
-    v
-}
+use common::{json_files, repo};
 
 #[test]
 fn every_goal_seeking_config_loads_with_its_maps() {

@@ -12,6 +12,17 @@ pub fn repo() -> PathBuf {
     }
 }
 
+/// The `.json` files of `dir`, sorted.
+pub fn json_files(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    v.sort();
+    v
+}
+
 /// The binary `name` of this crate: `built` (its `CARGO_BIN_EXE_<name>`), or
 /// `$APPRAISE_BIN_DIR/<name>` when that variable is set, to run a test against the binaries of
 /// another revision (e.g. one before a fix, to show the test failing there; docs/TESTING.md).
