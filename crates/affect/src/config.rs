@@ -66,7 +66,7 @@ pub struct ResponseConfig {
     /// candidate below `P_z_C_lim` against the [constraint rule](crate::passes_constraints) or
     /// fall back to CA, and A3 reads the backtracking mechanisms only when it opens no new
     /// branch, farthest first up to the one it takes
-    /// ([`respond_a3_reading`](crate::respond_a3_reading)). The information a state records for
+    /// ([`respond_a3`](crate::respond_a3)). The information a state records for
     /// backtracking is decided the same way
     /// ([`EvaluationCache::promise`](crate::EvaluationCache::promise)): a mechanism is evaluated
     /// for it only when its value could move a value the backtracking target reads across

@@ -27,7 +27,7 @@
 //! | (beyond the paper) proposal as an extension point | [`MechanismProposal`], [`PaperProposal`], [`AffectiveController::with_proposal`] |
 //! | (beyond the paper) the generic agent loop | [`agent`]: [`Environment`], [`run_agent`] |
 //! | (beyond the paper) distances on the goal coordinates, no A3 stall on states at the robot's feet | [`Metric`], [`ResponseConfig::metric`], [`ResponseConfig::consume_within_spread`], [`MechanismEvaluator::goal_space`] |
-//! | (beyond the paper) lazy evaluation, exact: CA and the backtracking SRs only when read | [`ResponseConfig::lazy_evaluation`], [`respond_a1_reading`], [`EvaluationCache::evaluate_deferring`], [`EvaluationCache::promise`] |
+//! | (beyond the paper) lazy evaluation, exact: CA and the backtracking SRs only when read | [`ResponseConfig::lazy_evaluation`], [`respond_a1`] (reads on demand), [`EvaluationCache::evaluate_deferring`], [`EvaluationCache::promise`] |
 //!
 //! ## Example
 //!
@@ -144,9 +144,7 @@ pub use proposal::{
 };
 pub use record::{DecisionRecord, ImpasseRecord, MechanismRecord, Timings};
 pub use response::{
-    Expected, Impasse, Response, Verdict, passes_constraints, respond_a1, respond_a1_by,
-    respond_a1_reading, respond_a2, respond_a2_by, respond_a2_reading, respond_a3, respond_a3_by,
-    respond_a3_reading,
+    Expected, Impasse, Response, Verdict, passes_constraints, respond_a1, respond_a2, respond_a3,
 };
 pub use tree::{Branch, BranchId, NodeId, StateTree, TreeNode};
 

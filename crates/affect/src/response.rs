@@ -2,11 +2,10 @@
 //! appraisals (docs/reference-notes.md "Affective responses").
 
 use crate::config::ResponseConfig;
-use crate::proposal::{Algorithm, CA, E, EP, SR, SRE, SRP};
+use crate::proposal::Algorithm;
 use appraise_idiom::Appraisals;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::convert::Infallible;
 
 /// An impasse detected by an affective response.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -95,16 +94,6 @@ impl Response {
 /// The expected appraisals of the mechanisms evaluated so far in a decision, by name.
 pub type Expected = BTreeMap<String, Appraisals>;
 
-fn get<'a>(ex: &'a Expected, name: &str) -> &'a Appraisals {
-    ex.get(name)
-        .unwrap_or_else(|| panic!("mechanism `{name}` was not evaluated"))
-}
-
-/// Read `ex` as a response reads appraisals on demand (it holds every mechanism read).
-fn reading(ex: &Expected) -> impl FnMut(&str) -> Result<Appraisals, Infallible> + '_ {
-    |name| Ok(*get(ex, name))
-}
-
 /// The constraint rule of Algorithms A1-A3: accept a mechanism when
 /// `P(z_Ac = 1) ≥ P_z_C_lim` or `P(z_Ac = 1) ≥ P(z_Ac^{CA} = 1)`.
 pub fn passes_constraints(
@@ -179,33 +168,19 @@ fn by_descending<'n>(
     v
 }
 
-/// Algorithm A1 (state reach) over the evaluations of CA, SR, SRP, SRE.
-///
-/// No SR* with progress above `P_z_p_lim`: no-change impasse, reflect to A2. Else the SR*, most
-/// desirable first, that are at least as desirable as SR and pass the
-/// [constraint rule](passes_constraints); else CA.
-pub fn respond_a1(config: &ResponseConfig, ex: &Expected) -> Response {
-    let goal: Vec<&str> = [SR, SRP, SRE]
-        .into_iter()
-        .filter(|n| ex.contains_key(*n))
-        .collect();
-    respond_a1_by(config, ex, CA, &goal)
-}
-
-/// Algorithm A1 over the mechanisms of each role ([`respond_a1`] with the paper's names):
-/// `ca` the constraint-avoidance mechanism, `goal` the goal-seeking ones in proposal order, the
+/// Algorithm A1 (state reach) over the mechanisms of each role: `ca` the constraint-avoidance
+/// mechanism (CA), `goal` the goal-seeking ones in proposal order (the paper's SR, SRP, SRE), the
 /// first being the reference SR of the desirability rule.
-pub fn respond_a1_by(config: &ResponseConfig, ex: &Expected, ca: &str, goal: &[&str]) -> Response {
-    let Ok(r) = respond_a1_reading(config, &mut reading(ex), ca, goal);
-    r
-}
-
-/// [`respond_a1_by`] reading each mechanism's appraisals from `read` when it needs them
+///
+/// No SR* with progress `P(z_p = 1) > P_z_p_lim`: no-change impasse, reflect to A2. Else the SR*,
+/// most desirable `P(z_d = 1)` first, that are at least as desirable as SR and pass the
+/// [constraint rule](passes_constraints); else CA.
+///
+/// Each mechanism's expected appraisals are read from `read` when needed
 /// ([`ResponseConfig::lazy_evaluation`]): every goal mechanism, and CA only when a candidate
-/// below `P_z_C_lim` is tested or the response falls back to it, so the mechanism it names has
-/// always been read. The same response as [`respond_a1_by`] over the same appraisals; `read`'s
-/// first error is returned.
-pub fn respond_a1_reading<E>(
+/// below `P_z_C_lim` is tested or the response falls back to it, so the mechanism the response
+/// names has always been read. `read`'s first error is returned.
+pub fn respond_a1<E>(
     config: &ResponseConfig,
     read: &mut impl FnMut(&str) -> Result<Appraisals, E>,
     ca: &str,
@@ -228,35 +203,17 @@ pub fn respond_a1_reading<E>(
     lazy_ca.fallback(read)
 }
 
-/// Algorithm A2 (explore) over the evaluations of CA, E, EP (and SR when `goal_known`).
+/// Algorithm A2 (explore) over `ca` (CA), the explorers `explore` (E, EP; at least one) in
+/// proposal order and, when a goal is known, the goal-seeking `sr` (SR) of the SR rule.
 ///
 /// No E/EP with progress above `P_z_p_lim` (no-change) or the best information gain
-/// `≤ P_z_i_lim` (no information): reflect to A3 (the controller sets a backtracking path). Else
-/// E/EP most informative first; SR replaces the candidate when it gives at least
-/// `(1 − P_z_i_Δ)` of its information gain and progress above `P_z_p_lim`; the first that passes
-/// the [constraint rule](passes_constraints) is taken; else CA.
-pub fn respond_a2(config: &ResponseConfig, ex: &Expected, goal_known: bool) -> Response {
-    let goal: &[&str] = if goal_known { &[SR] } else { &[] };
-    respond_a2_by(config, ex, CA, &[E, EP], goal.first().copied())
-}
-
-/// Algorithm A2 over the mechanisms of each role ([`respond_a2`] with the paper's names): `ca`,
-/// the explorers `explore` (at least one) in proposal order, and the goal-seeking `sr` of the SR
-/// rule when a goal is known.
-pub fn respond_a2_by(
-    config: &ResponseConfig,
-    ex: &Expected,
-    ca: &str,
-    explore: &[&str],
-    sr: Option<&str>,
-) -> Response {
-    let Ok(r) = respond_a2_reading(config, &mut reading(ex), ca, explore, sr);
-    r
-}
-
-/// [`respond_a2_by`] reading from `read` when it needs them: every explorer, SR after the
-/// impasse tests, CA as in [`respond_a1_reading`].
-pub fn respond_a2_reading<E>(
+/// `P(z_i = 1) ≤ P_z_i_lim` (no information): reflect to A3 (the controller sets a backtracking
+/// path `ℙ_BT`). Else E/EP most informative first; SR replaces the candidate when it gives at
+/// least `(1 − P_z_i_Δ)` of its information gain and progress above `P_z_p_lim`; the first that
+/// passes the [constraint rule](passes_constraints) is taken; else CA.
+///
+/// Reads every explorer, SR after the impasse tests, CA as [`respond_a1`] does.
+pub fn respond_a2<E>(
     config: &ResponseConfig,
     read: &mut impl FnMut(&str) -> Result<Appraisals, E>,
     ca: &str,
@@ -301,35 +258,18 @@ pub fn respond_a2_reading<E>(
     lazy_ca.fallback(read)
 }
 
-/// Algorithm A3 (backtracking) over the evaluations of CA, E, EP and SR towards the next path
-/// states `backtracking` (their mechanism names, nearest first).
+/// Algorithm A3 (backtracking) over `ca` (CA), the explorers `explore` (E, EP; at least one) in
+/// proposal order and SR towards the next path states of `ℙ_BT`, `backtracking` (their mechanism
+/// names, nearest first).
 ///
 /// The most informative of E/EP offering information above `P_z_i_lim` and progress above
-/// `P_z_p_lim`: open a new branch and take it if it passes the
+/// `P_z_p_lim`: open a new branch (`create_new_state_branch()`) and take it if it passes the
 /// [constraint rule](passes_constraints) (else CA). Otherwise the farthest path state whose SR
 /// has desirability above `P_min_backtracking` and passes the constraint rule; else CA.
-pub fn respond_a3(config: &ResponseConfig, ex: &Expected, backtracking: &[String]) -> Response {
-    respond_a3_by(config, ex, CA, &[E, EP], backtracking)
-}
-
-/// Algorithm A3 over the mechanisms of each role ([`respond_a3`] with the paper's names): `ca`,
-/// the explorers `explore` (at least one) in proposal order and the backtracking ones, nearest
-/// path state first.
-pub fn respond_a3_by(
-    config: &ResponseConfig,
-    ex: &Expected,
-    ca: &str,
-    explore: &[&str],
-    backtracking: &[String],
-) -> Response {
-    let Ok(r) = respond_a3_reading(config, &mut reading(ex), ca, explore, backtracking);
-    r
-}
-
-/// [`respond_a3_by`] reading from `read` when it needs them: every explorer; the backtracking
-/// SRs only when no new branch is opened, farthest first, up to the one taken; CA as in
-/// [`respond_a1_reading`].
-pub fn respond_a3_reading<E>(
+///
+/// Reads every explorer; the backtracking SRs only when no new branch is opened, farthest first,
+/// up to the one taken; CA as [`respond_a1`] does.
+pub fn respond_a3<E>(
     config: &ResponseConfig,
     read: &mut impl FnMut(&str) -> Result<Appraisals, E>,
     ca: &str,
