@@ -48,7 +48,7 @@ pub struct ResponseConfig {
     /// Beyond the paper: sighted backtracking (default off). While backtracking, the path is cut
     /// to the farthest path state within [`SightedBacktracking::range`] whose straight way from
     /// the current state is known to be clear
-    /// ([`MechanismEvaluator::way_is_clear`](crate::MechanismEvaluator::way_is_clear)), and SR
+    /// ([`ModelQueries::way_is_clear`](crate::ModelQueries::way_is_clear)), and SR
     /// aims at most [`SightedBacktracking::step`] along such a way.
     #[serde(default)]
     pub sighted_backtracking: Option<SightedBacktracking>,
@@ -111,9 +111,9 @@ pub enum Metric {
     #[default]
     State,
     /// The goal coordinates `g(z)` of the state means
-    /// ([`MechanismEvaluator::goal_coordinates`](crate::MechanismEvaluator::goal_coordinates))
+    /// ([`ModelQueries::goal_coordinates`](crate::ModelQueries::goal_coordinates))
     /// in the planning model's goal space
-    /// ([`MechanismEvaluator::goal_space`](crate::MechanismEvaluator::goal_space)): metres for a
+    /// ([`ModelQueries::goal_space`](crate::ModelQueries::goal_space)): metres for a
     /// mobile base whatever the unit of its heading.
     GoalCoordinates,
 }
@@ -158,7 +158,7 @@ pub enum BacktrackingTarget {
     /// Beyond the paper: to the most recently visited state that promised obtainable
     /// information when the robot was last there (as `Obtainable`) *and* at which the memory as
     /// it is now still offers information above `P_z_i_lim` (appraised again with
-    /// [`MechanismEvaluator::information_at`](crate::MechanismEvaluator::information_at)), so
+    /// [`ModelQueries::information_at`](crate::ModelQueries::information_at)), so
     /// promises the robot has since fulfilled elsewhere are dropped. When no such state is left,
     /// as `Obtainable` (which falls back to `Informative`, then to the paper's rule). Meant to be
     /// used with [`ResponseConfig::sighted_backtracking`]: a target beyond the stale promises is
@@ -166,7 +166,7 @@ pub enum BacktrackingTarget {
     Reappraised,
     /// Beyond the paper: along the way the memory knows to the nearest place where information
     /// is to be had and the robot has not been
-    /// ([`MechanismEvaluator::way_to_information`](crate::MechanismEvaluator::way_to_information):
+    /// ([`ModelQueries::way_to_information`](crate::ModelQueries::way_to_information):
     /// for the navigation robot the nearest frontier of its belief map). The way's states join
     /// the state tree as a new branch of planned states growing from the robot's state
     /// ([`StateTree::set_path_through`](crate::StateTree::set_path_through)), so A3 follows them

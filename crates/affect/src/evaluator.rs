@@ -1,62 +1,78 @@
 //! Deliberate attention evaluation: how a mechanism's posterior and expected appraisals are
-//! obtained ([`MechanismEvaluator`]), the real one ([`SviEvaluator`]) and a scripted one for tests
-//! ([`ScriptedEvaluator`]).
+//! obtained ([`MechanismEvaluator`]: one [`evaluate`](MechanismEvaluator::evaluate), and the
+//! model-side queries behind one accessor, [`ModelQueries`]), and the real one
+//! ([`SviEvaluator`]).
 
 use appraise_idiom::{
-    Appraisals, AttentionMechanism, DecisionModel, DecisionRng, PerceptionModel, PlanningModel,
-    StateSpace, information_gain,
+    AttentionMechanism, DecisionModel, DecisionRng, PerceptionModel, PlanningModel, StateSpace,
+    information_gain,
 };
-pub use appraise_svi::Evaluation;
-use appraise_svi::{SviConfig, SviError};
+use appraise_svi::{Evaluation, SviConfig, SviError};
 use nalgebra::SVector;
-use std::collections::BTreeMap;
-use std::sync::Mutex;
-use std::time::Duration;
+use std::time::Instant;
 
-/// Evaluates one deliberate attention mechanism: infers its posterior over motor actions and the
-/// expected appraisals of effectuating it.
+/// What one evaluation is asked for: the mechanism, and how its inference starts and ends.
+#[derive(Clone, Copy)]
+pub struct EvaluationRequest<'a, const DS: usize> {
+    /// The deliberate attention mechanism `x_A` to evaluate.
+    pub mechanism: &'a dyn AttentionMechanism<DS>,
+    /// The previous decision's fitted guide `φ` of the same mechanism and target
+    /// ([`Evaluation::guide`]), for a warm start ([`SviConfig::warm_start`]); an evaluator may
+    /// ignore it.
+    pub warm: Option<&'a [f64]>,
+    /// A wall-clock deadline for the inference ([`Controller::try_decide_within`]): stop then
+    /// and evaluate the guide reached so far (anytime). `None`: the full budget.
+    ///
+    /// [`Controller::try_decide_within`]: crate::Controller::try_decide_within
+    pub deadline: Option<Instant>,
+}
+
+impl<'a, const DS: usize> EvaluationRequest<'a, DS> {
+    /// A request for `mechanism`, cold, without a deadline.
+    pub fn new(mechanism: &'a dyn AttentionMechanism<DS>) -> Self {
+        Self {
+            mechanism,
+            warm: None,
+            deadline: None,
+        }
+    }
+}
+
+/// Evaluates one deliberate attention mechanism: infers its posterior over motor actions
+/// `q_φ(Z_Mb) ≈ p(Z_Mb | x_A = 1)` (Eq. 3) and the expected appraisals of effectuating it.
 ///
-/// The controller calls it from several threads at once (one call per mechanism), each call with
-/// its own random stream, so an implementation must be [`Sync`] and should draw every random
-/// choice from `rng` only.
+/// A downstream implementor writes [`evaluate`](Self::evaluate); an evaluator that knows its
+/// models also returns them from [`model`](Self::model) (the default knows nothing, which
+/// turns off the options that ask the model, such as sighted or frontier backtracking).
+///
+/// The controller calls `evaluate` from several threads at once (one call per mechanism), each
+/// call with its own random stream, so an implementation must be [`Sync`] and should draw every
+/// random choice from `rng` only.
 pub trait MechanismEvaluator<const DS: usize, const DA: usize>: Sync {
-    /// Evaluate `mechanism` with the random stream `rng`.
+    /// Evaluate `request.mechanism` with the random stream `rng`.
     fn evaluate(
         &self,
-        mechanism: &dyn AttentionMechanism<DS>,
+        request: &EvaluationRequest<'_, DS>,
         rng: &mut DecisionRng,
     ) -> Evaluation<DS, DA>;
 
-    /// [`evaluate`](Self::evaluate) starting from `warm`, the previous decision's fitted guide of
-    /// the same mechanism and target ([`Evaluation::guide`]), for a warm start
-    /// ([`SviConfig::warm_start`]). The default ignores `warm`.
-    fn evaluate_warm(
-        &self,
-        mechanism: &dyn AttentionMechanism<DS>,
-        warm: Option<&[f64]>,
-        rng: &mut DecisionRng,
-    ) -> Evaluation<DS, DA> {
-        let _ = warm;
-        self.evaluate(mechanism, rng)
+    /// The model-side queries of the controller (goal coordinates, clear ways, information at
+    /// a state, whether a mechanism can be evaluated). The default answers every query with
+    /// its neutral default ([`ModelQueries`]).
+    fn model(&self) -> &dyn ModelQueries<DS> {
+        &NoModel
     }
+}
 
-    /// Whether the straight way between two states is known to be clear
-    /// ([`PerceptionModel::way_is_clear`]); used only by sighted backtracking
-    /// ([`ResponseConfig::sighted_backtracking`](crate::ResponseConfig::sighted_backtracking)).
-    /// The default answers `false`.
-    fn way_is_clear(&self, from: &SVector<f64, DS>, to: &SVector<f64, DS>) -> bool {
-        let _ = (from, to);
-        false
-    }
-
-    /// The information gain `P(z_i = 1)` the current memory offers at state `state` itself (no
-    /// inference: the appraisal of Eq. 3 at one point, over [`REAPPRAISAL_CONTEXTS`] times the
-    /// usual number of contexts); used only by reappraised backtracking
-    /// ([`BacktrackingTarget::Reappraised`](crate::BacktrackingTarget::Reappraised)). The
-    /// default answers 0.
-    fn information_at(&self, state: &SVector<f64, DS>, rng: &mut DecisionRng) -> f64 {
-        let _ = (state, rng);
-        0.0
+/// What the controller asks of the decision's models beside evaluations; every method has a
+/// neutral default, so an implementor writes only what its options need.
+pub trait ModelQueries<const DS: usize> {
+    /// Whether `mechanism` can be evaluated (e.g. every user appraisal it reads exists,
+    /// [`DecisionModel::check`]); the controller asks before evaluating and reports a failure as
+    /// an error. The default accepts every mechanism.
+    fn check(&self, mechanism: &dyn AttentionMechanism<DS>) -> Result<(), String> {
+        let _ = mechanism;
+        Ok(())
     }
 
     /// The goal coordinates `g(state)` ([`PlanningModel::goal_coordinates`]): the baseline of
@@ -81,12 +97,13 @@ pub trait MechanismEvaluator<const DS: usize, const DA: usize>: Sync {
         None
     }
 
-    /// Whether `mechanism` can be evaluated (e.g. every user appraisal it reads exists,
-    /// [`DecisionModel::check`]); the controller asks before evaluating and reports a failure as
-    /// an error. The default accepts every mechanism.
-    fn check(&self, mechanism: &dyn AttentionMechanism<DS>) -> Result<(), String> {
-        let _ = mechanism;
-        Ok(())
+    /// Whether the straight way between two states is known to be clear
+    /// ([`PerceptionModel::way_is_clear`]); used only by sighted backtracking
+    /// ([`ResponseConfig::sighted_backtracking`](crate::ResponseConfig::sighted_backtracking)).
+    /// The default answers `false`.
+    fn way_is_clear(&self, from: &SVector<f64, DS>, to: &SVector<f64, DS>) -> bool {
+        let _ = (from, to);
+        false
     }
 
     /// The way from `from` to the nearest place where the memory offers information
@@ -97,12 +114,52 @@ pub trait MechanismEvaluator<const DS: usize, const DA: usize>: Sync {
         let _ = from;
         None
     }
+
+    /// The information gain `P(z_i = 1)` the current memory offers at state `state` itself (no
+    /// inference: the appraisal of Eq. 3 at one point, over
+    /// [`SviEvaluator::REAPPRAISAL_CONTEXTS`] times the usual number of contexts); used only by
+    /// reappraised backtracking
+    /// ([`BacktrackingTarget::Reappraised`](crate::BacktrackingTarget::Reappraised)). The
+    /// default answers 0.
+    fn information_at(&self, state: &SVector<f64, DS>, rng: &mut DecisionRng) -> f64 {
+        let _ = (state, rng);
+        0.0
+    }
 }
 
-/// How many times the usual `information_gain_subsampling` contexts
-/// [`MechanismEvaluator::information_at`] appraises: one point appraisal stands for the whole
-/// trajectory sample set of a mechanism.
-pub const REAPPRAISAL_CONTEXTS: usize = 10;
+/// The model of an evaluator that knows none: every query's default.
+struct NoModel;
+
+impl<const DS: usize> ModelQueries<DS> for NoModel {}
+
+/// Evaluations stopped at a wall-clock deadline ([`Controller::try_decide_within`]).
+///
+/// [`Controller::try_decide_within`]: crate::Controller::try_decide_within
+pub(crate) struct WithDeadline<'e, const DS: usize, const DA: usize> {
+    pub(crate) inner: &'e dyn MechanismEvaluator<DS, DA>,
+    pub(crate) deadline: Instant,
+}
+
+impl<const DS: usize, const DA: usize> MechanismEvaluator<DS, DA> for WithDeadline<'_, DS, DA> {
+    fn evaluate(
+        &self,
+        request: &EvaluationRequest<'_, DS>,
+        rng: &mut DecisionRng,
+    ) -> Evaluation<DS, DA> {
+        let deadline = request
+            .deadline
+            .map_or(self.deadline, |d| d.min(self.deadline));
+        let request = EvaluationRequest {
+            deadline: Some(deadline),
+            ..*request
+        };
+        self.inner.evaluate(&request, rng)
+    }
+
+    fn model(&self) -> &dyn ModelQueries<DS> {
+        self.inner.model()
+    }
+}
 
 /// The real deliberate attention evaluation: SVI on one decision model
 /// ([`appraise_svi::Svi`]).
@@ -119,6 +176,11 @@ where
     M: PlanningModel<DS, DA>,
     P: PerceptionModel<DS>,
 {
+    /// How many times the usual `information_gain_subsampling` contexts
+    /// [`ModelQueries::information_at`] appraises: one point appraisal stands for the whole
+    /// trajectory sample set of a mechanism.
+    pub const REAPPRAISAL_CONTEXTS: usize = 10;
+
     /// An evaluator of `decision` with `config`, which is validated here (the only way SVI can
     /// fail).
     pub fn new(
@@ -143,32 +205,33 @@ where
 {
     fn evaluate(
         &self,
-        mechanism: &dyn AttentionMechanism<DS>,
+        request: &EvaluationRequest<'_, DS>,
         rng: &mut DecisionRng,
     ) -> Evaluation<DS, DA> {
-        appraise_svi::Svi::new(self.decision, mechanism)
-            .config(self.config.clone())
-            .run(rng)
+        let mut svi =
+            appraise_svi::Svi::new(self.decision, request.mechanism).config(self.config.clone());
+        if let Some(guide) = request.warm {
+            svi = svi.warm_start_from(guide);
+        }
+        if let Some(deadline) = request.deadline {
+            svi = svi.deadline(deadline);
+        }
+        svi.run(rng)
             .expect("the SVI configuration was validated in SviEvaluator::new")
     }
 
-    fn evaluate_warm(
-        &self,
-        mechanism: &dyn AttentionMechanism<DS>,
-        warm: Option<&[f64]>,
-        rng: &mut DecisionRng,
-    ) -> Evaluation<DS, DA> {
-        let svi = appraise_svi::Svi::new(self.decision, mechanism).config(self.config.clone());
-        match warm {
-            Some(guide) => svi.warm_start_from(guide),
-            None => svi,
-        }
-        .run(rng)
-        .expect("the SVI configuration was validated in SviEvaluator::new")
+    fn model(&self) -> &dyn ModelQueries<DS> {
+        self
     }
+}
 
-    fn way_is_clear(&self, from: &SVector<f64, DS>, to: &SVector<f64, DS>) -> bool {
-        self.decision.perception.way_is_clear(from, to)
+impl<M, P, const DS: usize, const DA: usize> ModelQueries<DS> for SviEvaluator<'_, '_, M, P, DS, DA>
+where
+    M: PlanningModel<DS, DA>,
+    P: PerceptionModel<DS>,
+{
+    fn check(&self, mechanism: &dyn AttentionMechanism<DS>) -> Result<(), String> {
+        self.decision.check(mechanism).map_err(|e| e.to_string())
     }
 
     fn goal_coordinates(&self, state: &SVector<f64, DS>) -> SVector<f64, DS> {
@@ -183,8 +246,8 @@ where
         self.decision.planning.goal_distance(state)
     }
 
-    fn check(&self, mechanism: &dyn AttentionMechanism<DS>) -> Result<(), String> {
-        self.decision.check(mechanism).map_err(|e| e.to_string())
+    fn way_is_clear(&self, from: &SVector<f64, DS>, to: &SVector<f64, DS>) -> bool {
+        self.decision.perception.way_is_clear(from, to)
     }
 
     fn way_to_information(&self, from: &SVector<f64, DS>) -> Option<Vec<SVector<f64, DS>>> {
@@ -193,134 +256,8 @@ where
 
     fn information_at(&self, state: &SVector<f64, DS>, rng: &mut DecisionRng) -> f64 {
         let mut params = self.decision.params.clone();
-        params.information_gain_subsampling *= REAPPRAISAL_CONTEXTS;
+        params.information_gain_subsampling *= Self::REAPPRAISAL_CONTEXTS;
         let mut contexts = Vec::new();
         information_gain::<f64, DS, P>(&params, self.decision.perception, state, rng, &mut contexts)
     }
-}
-
-/// What a [`ScriptedEvaluator`] returns for one mechanism name.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Script<const DA: usize> {
-    /// The expected appraisals.
-    pub expected: Appraisals,
-    /// The action plan (`[0]` is executed).
-    pub action_plan: Vec<SVector<f64, DA>>,
-}
-
-/// A stub [`MechanismEvaluator`] that returns scripted expected appraisals and plans per
-/// mechanism name, and logs the names it was asked for: for table-driven tests of the responses.
-///
-/// A name without a script gets [`ScriptedEvaluator::fallback`] appraisals and a zero plan.
-#[derive(Debug, Default)]
-pub struct ScriptedEvaluator<const DS: usize, const DA: usize> {
-    scripts: BTreeMap<String, Script<DA>>,
-    /// The appraisals of mechanisms without a script (all zero by default).
-    pub fallback: Appraisals,
-    /// [`MechanismEvaluator::way_is_clear`] answers `true` when the destination's first
-    /// coordinate lies in one of these closed intervals.
-    pub clear_to: Vec<(f64, f64)>,
-    /// [`MechanismEvaluator::information_at`] answers 0.5 for states whose first coordinate lies
-    /// in one of these closed intervals, 0 elsewhere.
-    pub informative_at: Vec<(f64, f64)>,
-    /// What [`MechanismEvaluator::way_to_information`] answers, from any state.
-    pub way_to_information: Option<Vec<SVector<f64, DS>>>,
-    calls: Mutex<Vec<String>>,
-}
-
-impl<const DS: usize, const DA: usize> ScriptedEvaluator<DS, DA> {
-    /// An evaluator without scripts.
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// Script `name` to return `expected` and a one-step plan of `action`.
-    pub fn with(
-        mut self,
-        name: impl Into<String>,
-        expected: Appraisals,
-        action: SVector<f64, DA>,
-    ) -> Self {
-        self.set(name, expected, vec![action]);
-        self
-    }
-
-    /// Script `name` to return `expected` and `action_plan`.
-    pub fn set(
-        &mut self,
-        name: impl Into<String>,
-        expected: Appraisals,
-        action_plan: Vec<SVector<f64, DA>>,
-    ) {
-        self.scripts.insert(
-            name.into(),
-            Script {
-                expected,
-                action_plan,
-            },
-        );
-    }
-
-    /// Every name evaluated so far, in call order (parallel calls in arbitrary order).
-    pub fn calls(&self) -> Vec<String> {
-        self.calls.lock().expect("not poisoned").clone()
-    }
-
-    /// Forget the logged calls.
-    pub fn clear_calls(&self) {
-        self.calls.lock().expect("not poisoned").clear();
-    }
-}
-
-impl<const DS: usize, const DA: usize> MechanismEvaluator<DS, DA> for ScriptedEvaluator<DS, DA> {
-    fn evaluate(
-        &self,
-        mechanism: &dyn AttentionMechanism<DS>,
-        _rng: &mut DecisionRng,
-    ) -> Evaluation<DS, DA> {
-        let name = mechanism.name().to_string();
-        self.calls.lock().expect("not poisoned").push(name.clone());
-        let (expected, action_plan) = match self.scripts.get(&name) {
-            Some(s) => (s.expected, s.action_plan.clone()),
-            None => (self.fallback, vec![SVector::zeros()]),
-        };
-        Evaluation {
-            mechanism: name,
-            expected,
-            motor_plan: action_plan.clone(),
-            action_plan,
-            trajectories: Vec::new(),
-            samples: vec![expected],
-            component_weights: vec![1.0],
-            final_loss: 0.0,
-            inference_time: Duration::ZERO,
-            appraisal_time: Duration::ZERO,
-            guide: Vec::new(),
-            warm_started: false,
-        }
-    }
-
-    fn way_is_clear(&self, _from: &SVector<f64, DS>, to: &SVector<f64, DS>) -> bool {
-        first_coordinate_in(&self.clear_to, to)
-    }
-
-    fn way_to_information(&self, _from: &SVector<f64, DS>) -> Option<Vec<SVector<f64, DS>>> {
-        self.way_to_information.clone()
-    }
-
-    fn information_at(&self, state: &SVector<f64, DS>, _rng: &mut DecisionRng) -> f64 {
-        if first_coordinate_in(&self.informative_at, state) {
-            0.5
-        } else {
-            0.0
-        }
-    }
-}
-
-/// Whether `state`'s first coordinate lies in one of the closed `intervals`.
-fn first_coordinate_in<const DS: usize>(
-    intervals: &[(f64, f64)],
-    state: &SVector<f64, DS>,
-) -> bool {
-    intervals.iter().any(|&(a, b)| (a..=b).contains(&state[0]))
 }

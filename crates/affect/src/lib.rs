@@ -15,43 +15,53 @@
 //!
 //! | paper | item |
 //! |---|---|
-//! | deliberate attention proposal | [`propose`], [`ProposedMechanism`] |
-//! | deliberate attention evaluation | [`MechanismEvaluator`], [`SviEvaluator`], [`EvaluationCache`] |
-//! | Algorithm A1 (state reach) | [`respond_a1`] |
-//! | Algorithm A2 (explore) | [`respond_a2`] |
-//! | Algorithm A3 (backtracking) | [`respond_a3`] |
+//! | Figure 3, deliberate attention proposal | [`ProposedMechanism`], [`PaperProposal`], [`ProposalContext`] |
+//! | Figure 3, deliberate attention evaluation | [`MechanismEvaluator`] (one `evaluate`, the model-side [`ModelQueries`]), [`SviEvaluator`] |
+//! | Figure 3, affective response: Algorithms A1, A2, A3 | [`response::respond_a1`], [`response::respond_a2`], [`response::respond_a3`] |
 //! | `P_z_p_lim`, `P_z_i_lim`, `P_z_i_Δ`, `P_z_C_lim`, `P_min_backtracking`, `T_BT` | [`ResponseConfig`] |
 //! | Figure 4 transitions | [`AffectiveController`], [`Role::next_algorithm`] |
-//! | state tree, `ℙ_BT`, `set_path_to_backtrack()`, `create_new_state_branch()` | [`StateTree`] |
+//! | state tree, `ℙ_BT`, `set_path_to_backtrack()`, `create_new_state_branch()` | [`tree::StateTree`] |
 //! | the AKS idiom (Eq. 2) | [`AksController`] |
-//! | (beyond the paper) proposal as an extension point | [`MechanismProposal`], [`PaperProposal`], [`AffectiveController::with_proposal`] |
-//! | (beyond the paper) the generic agent loop | [`agent`]: [`Environment`], [`run_agent`] |
-//! | (beyond the paper) distances on the goal coordinates, no A3 stall on states at the robot's feet | [`Metric`], [`ResponseConfig::metric`], [`ResponseConfig::consume_within_spread`], [`MechanismEvaluator::goal_space`] |
-//! | (beyond the paper) lazy evaluation, exact: CA and the backtracking SRs only when read | [`ResponseConfig::lazy_evaluation`], [`respond_a1`] (reads on demand), [`EvaluationCache::evaluate_deferring`], [`EvaluationCache::promise`] |
+//! | (beyond the paper) proposal as an extension point | [`MechanismProposal`], [`AffectiveController::with_proposal`] |
+//! | (beyond the paper) the generic agent loop | [`agent`]: [`agent::Environment`], [`agent::run_agent`] |
+//! | (beyond the paper) distances on the goal coordinates, no A3 stall on states at the robot's feet | [`Metric`], [`ResponseConfig::metric`], [`ResponseConfig::consume_within_spread`], [`ModelQueries::goal_space`] |
+//! | (beyond the paper) lazy evaluation, exact: CA and the backtracking SRs only when read | [`ResponseConfig::lazy_evaluation`]; the responses read on demand ([`response::respond_a1`]) |
+//! | (beyond the paper) anytime decisions: SVI stopped at a wall-clock deadline | [`Controller::try_decide_within`], [`EvaluationRequest::deadline`] |
 //!
 //! ## Example
 //!
-//! A scripted evaluator stands in for SVI: state reach offers no progress (a no-change impasse
-//! in A1), so A2 runs in the same decision, reusing CA's evaluation, and takes Explore.
+//! A downstream evaluator writes one method. This one stands in for SVI with scripted
+//! appraisals: state reach offers no progress (a no-change impasse in A1), so A2 runs in the
+//! same decision, reusing CA's evaluation, and takes Explore.
 //!
 //! ```
 //! use appraise_affect::{
-//!     AffectiveController, Algorithm, Controller, DecisionInput, Impasse, ResponseConfig,
-//!     ScriptedEvaluator,
+//!     AffectiveController, Algorithm, Controller, DecisionInput, EvaluationRequest, Impasse,
+//!     MechanismEvaluator, ResponseConfig,
 //! };
-//! use appraise_idiom::{Appraisals, IsoGaussian};
+//! use appraise_idiom::{Appraisals, DecisionRng, IsoGaussian};
+//! use appraise_svi::Evaluation;
 //! use nalgebra::Vector2;
 //!
-//! let p = |ac: f64, d: f64, progress: f64, i: f64| Appraisals {
-//!     accumulated_constraints: ac, constraint: ac, desirability: d, progress, information_gain: i,
-//! };
-//! let evaluator = ScriptedEvaluator::<2, 2>::new()
-//!     .with("CA", p(0.9, 0.0, 0.0, 0.0), Vector2::new(0.0, 0.0))
-//!     .with("SR", p(1.0, 0.8, 0.1, 0.0), Vector2::new(1.0, 0.0))
-//!     .with("SRP", p(1.0, 0.7, 0.2, 0.0), Vector2::new(1.0, 0.1))
-//!     .with("SRE", p(1.0, 0.6, 0.3, 0.0), Vector2::new(1.0, 0.2))
-//!     .with("E", p(1.0, 0.0, 0.9, 0.4), Vector2::new(0.0, 1.0))
-//!     .with("EP", p(1.0, 0.0, 0.9, 0.2), Vector2::new(0.0, 0.5));
+//! struct Scripted;
+//!
+//! impl MechanismEvaluator<2, 2> for Scripted {
+//!     fn evaluate(&self, request: &EvaluationRequest<'_, 2>, _: &mut DecisionRng) -> Evaluation<2, 2> {
+//!         let p = |ac: f64, d: f64, progress: f64, i: f64| Appraisals {
+//!             accumulated_constraints: ac, constraint: ac, desirability: d, progress, information_gain: i,
+//!         };
+//!         let name = request.mechanism.name();
+//!         let (expected, action) = match name {
+//!             "CA" => (p(0.9, 0.0, 0.0, 0.0), Vector2::new(0.0, 0.0)),
+//!             "SR" => (p(1.0, 0.8, 0.1, 0.0), Vector2::new(1.0, 0.0)),
+//!             "SRP" => (p(1.0, 0.7, 0.2, 0.0), Vector2::new(1.0, 0.1)),
+//!             "SRE" => (p(1.0, 0.6, 0.3, 0.0), Vector2::new(1.0, 0.2)),
+//!             "E" => (p(1.0, 0.0, 0.9, 0.4), Vector2::new(0.0, 1.0)),
+//!             _ => (p(1.0, 0.0, 0.9, 0.2), Vector2::new(0.0, 0.5)),
+//!         };
+//!         Evaluation::without_inference(name, expected, vec![action])
+//!     }
+//! }
 //!
 //! let mut controller = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
 //! let input = DecisionInput {
@@ -59,7 +69,7 @@
 //!     goal: Some(IsoGaussian::new(Vector2::new(5.0, 0.0), 0.5 / 3.0)),
 //!     seed: 42,
 //! };
-//! let decision = controller.decide(&input, &evaluator);
+//! let decision = controller.try_decide(&input, &Scripted).unwrap();
 //! let record = &decision.record;
 //! assert_eq!(record.algorithms, vec![Algorithm::A1, Algorithm::A2]);
 //! assert!(record.has_impasse(Impasse::NoChange));
@@ -121,32 +131,24 @@ mod config;
 mod controller;
 mod evaluator;
 mod proposal;
-mod record;
-mod response;
-mod tree;
+pub mod record;
+pub mod response;
+#[cfg(any(test, feature = "test-utils"))]
+pub mod test_utils;
+pub mod tree;
 
-pub use agent::{
-    AgentConfig, AgentError, AgentOutcome, AgentStep, Environment, StepResult, run_agent,
-};
 pub use config::{
     BacktrackingTarget, ConfigError, Metric, PathConsumption, ResponseConfig, SightedBacktracking,
 };
 pub use controller::{
     AffectiveController, AksController, Controller, ControllerSpec, Decision, DecisionError,
-    DecisionInput, EvaluationCache, Promise, WarmGuide,
+    DecisionInput,
 };
-pub use evaluator::{
-    Evaluation, MechanismEvaluator, REAPPRAISAL_CONTEXTS, Script, ScriptedEvaluator, SviEvaluator,
-};
+pub use evaluator::{EvaluationRequest, MechanismEvaluator, ModelQueries, SviEvaluator};
 pub use proposal::{
-    AKS, Algorithm, CA, E, EP, MechanismProposal, PaperProposal, ProposalContext,
-    ProposedMechanism, Role, SR, SRE, SRP, backtracking_name, decision_target, propose,
+    Algorithm, MechanismProposal, PaperProposal, ProposalContext, ProposedMechanism, Role,
 };
-pub use record::{DecisionRecord, ImpasseRecord, MechanismRecord, Timings};
-pub use response::{
-    Expected, Impasse, Response, Verdict, passes_constraints, respond_a1, respond_a2, respond_a3,
-};
-pub use tree::{Branch, BranchId, NodeId, StateTree, TreeNode};
+pub use response::Impasse;
 
 /// What a downstream application needs, in one `use`: the idiom's prelude (traits, nalgebra,
 /// rand), the inference configuration and the controllers with the agent loop.
@@ -156,8 +158,8 @@ pub mod prelude {
     };
     pub use crate::{
         AffectiveController, Algorithm, Controller, ControllerSpec, Decision, DecisionError,
-        DecisionInput, MechanismEvaluator, MechanismProposal, PaperProposal, ProposalContext,
-        ProposedMechanism, ResponseConfig, Role, SviEvaluator,
+        DecisionInput, EvaluationRequest, MechanismEvaluator, MechanismProposal, ModelQueries,
+        PaperProposal, ProposalContext, ProposedMechanism, ResponseConfig, Role, SviEvaluator,
     };
     pub use appraise_idiom::prelude::*;
     pub use appraise_svi::{Evaluation, SviConfig};

@@ -178,23 +178,45 @@ impl<const DS: usize> MechanismProposal<DS> for PaperProposal {
     }
 }
 
+impl PaperProposal {
+    /// The name of ConstraintAvoidance.
+    pub const CA: &'static str = CA;
+    /// The name of StateReach towards the goal.
+    pub const SR: &'static str = SR;
+    /// The name of StateReachWithProgress towards the goal.
+    pub const SRP: &'static str = SRP;
+    /// The name of StateReachWithExplore towards the goal.
+    pub const SRE: &'static str = SRE;
+    /// The name of Explore.
+    pub const E: &'static str = E;
+    /// The name of ExploreWithProgress.
+    pub const EP: &'static str = EP;
+    /// The name of the AKS mechanism.
+    pub const AKS: &'static str = AKS;
+
+    /// The name of StateReach towards backtracking state `node`: `"SR[bt <node>]"`.
+    pub fn backtracking_name(node: NodeId) -> String {
+        backtracking_name(node)
+    }
+}
+
 /// The name of ConstraintAvoidance.
-pub const CA: &str = "CA";
+pub(crate) const CA: &str = "CA";
 /// The name of StateReach towards the goal.
-pub const SR: &str = "SR";
+pub(crate) const SR: &str = "SR";
 /// The name of StateReachWithProgress towards the goal.
-pub const SRP: &str = "SRP";
+pub(crate) const SRP: &str = "SRP";
 /// The name of StateReachWithExplore towards the goal.
-pub const SRE: &str = "SRE";
+pub(crate) const SRE: &str = "SRE";
 /// The name of Explore.
-pub const E: &str = "E";
+pub(crate) const E: &str = "E";
 /// The name of ExploreWithProgress.
-pub const EP: &str = "EP";
+pub(crate) const EP: &str = "EP";
 /// The name of the AKS mechanism.
-pub const AKS: &str = "AKS";
+pub(crate) const AKS: &str = "AKS";
 
 /// The name of StateReach towards backtracking state `node`: `"SR[bt <node>]"`.
-pub fn backtracking_name(node: NodeId) -> String {
+pub(crate) fn backtracking_name(node: NodeId) -> String {
     format!("SR[bt {node}]")
 }
 
@@ -249,7 +271,7 @@ impl<const DS: usize> ProposalContext<'_, DS> {
 /// A target for `distribution` with its KL baseline against the current state, computed once per
 /// decision from the random stream `key` of the decision seed (so SR, SRP and SRE towards one goal
 /// share one baseline, and the baseline does not depend on evaluation order).
-pub fn decision_target<const DS: usize>(
+pub(crate) fn decision_target<const DS: usize>(
     distribution: IsoGaussian<DS>,
     state: &IsoGaussian<DS>,
     seed: u64,
@@ -267,7 +289,7 @@ pub fn decision_target<const DS: usize>(
 ///   distribution, baseline = KL of the current state against it), named by
 ///   [`backtracking_name`];
 /// * AKS: the AKS mechanism alone.
-pub fn propose<const DS: usize>(
+pub(crate) fn propose<const DS: usize>(
     algorithm: Algorithm,
     ctx: &ProposalContext<'_, DS>,
 ) -> Vec<ProposedMechanism<DS>> {

@@ -5,7 +5,6 @@ use crate::config::ResponseConfig;
 use crate::proposal::Algorithm;
 use appraise_idiom::Appraisals;
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 
 /// An impasse detected by an affective response.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -90,9 +89,6 @@ impl Response {
         }
     }
 }
-
-/// The expected appraisals of the mechanisms evaluated so far in a decision, by name.
-pub type Expected = BTreeMap<String, Appraisals>;
 
 /// The constraint rule of Algorithms A1-A3: accept a mechanism when
 /// `P(z_Ac = 1) ≥ P_z_C_lim` or `P(z_Ac = 1) ≥ P(z_Ac^{CA} = 1)`.

@@ -92,7 +92,7 @@ impl<const DS: usize> StateTree<DS> {
     /// Whether random backtracking paths may lead back to the start while the tree does not
     /// fork there (the start is then a leaf of the tree seen as an undirected graph). Off by
     /// default; see [`ResponseConfig::start_is_leaf`](crate::ResponseConfig::start_is_leaf).
-    pub fn with_start_as_leaf(mut self, on: bool) -> Self {
+    pub(crate) fn with_start_as_leaf(mut self, on: bool) -> Self {
         self.start_is_leaf = on;
         self
     }
@@ -152,7 +152,7 @@ impl<const DS: usize> StateTree<DS> {
     /// the branch is still empty and grows from the cursor); otherwise a branch is first opened
     /// at the cursor ([`open_branch`](Self::open_branch)). A visit ends backtracking: the path is
     /// cleared.
-    pub fn visit(&mut self, step: usize, state: IsoGaussian<DS>) -> NodeId {
+    pub(crate) fn visit(&mut self, step: usize, state: IsoGaussian<DS>) -> NodeId {
         self.open_branch();
         let id = self.nodes.len();
         self.nodes.push(TreeNode {
@@ -177,7 +177,7 @@ impl<const DS: usize> StateTree<DS> {
     }
 
     /// Drop the backtracking path: the next A3 sets a new one.
-    pub fn clear_path(&mut self) {
+    pub(crate) fn clear_path(&mut self) {
         self.path.clear();
     }
 
@@ -188,7 +188,7 @@ impl<const DS: usize> StateTree<DS> {
     /// or when the current branch already continues at the cursor (the cursor is its last node,
     /// or it is empty and grows from the cursor): the robot never left the frontier, so its
     /// branch simply goes on. Returns the current branch.
-    pub fn open_branch(&mut self) -> BranchId {
+    pub(crate) fn open_branch(&mut self) -> BranchId {
         self.path.clear();
         let Some(at) = self.cursor else {
             return self.current;
@@ -209,7 +209,7 @@ impl<const DS: usize> StateTree<DS> {
     /// `at`. Returns the new branch, or `None` when `at` is the last node of its branch (nothing
     /// to split). The current branch follows its last node (it becomes the new branch when that
     /// node moved).
-    pub fn split(&mut self, at: NodeId) -> Option<BranchId> {
+    pub(crate) fn split(&mut self, at: NodeId) -> Option<BranchId> {
         let b = self.nodes[at].branch;
         let pos = self.branches[b]
             .nodes
@@ -295,7 +295,7 @@ impl<const DS: usize> StateTree<DS> {
     /// `set_path_to_backtrack()`: the first path (of the whole run) leads from the cursor back to
     /// the start, every later one to a random other leaf. Returns the new path (empty on an empty
     /// tree or a tree of only the start).
-    pub fn set_path_to_backtrack(&mut self, rng: &mut DecisionRng) -> &[NodeId] {
+    pub(crate) fn set_path_to_backtrack(&mut self, rng: &mut DecisionRng) -> &[NodeId] {
         self.path = match self.cursor {
             None => Vec::new(),
             Some(c) if self.paths_built == 0 => self.path_to_start(c),
@@ -306,7 +306,7 @@ impl<const DS: usize> StateTree<DS> {
     }
 
     /// Record the information gain offered at node `id` (see [`TreeNode::information`]).
-    pub fn set_information(&mut self, id: NodeId, information: f64, obtainable: f64) {
+    pub(crate) fn set_information(&mut self, id: NodeId, information: f64, obtainable: f64) {
         self.nodes[id].information = information;
         self.nodes[id].obtainable_information = obtainable;
     }
@@ -315,13 +315,13 @@ impl<const DS: usize> StateTree<DS> {
     /// than the cursor) whose recorded information gain exceeds `threshold`; `None` when there is
     /// none. This follows the paper's intuition for backtracking ("bring itself back to a previous
     /// state in which new information can be obtained") rather than its random choice of leaf.
-    pub fn set_path_to_informative(&mut self, threshold: f64) -> Option<&[NodeId]> {
+    pub(crate) fn set_path_to_informative(&mut self, threshold: f64) -> Option<&[NodeId]> {
         self.set_path_to_first(|n| n.information > threshold)
     }
 
     /// Obtainable backtracking: as [`set_path_to_informative`](Self::set_path_to_informative)
     /// with the recorded [`TreeNode::obtainable_information`].
-    pub fn set_path_to_obtainable(&mut self, threshold: f64) -> Option<&[NodeId]> {
+    pub(crate) fn set_path_to_obtainable(&mut self, threshold: f64) -> Option<&[NodeId]> {
         self.set_path_to_first(|n| n.obtainable_information > threshold)
     }
 
@@ -331,7 +331,7 @@ impl<const DS: usize> StateTree<DS> {
     /// [`StateSpace`](appraise_idiom::StateSpace), Euclidean for the paper's robot), so detours
     /// the robot made and came back from are skipped and the path keeps its final state. A
     /// `radius` of 0 leaves the path as it is. Returns the number of states removed.
-    pub fn shortcut_path(&mut self, radius: f64) -> usize {
+    pub(crate) fn shortcut_path(&mut self, radius: f64) -> usize {
         let Some(c) = self.cursor else { return 0 };
         let space = self.nodes[c].state.space;
         self.shortcut_path_by(radius, |a, b| space.distance(a, b))
@@ -339,7 +339,7 @@ impl<const DS: usize> StateTree<DS> {
 
     /// [`shortcut_path`](Self::shortcut_path) with the distance of two state means given by
     /// `distance` (e.g. on goal coordinates, [`Metric::GoalCoordinates`](crate::Metric)).
-    pub fn shortcut_path_by(
+    pub(crate) fn shortcut_path_by(
         &mut self,
         radius: f64,
         distance: impl Fn(&SVector<f64, DS>, &SVector<f64, DS>) -> f64,
@@ -369,7 +369,7 @@ impl<const DS: usize> StateTree<DS> {
     /// A path from the cursor to the most recently visited state (other than the cursor) for
     /// which `promising` holds; `None` when there is none. Informative, obtainable and
     /// reappraised backtracking are this search with their own test.
-    pub fn set_path_to_first(
+    pub(crate) fn set_path_to_first(
         &mut self,
         mut promising: impl FnMut(&TreeNode<DS>) -> bool,
     ) -> Option<&[NodeId]> {
@@ -387,7 +387,11 @@ impl<const DS: usize> StateTree<DS> {
     /// decision that planned them); the current branch stays as it is, so a later
     /// [`visit`](Self::visit) grows the tree from wherever the robot then is. Returns the new
     /// path (empty when `states` is empty or the tree is).
-    pub fn set_path_through(&mut self, step: usize, states: &[IsoGaussian<DS>]) -> &[NodeId] {
+    pub(crate) fn set_path_through(
+        &mut self,
+        step: usize,
+        states: &[IsoGaussian<DS>],
+    ) -> &[NodeId] {
         self.path.clear();
         let Some(mut parent) = self.cursor else {
             return &self.path;
@@ -420,7 +424,7 @@ impl<const DS: usize> StateTree<DS> {
 
     /// Sighted backtracking: drop the first `index` states of the path (the robot heads
     /// straight for path state `index`). The cursor does not move.
-    pub fn skip_path_to(&mut self, index: usize) {
+    pub(crate) fn skip_path_to(&mut self, index: usize) {
         self.path.drain(..index.min(self.path.len()));
     }
 
@@ -428,7 +432,7 @@ impl<const DS: usize> StateTree<DS> {
     /// the path states, nearest first, for which `near` holds, keeping at least `keep` states,
     /// and move the cursor to the last state dropped (the robot is there, or as good as there).
     /// Returns how many states left the path.
-    pub fn consume_near(
+    pub(crate) fn consume_near(
         &mut self,
         keep: usize,
         mut near: impl FnMut(&TreeNode<DS>) -> bool,
@@ -452,7 +456,7 @@ impl<const DS: usize> StateTree<DS> {
 
     /// The robot is heading for path state `index`: drop it and every nearer state from the path
     /// (`ℙ_BT ← ℙ_BT \ DAMS`) and move the cursor there. Returns whether the path is used up.
-    pub fn consume(&mut self, index: usize) -> bool {
+    pub(crate) fn consume(&mut self, index: usize) -> bool {
         let reached = self.path[index];
         self.path.drain(..=index);
         self.cursor = Some(reached);
@@ -462,7 +466,7 @@ impl<const DS: usize> StateTree<DS> {
     /// The robot is heading for path state `index`: drop every nearer state; drop `index` too
     /// only when it is the last state of the path. Moves the cursor there. Returns whether the
     /// path is used up.
-    pub fn consume_passed(&mut self, index: usize) -> bool {
+    pub(crate) fn consume_passed(&mut self, index: usize) -> bool {
         let reached = self.path[index];
         if index + 1 == self.path.len() {
             self.path.clear();
@@ -477,7 +481,7 @@ impl<const DS: usize> StateTree<DS> {
     /// `index` after trying the farther candidates `index+1 .. considered` first; drop the chosen
     /// and those farther candidates, keep the nearer states, move the cursor to the chosen.
     /// Returns whether the path is used up.
-    pub fn consume_considered(&mut self, index: usize, considered: usize) -> bool {
+    pub(crate) fn consume_considered(&mut self, index: usize, considered: usize) -> bool {
         let reached = self.path[index];
         let end = considered.clamp(index + 1, self.path.len());
         self.path.drain(index..end);

@@ -1,8 +1,8 @@
 //! A full decision with the real SVI engine is identical for 1 and 4 threads with the same seed.
 
+use appraise_affect::record::{DecisionRecord, Timings};
 use appraise_affect::{
-    AffectiveController, Controller, DecisionInput, DecisionRecord, ResponseConfig, SviEvaluator,
-    Timings,
+    AffectiveController, Controller, DecisionInput, ResponseConfig, SviEvaluator,
 };
 use appraise_idiom::{
     AppraisalParams, DecisionModel, GaussianPointModel, IsoGaussian, PlanningModel, derive_seed,

@@ -47,6 +47,7 @@ pub struct Svi<'d, 'a, M, P, const DS: usize, const DA: usize> {
     config: SviConfig,
     observers: Vec<&'d mut dyn SviObserver>,
     warm: Option<&'d [f64]>,
+    deadline: Option<Instant>,
 }
 
 impl<'d, 'a, M, P, const DS: usize, const DA: usize> Svi<'d, 'a, M, P, DS, DA>
@@ -65,6 +66,7 @@ where
             config: SviConfig::paper(),
             observers: Vec::new(),
             warm: None,
+            deadline: None,
         }
     }
 
@@ -73,6 +75,17 @@ where
     /// `None` or when `guide` does not have this configuration's layout (then the fit starts cold).
     pub fn warm_start_from(mut self, guide: &'d [f64]) -> Self {
         self.warm = Some(guide);
+        self
+    }
+
+    /// Anytime inference: stop optimising at the wall-clock `deadline` (checked before every
+    /// epoch) and evaluate the guide reached so far, the latest iterate (the per-epoch losses
+    /// are one-sample estimates, so the lowest of them would mostly pick noise). Without a
+    /// deadline (the default) every epoch runs, and a deadline that is never reached changes
+    /// nothing: the run is the same bit for bit. A deadline already passed runs no epoch and
+    /// evaluates the initial (or warm) guide.
+    pub fn deadline(mut self, deadline: Instant) -> Self {
+        self.deadline = Some(deadline);
         self
     }
 
@@ -168,7 +181,8 @@ where
     }
 
     /// `epochs` steps of clipped Adam on the negative ELBO ([`NegativeElbo`]), the learning rate
-    /// decaying by `gamma^(1/epochs)` per step; the loss of the last step (NaN without steps).
+    /// decaying by `gamma^(1/epochs)` per step, fewer when the [deadline](Svi::deadline) comes
+    /// first; the loss of the last step (NaN without steps).
     fn optimise<const N: usize>(
         &mut self,
         phi: &mut GuideParams,
@@ -192,6 +206,9 @@ where
             NegativeElbo::<M, P, N, DS, DA>::new(self.decision, self.mechanism, family, phi);
         let mut final_loss = f64::NAN;
         for epoch in 0..epochs {
+            if self.deadline.is_some_and(|d| Instant::now() >= d) {
+                break;
+            }
             let loss = elbo.estimate(phi, &mut grad, rng);
             let lr = adam.lr();
             adam.step(phi.as_mut_slice(), grad.as_slice());

@@ -48,6 +48,32 @@ pub struct Evaluation<const DS: usize, const DA: usize> {
     pub warm_started: bool,
 }
 
+impl<const DS: usize, const DA: usize> Evaluation<DS, DA> {
+    /// An evaluation made without inference, for evaluators that are not SVI (scripted ones in
+    /// tests, a planner of one's own): `expected` as the one sample, `action_plan` as the motor
+    /// and action plan, one mixture component, no trajectories, no guide, zero times.
+    pub fn without_inference(
+        mechanism: impl Into<String>,
+        expected: Appraisals,
+        action_plan: Vec<SVector<f64, DA>>,
+    ) -> Self {
+        Self {
+            mechanism: mechanism.into(),
+            expected,
+            motor_plan: action_plan.clone(),
+            action_plan,
+            trajectories: Vec::new(),
+            samples: vec![expected],
+            component_weights: vec![1.0],
+            final_loss: 0.0,
+            inference_time: Duration::ZERO,
+            appraisal_time: Duration::ZERO,
+            guide: Vec::new(),
+            warm_started: false,
+        }
+    }
+}
+
 /// Samples of the fitted guide `q_φ`, each rolled out and appraised at `τ = T`.
 pub(crate) struct Posterior<const DS: usize, const DA: usize> {
     /// The mixture weights `w_k` of `q_φ`.

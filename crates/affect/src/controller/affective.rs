@@ -56,7 +56,7 @@ impl<const DS: usize> PartialEq for AffectiveController<DS> {
     }
 }
 
-/// One decision in progress: what the steps of [`AffectiveController::try_decide_with`] share.
+/// One decision in progress: what the steps of a decision ([`Controller::try_decide`]) share.
 pub(super) struct Deciding<'e, const DS: usize, const DA: usize> {
     pub(super) input: &'e DecisionInput<DS>,
     pub(super) evaluator: &'e dyn MechanismEvaluator<DS, DA>,
@@ -132,45 +132,6 @@ impl<const DS: usize> AffectiveController<DS> {
     /// The algorithm the next decision starts in (`None` before the first decision).
     pub fn next_algorithm(&self) -> Option<Algorithm> {
         self.next
-    }
-
-    /// Make one decision with any evaluator (the [`Controller`] method, generic).
-    ///
-    /// # Panics
-    ///
-    /// When [`try_decide_with`](Self::try_decide_with) fails.
-    pub fn decide_with<const DA: usize>(
-        &mut self,
-        input: &DecisionInput<DS>,
-        evaluator: &dyn MechanismEvaluator<DS, DA>,
-    ) -> Decision<DS, DA> {
-        self.try_decide_with(input, evaluator)
-            .unwrap_or_else(|e| panic!("{e}"))
-    }
-
-    /// [`decide_with`](Self::decide_with), reporting a broken evaluator or proposal as an error
-    /// ([`DecisionError`]).
-    pub fn try_decide_with<const DA: usize>(
-        &mut self,
-        input: &DecisionInput<DS>,
-        evaluator: &dyn MechanismEvaluator<DS, DA>,
-    ) -> Result<Decision<DS, DA>, DecisionError> {
-        let (mut algorithm, mut d) = self.start(input, evaluator);
-        loop {
-            d.rec.algorithms.push(algorithm);
-            let proposal = self.propose(&mut d, algorithm)?;
-            let roles = proposal.roles;
-            let backtracking = proposal.backtracking;
-            self.evaluate(&mut d, proposal.mechanisms)?;
-            match self.respond(&mut d, algorithm, &roles, &backtracking)? {
-                Outcome::Reflect(next) => algorithm = next,
-                Outcome::Effectuate {
-                    chosen,
-                    fallback,
-                    new_branch,
-                } => return self.finish(d, algorithm, chosen, fallback, new_branch),
-            }
-        }
     }
 
     /// The starting algorithm of a decision (Figure 4) and the decision's state: the current
@@ -256,7 +217,7 @@ impl<const DS: usize> AffectiveController<DS> {
             .collect();
         let bt_goal_coordinates: Vec<SVector<f64, DS>> = backtracking
             .iter()
-            .map(|(_, p)| evaluator.goal_coordinates(&p.mean))
+            .map(|(_, p)| evaluator.model().goal_coordinates(&p.mean))
             .collect();
         let goal = d.input.goal.as_ref();
         let proposals = self.proposal.propose(
@@ -266,10 +227,10 @@ impl<const DS: usize> AffectiveController<DS> {
                 goal,
                 backtracking: &backtracking,
                 seed: d.input.seed,
-                goal_coordinates: Some(evaluator.goal_coordinates(&state.mean)),
+                goal_coordinates: Some(evaluator.model().goal_coordinates(&state.mean)),
                 backtracking_goal_coordinates: &bt_goal_coordinates,
-                goal_space: evaluator.goal_space(),
-                goal_distance: goal.and(evaluator.goal_distance(&state.mean)),
+                goal_space: evaluator.model().goal_space(),
+                goal_distance: goal.and(evaluator.model().goal_distance(&state.mean)),
             },
         );
         // Whatever a user's proposal wrote, its mechanisms are proposed by this algorithm.
@@ -466,19 +427,29 @@ impl<const DS: usize, const DA: usize> Controller<DS, DA> for AffectiveControlle
         "AR"
     }
 
-    fn decide(
-        &mut self,
-        input: &DecisionInput<DS>,
-        evaluator: &dyn MechanismEvaluator<DS, DA>,
-    ) -> Decision<DS, DA> {
-        self.decide_with(input, evaluator)
-    }
-
+    /// Figure 3 for each algorithm run: [`propose`](Self::propose),
+    /// [`evaluate`](Self::evaluate), [`respond`](Self::respond), until a response effectuates
+    /// a mechanism.
     fn try_decide(
         &mut self,
         input: &DecisionInput<DS>,
         evaluator: &dyn MechanismEvaluator<DS, DA>,
     ) -> Result<Decision<DS, DA>, DecisionError> {
-        self.try_decide_with(input, evaluator)
+        let (mut algorithm, mut d) = self.start(input, evaluator);
+        loop {
+            d.rec.algorithms.push(algorithm);
+            let proposal = self.propose(&mut d, algorithm)?;
+            let roles = proposal.roles;
+            let backtracking = proposal.backtracking;
+            self.evaluate(&mut d, proposal.mechanisms)?;
+            match self.respond(&mut d, algorithm, &roles, &backtracking)? {
+                Outcome::Reflect(next) => algorithm = next,
+                Outcome::Effectuate {
+                    chosen,
+                    fallback,
+                    new_branch,
+                } => return self.finish(d, algorithm, chosen, fallback, new_branch),
+            }
+        }
     }
 }

@@ -30,15 +30,6 @@ impl<const DS: usize, const DA: usize> Controller<DS, DA> for AksController {
         "AKS"
     }
 
-    fn decide(
-        &mut self,
-        input: &DecisionInput<DS>,
-        evaluator: &dyn MechanismEvaluator<DS, DA>,
-    ) -> Decision<DS, DA> {
-        self.try_decide(input, evaluator)
-            .unwrap_or_else(|e| panic!("{e}"))
-    }
-
     fn try_decide(
         &mut self,
         input: &DecisionInput<DS>,

@@ -60,16 +60,18 @@ impl<const DS: usize> AffectiveController<DS> {
                     || self.tree.set_path_to_informative(lim).is_some()
             }
             BacktrackingTarget::Reappraised => self.set_path_reappraised(evaluator, rng),
-            BacktrackingTarget::Frontier => match evaluator.way_to_information(&current.mean) {
-                Some(way) if !way.is_empty() => {
-                    let states: Vec<IsoGaussian<DS>> = way
-                        .iter()
-                        .map(|&mean| IsoGaussian { mean, ..*current })
-                        .collect();
-                    !self.tree.set_path_through(step, &states).is_empty()
+            BacktrackingTarget::Frontier => {
+                match evaluator.model().way_to_information(&current.mean) {
+                    Some(way) if !way.is_empty() => {
+                        let states: Vec<IsoGaussian<DS>> = way
+                            .iter()
+                            .map(|&mean| IsoGaussian { mean, ..*current })
+                            .collect();
+                        !self.tree.set_path_through(step, &states).is_empty()
+                    }
+                    _ => self.set_path_reappraised(evaluator, rng),
                 }
-                _ => self.set_path_reappraised(evaluator, rng),
-            },
+            }
         };
         if !found {
             self.tree.set_path_to_backtrack(rng);
@@ -102,7 +104,10 @@ impl<const DS: usize> AffectiveController<DS> {
         self.tree
             .set_path_to_first(|n| {
                 n.obtainable_information > lim
-                    && evaluator.information_at(&n.state.mean, &mut info_rng) > lim
+                    && evaluator
+                        .model()
+                        .information_at(&n.state.mean, &mut info_rng)
+                        > lim
             })
             .is_some()
             || self.tree.set_path_to_obtainable(lim).is_some()
@@ -122,9 +127,9 @@ impl<const DS: usize> AffectiveController<DS> {
     ) -> f64 {
         match self.config.metric {
             Metric::State => space.distance(a, b),
-            Metric::GoalCoordinates => evaluator.goal_space().unwrap_or(*space).distance(
-                &evaluator.goal_coordinates(a),
-                &evaluator.goal_coordinates(b),
+            Metric::GoalCoordinates => evaluator.model().goal_space().unwrap_or(*space).distance(
+                &evaluator.model().goal_coordinates(a),
+                &evaluator.model().goal_coordinates(b),
             ),
         }
     }
@@ -182,7 +187,7 @@ impl<const DS: usize> AffectiveController<DS> {
         let farthest = (1..path.len()).rev().find(|&j| {
             let m = self.tree.node(path[j]).state.mean;
             self.distance(evaluator, &space, &m, here) <= sight.range
-                && evaluator.way_is_clear(here, &m)
+                && evaluator.model().way_is_clear(here, &m)
         });
         if let Some(j) = farthest {
             self.tree.skip_path_to(j);
@@ -200,7 +205,7 @@ impl<const DS: usize> AffectiveController<DS> {
         let mut state = self.tree.node(n).state;
         if let Some(sight) = self.config.sighted_backtracking {
             let len = self.distance(evaluator, &state.space, &state.mean, here);
-            if len > sight.step && evaluator.way_is_clear(here, &state.mean) {
+            if len > sight.step && evaluator.model().way_is_clear(here, &state.mean) {
                 state.mean = state
                     .space
                     .step_towards(here, &state.mean, sight.step / len);

@@ -2,11 +2,11 @@
 //! guides kept for the next decision's warm starts ([`WarmGuide`]).
 
 use super::DecisionError;
-use crate::evaluator::{Evaluation, MechanismEvaluator};
+use crate::evaluator::{EvaluationRequest, MechanismEvaluator};
 use crate::proposal::ProposedMechanism;
 use crate::record::MechanismRecord;
-use crate::response::Expected;
 use appraise_idiom::{IsoGaussian, name_stream, stream_rng};
+use appraise_svi::Evaluation;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
@@ -52,7 +52,7 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
     }
 
     /// The previous decision's fitted guides by mechanism name: a mechanism evaluated here with
-    /// the same target starts from its guide ([`MechanismEvaluator::evaluate_warm`]).
+    /// the same target starts from its guide ([`EvaluationRequest::warm`](crate::EvaluationRequest::warm)).
     pub fn with_warm_guides(mut self, guides: BTreeMap<String, WarmGuide<DS>>) -> Self {
         self.warm = guides;
         self
@@ -78,7 +78,7 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
     /// `stream_rng(seed, name_stream(name))`, so the results depend on neither the thread count
     /// nor the order. Returns the wall time.
     ///
-    /// Every mechanism is first [checked](MechanismEvaluator::check), and every evaluation must
+    /// Every mechanism is first [checked](crate::ModelQueries::check), and every evaluation must
     /// carry its mechanism's name: otherwise an error, and nothing is cached.
     pub fn evaluate(
         &mut self,
@@ -136,6 +136,7 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
         let (seqs, todo): (Vec<usize>, Vec<ProposedMechanism<DS>>) = todo.into_iter().unzip();
         for p in &todo {
             evaluator
+                .model()
                 .check(p.mechanism.as_ref())
                 .map_err(|reason| DecisionError::Unevaluable {
                     mechanism: p.name().to_string(),
@@ -149,11 +150,14 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
             .map(|p| {
                 let mut rng = stream_rng(seed, name_stream(p.name()));
                 let target = p.mechanism.target().map(|t| t.distribution);
-                let guide = warm
-                    .get(p.name())
-                    .filter(|w| w.target == target)
-                    .map(|w| w.guide.as_slice());
-                evaluator.evaluate_warm(p.mechanism.as_ref(), guide, &mut rng)
+                let request = EvaluationRequest {
+                    warm: warm
+                        .get(p.name())
+                        .filter(|w| w.target == target)
+                        .map(|w| w.guide.as_slice()),
+                    ..EvaluationRequest::new(p.mechanism.as_ref())
+                };
+                evaluator.evaluate(&request, &mut rng)
             })
             .collect();
         if let Some((p, e)) = todo
@@ -184,7 +188,8 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
     }
 
     /// The expected appraisals by name.
-    pub fn expected(&self) -> Expected {
+    #[cfg(test)]
+    pub fn expected(&self) -> BTreeMap<String, appraise_idiom::Appraisals> {
         self.entries
             .iter()
             .map(|(p, e)| (p.name().to_string(), e.expected))

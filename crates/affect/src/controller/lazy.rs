@@ -20,16 +20,6 @@ pub struct Promise {
 }
 
 impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
-    /// Keep `p` to evaluate only when asked ([`evaluate_named`](Self::evaluate_named),
-    /// [`evaluate_deferred`](Self::evaluate_deferred)), unless a mechanism of its name was
-    /// evaluated or deferred already ([`evaluate`](Self::evaluate) keeps the first too).
-    pub fn defer(&mut self, p: ProposedMechanism<DS>) {
-        if !self.index.contains_key(p.name()) && !self.is_deferred(p.name()) {
-            self.deferred.push((self.next_seq, p));
-            self.next_seq += 1;
-        }
-    }
-
     /// Whether a deferred proposal has this name.
     pub fn is_deferred(&self, name: &str) -> bool {
         self.deferred.iter().any(|(_, p)| p.name() == name)

@@ -18,15 +18,15 @@ mod lazy;
 
 pub use affective::AffectiveController;
 pub use aks::AksController;
-pub use cache::{EvaluationCache, WarmGuide};
-pub use lazy::Promise;
+pub(crate) use cache::{EvaluationCache, WarmGuide};
 
 use crate::config::ConfigError;
 use crate::config::ResponseConfig;
-use crate::evaluator::{Evaluation, MechanismEvaluator};
+use crate::evaluator::{MechanismEvaluator, WithDeadline};
 use crate::proposal::{Algorithm, ProposedMechanism, Role};
 use crate::record::{DecisionRecord, ImpasseRecord, Timings};
 use appraise_idiom::IsoGaussian;
+use appraise_svi::Evaluation;
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -44,7 +44,7 @@ pub enum DecisionError {
         /// The name on the evaluation.
         returned: String,
     },
-    /// The evaluator cannot evaluate a proposed mechanism ([`MechanismEvaluator::check`]).
+    /// The evaluator cannot evaluate a proposed mechanism ([`ModelQueries::check`](crate::ModelQueries::check)).
     #[error("mechanism `{mechanism}` cannot be evaluated: {reason}")]
     Unevaluable {
         /// The mechanism.
@@ -156,7 +156,36 @@ pub trait Controller<const DS: usize, const DA: usize>: Send {
     /// A short name for logs (`"AR"`, `"AKS"`).
     fn name(&self) -> &'static str;
 
-    /// Make one decision: propose, evaluate (with `evaluator`) and respond.
+    /// Make one decision: propose, evaluate (with `evaluator`) and respond. A broken evaluator
+    /// or proposal (an evaluation under another name, an unevaluable mechanism, a role missing)
+    /// is an error, never a panic.
+    fn try_decide(
+        &mut self,
+        input: &DecisionInput<DS>,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+    ) -> Result<Decision<DS, DA>, DecisionError>;
+
+    /// [`try_decide`](Self::try_decide) with every evaluation's inference stopped at the
+    /// wall-clock `deadline` (anytime: each SVI evaluates the guide it reached,
+    /// [`EvaluationRequest::deadline`](crate::EvaluationRequest::deadline)); an evaluation
+    /// started after the deadline runs no optimisation step. The decision overruns `deadline` by
+    /// the posterior appraisals and the responses. A deadline that is never reached gives the
+    /// decision [`try_decide`](Self::try_decide) gives.
+    fn try_decide_within(
+        &mut self,
+        input: &DecisionInput<DS>,
+        evaluator: &dyn MechanismEvaluator<DS, DA>,
+        deadline: Instant,
+    ) -> Result<Decision<DS, DA>, DecisionError> {
+        let evaluator = WithDeadline {
+            inner: evaluator,
+            deadline,
+        };
+        self.try_decide(input, &evaluator)
+    }
+
+    /// [`try_decide`](Self::try_decide) for callers that treat a broken evaluator or proposal
+    /// as a bug.
     ///
     /// # Panics
     ///
@@ -165,17 +194,9 @@ pub trait Controller<const DS: usize, const DA: usize>: Send {
         &mut self,
         input: &DecisionInput<DS>,
         evaluator: &dyn MechanismEvaluator<DS, DA>,
-    ) -> Decision<DS, DA>;
-
-    /// [`decide`](Self::decide), with a broken evaluator or proposal (an evaluation under
-    /// another name, an unevaluable mechanism, a role missing) reported as an error. The default
-    /// calls `decide`.
-    fn try_decide(
-        &mut self,
-        input: &DecisionInput<DS>,
-        evaluator: &dyn MechanismEvaluator<DS, DA>,
-    ) -> Result<Decision<DS, DA>, DecisionError> {
-        Ok(self.decide(input, evaluator))
+    ) -> Decision<DS, DA> {
+        self.try_decide(input, evaluator)
+            .unwrap_or_else(|e| panic!("{e}"))
     }
 }
 

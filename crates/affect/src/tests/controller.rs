@@ -82,7 +82,7 @@ fn first_decision_a1_with_goal_a2_without() {
     reachable(&mut e);
     explorable(&mut e);
     let mut c = controller();
-    let d = c.decide_with(&input(0.0, true, 1), &e);
+    let d = c.decide(&input(0.0, true, 1), &e);
     assert_eq!(d.record.algorithms, vec![Algorithm::A1]);
     assert_eq!(d.record.chosen, SR);
     assert_eq!(d.action, act(1.0));
@@ -97,7 +97,7 @@ fn first_decision_a1_with_goal_a2_without() {
     assert_eq!(names, vec![CA, SR, SRP, SRE]);
 
     let mut c = controller();
-    let d = c.decide_with(&input(0.0, false, 1), &e);
+    let d = c.decide(&input(0.0, false, 1), &e);
     assert_eq!(d.record.algorithms, vec![Algorithm::A2]);
     assert_eq!(d.record.chosen, E);
     let names: Vec<_> = d
@@ -119,7 +119,7 @@ fn reflective_chain_reuses_evaluations() {
     let mut e2 = base();
     explorable(&mut e2);
     for x in 0..3 {
-        c.decide_with(&input(x as f64, false, 10 + x), &e2);
+        c.decide(&input(x as f64, false, 10 + x), &e2);
     }
     e.clear_calls();
     // Now the goal is known, A2 starts (last mechanism E) ... force A1 by a fresh controller
@@ -127,9 +127,9 @@ fn reflective_chain_reuses_evaluations() {
     let mut c = controller();
     let mut e1 = base();
     reachable(&mut e1);
-    c.decide_with(&input(0.0, true, 20), &e1);
-    c.decide_with(&input(1.0, true, 21), &e1);
-    let d = c.decide_with(&input(2.0, true, 22), &e);
+    c.decide(&input(0.0, true, 20), &e1);
+    c.decide(&input(1.0, true, 21), &e1);
+    let d = c.decide(&input(2.0, true, 22), &e);
     assert_eq!(
         d.record.algorithms,
         vec![Algorithm::A1, Algorithm::A2, Algorithm::A3]
@@ -183,7 +183,7 @@ fn transitions_of_figure_4() {
     reachable(&mut e);
     e.set(SRP, ap(SAFE, 0.9, 0.9, 0.0), vec![act(2.0)]);
     let mut c = controller();
-    let d = c.decide_with(&input(0.0, true, 1), &e);
+    let d = c.decide(&input(0.0, true, 1), &e);
     assert_eq!(
         (d.record.chosen.as_str(), d.record.next_algorithm),
         (SRP, Algorithm::A1)
@@ -192,7 +192,7 @@ fn transitions_of_figure_4() {
     for n in [SR, SRP, SRE] {
         e.set(n, ap(RISKY, 0.9, 0.9, 0.0), vec![act(1.0)]);
     }
-    let d = c.decide_with(&input(0.1, true, 2), &e);
+    let d = c.decide(&input(0.1, true, 2), &e);
     assert_eq!(d.record.algorithms, vec![Algorithm::A1]);
     assert_eq!(
         (d.record.chosen.as_str(), d.record.next_algorithm),
@@ -203,7 +203,7 @@ fn transitions_of_figure_4() {
     stuck_goal(&mut e);
     explorable(&mut e);
     e.set(SR, ap(SAFE, 0.6, 0.1, 0.45), vec![act(1.0)]);
-    let d = c.decide_with(&input(0.2, true, 3), &e);
+    let d = c.decide(&input(0.2, true, 3), &e);
     // SR has progress 0.1: the SR-instead-of-explore rule does not apply; E is taken.
     assert_eq!(d.record.algorithms, vec![Algorithm::A1, Algorithm::A2]);
     assert_eq!(
@@ -212,7 +212,7 @@ fn transitions_of_figure_4() {
     );
     // Next decision starts in A2; SR now informative and with progress: SR -> next A1.
     e.set(SR, ap(SAFE, 0.6, 0.9, 0.45), vec![act(1.0)]);
-    let d = c.decide_with(&input(0.3, true, 4), &e);
+    let d = c.decide(&input(0.3, true, 4), &e);
     assert_eq!(d.record.algorithms, vec![Algorithm::A2]);
     assert_eq!(
         (d.record.chosen.as_str(), d.record.next_algorithm),
@@ -224,7 +224,7 @@ fn transitions_of_figure_4() {
     e.set(E, ap(RISKY, 0.0, 0.9, 0.5), vec![act(4.0)]);
     e.set(EP, ap(RISKY, 0.0, 0.9, 0.3), vec![act(5.0)]);
     let mut c = controller();
-    let d = c.decide_with(&input(0.0, false, 5), &e);
+    let d = c.decide(&input(0.0, false, 5), &e);
     assert_eq!(
         (d.record.chosen.as_str(), d.record.next_algorithm),
         (CA, Algorithm::A2)
@@ -234,8 +234,8 @@ fn transitions_of_figure_4() {
     reachable(&mut e);
     explorable(&mut e);
     let mut c = controller();
-    c.decide_with(&input(0.0, true, 6), &e);
-    let d = c.decide_with(&input(0.5, false, 7), &e);
+    c.decide(&input(0.0, true, 6), &e);
+    let d = c.decide(&input(0.5, false, 7), &e);
     assert_eq!(d.record.algorithms, vec![Algorithm::A2]);
 }
 
@@ -244,7 +244,7 @@ fn explored_line(c: &mut AffectiveController<2>, n: usize) -> Eval {
     let mut e = base();
     explorable(&mut e);
     for x in 0..n {
-        let d = c.decide_with(&input(x as f64, false, x as u64), &e);
+        let d = c.decide(&input(x as f64, false, x as u64), &e);
         assert_eq!(d.record.chosen, E);
     }
     exhausted(&mut e);
@@ -256,7 +256,7 @@ fn explored_line(c: &mut AffectiveController<2>, n: usize) -> Eval {
 fn backtrack_at_5(c: &mut AffectiveController<2>, e: &mut Eval) -> Decision<2, 2> {
     e.set("SR[bt 4]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(14.0)]);
     e.set("SR[bt 3]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(13.0)]);
-    let d = c.decide_with(&input(5.0, false, 100), e);
+    let d = c.decide(&input(5.0, false, 100), e);
     assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
     d
 }
@@ -277,7 +277,7 @@ fn informative_backtracking_targets_the_last_informative_state() {
     assert_eq!(d.record.backtracking_path, vec![3]);
     // Next decision, at node 4 (the last target) with nothing to gain there: its promise is
     // forgotten; the robot heads for node 3 and the path after it leads to node 2.
-    let d = c.decide_with(&input(4.0, false, 101), &e);
+    let d = c.decide(&input(4.0, false, 101), &e);
     assert_eq!(d.record.chosen, "SR[bt 3]");
     assert_eq!(c.tree().node(4).information, 0.0);
     assert_eq!(d.record.backtracking_path, vec![2]);
@@ -292,14 +292,14 @@ fn obtainable_backtracking_skips_information_without_progress() {
     let mut e = base();
     explorable(&mut e); // nodes 0..2: E offers information with progress
     for x in 0..3 {
-        c.decide_with(&input(x as f64, false, x as u64), &e);
+        c.decide(&input(x as f64, false, x as u64), &e);
     }
     // Nodes 3 and 4: E still promises information (and A2 takes it) but without progress;
     // EP has progress and no information.
     e.set(E, ap(SAFE, 0.0, 0.2, 0.5), vec![act(4.0)]);
     e.set(EP, ap(SAFE, 0.0, 0.9, 0.0), vec![act(5.0)]);
     for x in 3..5 {
-        let d = c.decide_with(&input(x as f64, false, x as u64), &e);
+        let d = c.decide(&input(x as f64, false, x as u64), &e);
         assert_eq!(d.record.chosen, E);
     }
     assert_eq!(c.tree().node(2).obtainable_information, 0.5);
@@ -343,7 +343,7 @@ fn frontier_backtracking_follows_the_way_to_information() {
     e.way_to_information = Some(vec![SVector::from([6.0, 0.0]), SVector::from([7.0, 0.0])]);
     e.set("SR[bt 7]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(17.0)]);
     e.set("SR[bt 6]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(16.0)]);
-    let d = c.decide_with(&input(5.0, false, 100), &e);
+    let d = c.decide(&input(5.0, false, 100), &e);
     assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
     assert_eq!(d.record.chosen, "SR[bt 7]");
     assert_eq!(d.action, act(17.0));
@@ -374,12 +374,12 @@ fn a3_falling_back_to_ca_replans_only_when_asked() {
         let mut e = explored_line(&mut c, 5);
         e.set("SR[bt 4]", ap(SAFE, 0.05, 0.0, 0.0), vec![act(14.0)]);
         e.set("SR[bt 3]", ap(SAFE, 0.05, 0.0, 0.0), vec![act(13.0)]);
-        let d = c.decide_with(&input(5.0, false, 100), &e);
+        let d = c.decide(&input(5.0, false, 100), &e);
         assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
         assert_eq!(d.record.chosen, CA, "replan {replan}");
         assert_eq!(d.record.backtracking_path.is_empty(), replan);
         let built = c.tree().paths_built();
-        let d = c.decide_with(&input(5.1, false, 101), &e);
+        let d = c.decide(&input(5.1, false, 101), &e);
         assert_eq!(d.record.algorithms[0], Algorithm::A3);
         assert_eq!(c.tree().paths_built(), built + usize::from(replan));
     }
@@ -394,7 +394,7 @@ fn crept_then_stuck(c: &mut AffectiveController<2>, at: impl Fn(f64) -> Decision
     let mut e = base();
     explorable(&mut e);
     for (k, x) in [-1.0, 0.0, 0.02, 0.04, 0.06].into_iter().enumerate() {
-        let d = c.decide_with(
+        let d = c.decide(
             &DecisionInput {
                 seed: k as u64,
                 ..at(x)
@@ -418,13 +418,13 @@ fn a3_consumes_path_states_within_the_spread_and_moves_on() {
         })
         .unwrap();
         let e = crept_then_stuck(&mut c, at);
-        let d = c.decide_with(&input(0.08, false, 100), &e);
+        let d = c.decide(&input(0.08, false, 100), &e);
         assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
         if rule.is_none() {
             assert_eq!(d.record.chosen, CA);
             assert_eq!(d.record.backtracking_path, vec![4, 3, 2, 1, 0]);
             for k in 0..4 {
-                let d = c.decide_with(&input(0.08, false, 101 + k), &e);
+                let d = c.decide(&input(0.08, false, 101 + k), &e);
                 assert_eq!(d.record.algorithms, vec![Algorithm::A3]);
                 assert_eq!(d.record.chosen, CA, "the paper's rule stalls");
             }
@@ -443,11 +443,17 @@ struct OnX(Eval);
 impl MechanismEvaluator<2, 2> for OnX {
     fn evaluate(
         &self,
-        mechanism: &dyn appraise_idiom::AttentionMechanism<2>,
+        request: &EvaluationRequest<'_, 2>,
         rng: &mut appraise_idiom::DecisionRng,
     ) -> Evaluation<2, 2> {
-        self.0.evaluate(mechanism, rng)
+        self.0.evaluate(request, rng)
     }
+    fn model(&self) -> &dyn ModelQueries<2> {
+        self
+    }
+}
+
+impl ModelQueries<2> for OnX {
     fn goal_coordinates(&self, state: &SVector<f64, 2>) -> SVector<f64, 2> {
         Vector2::new(state[0], 0.0)
     }
@@ -485,7 +491,7 @@ fn the_spread_rule_on_goal_coordinates_ignores_the_heading_unit() {
         })
         .unwrap();
         let e = OnX(crept_then_stuck(&mut c, at));
-        let d = c.decide_with(&at(0.08), &e);
+        let d = c.decide(&at(0.08), &e);
         let expected = if moves_on { "SR[bt 0]" } else { CA };
         assert_eq!(d.record.chosen, expected, "{metric:?}, unit {unit}");
     }
@@ -526,7 +532,7 @@ fn sighted_backtracking_heads_straight_for_the_farthest_clear_path_state() {
                 vec![act(10.0 + n as f64)],
             );
         }
-        let d = c.decide_with(&input(5.0, false, 100), &e);
+        let d = c.decide(&input(5.0, false, 100), &e);
         let x = d
             .record
             .mechanisms
@@ -551,7 +557,7 @@ fn passed_consumption_keeps_the_chosen_state_until_a_farther_one_is_taken() {
     let mut e = explored_line(&mut c, 5);
     e.set("SR[bt 4]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(14.0)]);
     e.set("SR[bt 3]", ap(SAFE, 0.5, 0.0, 0.0), vec![act(13.0)]);
-    let d = c.decide_with(&input(5.0, false, 100), &e);
+    let d = c.decide(&input(5.0, false, 100), &e);
     assert_eq!(d.record.chosen, "SR[bt 3]");
     assert_eq!(
         d.record.backtracking_path,
@@ -561,20 +567,20 @@ fn passed_consumption_keeps_the_chosen_state_until_a_farther_one_is_taken() {
     assert_eq!(c.tree().cursor(), Some(3));
     // Next: SR towards 3 and 2; 2 taken, 3 leaves.
     e.set("SR[bt 2]", ap(SAFE, 0.6, 0.0, 0.0), vec![act(12.0)]);
-    let d = c.decide_with(&input(4.0, false, 101), &e);
+    let d = c.decide(&input(4.0, false, 101), &e);
     assert_eq!(d.record.chosen, "SR[bt 2]");
     assert_eq!(d.record.backtracking_path, vec![2, 1, 0]);
     // The farther (1) not desirable enough: the nearer (2) is taken and stays.
     e.set("SR[bt 1]", ap(SAFE, 0.05, 0.0, 0.0), vec![act(11.0)]);
-    let d = c.decide_with(&input(3.0, false, 102), &e);
+    let d = c.decide(&input(3.0, false, 102), &e);
     assert_eq!(d.record.chosen, "SR[bt 2]");
     assert_eq!(d.record.backtracking_path, vec![2, 1, 0]);
     // Down to the last state: taking it uses the path up and a new one is set.
     e.set("SR[bt 1]", ap(SAFE, 0.6, 0.0, 0.0), vec![act(11.0)]);
-    let d = c.decide_with(&input(2.5, false, 103), &e);
+    let d = c.decide(&input(2.5, false, 103), &e);
     assert_eq!(d.record.backtracking_path, vec![1, 0]);
     e.set("SR[bt 0]", ap(SAFE, 0.6, 0.0, 0.0), vec![act(10.0)]);
-    let d = c.decide_with(&input(1.5, false, 104), &e);
+    let d = c.decide(&input(1.5, false, 104), &e);
     assert_eq!(d.record.chosen, "SR[bt 0]");
     assert!(d.record.backtracking_path.is_empty());
     assert_eq!(
@@ -592,7 +598,7 @@ fn considered_consumption_follows_the_printed_pseudo_code() {
     let mut e = explored_line(&mut c, 5);
     e.set("SR[bt 4]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(14.0)]);
     e.set("SR[bt 3]", ap(SAFE, 0.5, 0.0, 0.0), vec![act(13.0)]);
-    let d = c.decide_with(&input(5.0, false, 100), &e);
+    let d = c.decide(&input(5.0, false, 100), &e);
     assert_eq!(d.record.chosen, "SR[bt 3]");
     assert_eq!(
         d.record.backtracking_path,
@@ -601,7 +607,7 @@ fn considered_consumption_follows_the_printed_pseudo_code() {
     );
     // The farther (2) fails, the nearer (4) is taken: DAMS = {2, 4} both leave.
     e.set("SR[bt 2]", ap(SAFE, 0.05, 0.0, 0.0), vec![act(12.0)]);
-    let d = c.decide_with(&input(4.0, false, 101), &e);
+    let d = c.decide(&input(4.0, false, 101), &e);
     assert_eq!(d.record.chosen, "SR[bt 4]");
     assert_eq!(d.record.backtracking_path, vec![1, 0]);
 }
@@ -614,7 +620,7 @@ fn backtracking_target_choice_and_path_consumption() {
     // evaluated; the farther (3) desirable and safe.
     e.set("SR[bt 4]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(14.0)]);
     e.set("SR[bt 3]", ap(SAFE, 0.5, 0.0, 0.0), vec![act(13.0)]);
-    let d = c.decide_with(&input(5.0, false, 100), &e);
+    let d = c.decide(&input(5.0, false, 100), &e);
     assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
     assert_eq!(d.record.chosen, "SR[bt 3]");
     let names: Vec<_> = d
@@ -642,7 +648,7 @@ fn backtracking_target_choice_and_path_consumption() {
     // is not desirable enough: the nearer.
     e.set("SR[bt 2]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(12.0)]);
     e.set("SR[bt 1]", ap(SAFE, 0.1, 0.0, 0.0), vec![act(11.0)]);
-    let d = c.decide_with(&input(3.2, false, 101), &e);
+    let d = c.decide(&input(3.2, false, 101), &e);
     assert_eq!(d.record.algorithms, vec![Algorithm::A3]);
     assert_eq!(d.record.chosen, "SR[bt 2]");
     assert_eq!(d.record.backtracking_path, vec![1, 0]);
@@ -651,7 +657,7 @@ fn backtracking_target_choice_and_path_consumption() {
     // Nothing reachable: CA, the path is kept, A3 again.
     e.set("SR[bt 1]", ap(RISKY, 0.9, 0.0, 0.0), vec![act(11.0)]);
     e.set("SR[bt 0]", ap(RISKY, 0.9, 0.0, 0.0), vec![act(10.0)]);
-    let d = c.decide_with(&input(2.1, false, 102), &e);
+    let d = c.decide(&input(2.1, false, 102), &e);
     assert_eq!((d.record.chosen.as_str(), d.record.fallback), (CA, true));
     assert_eq!(d.record.backtracking_path, vec![1, 0]);
     assert_eq!(d.record.next_algorithm, Algorithm::A3);
@@ -660,7 +666,7 @@ fn backtracking_target_choice_and_path_consumption() {
     // branch, so there is no other leaf: the new path leads back to the start again, from
     // node 0 that is empty.
     e.set("SR[bt 0]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(10.0)]);
-    let d = c.decide_with(&input(2.0, false, 103), &e);
+    let d = c.decide(&input(2.0, false, 103), &e);
     assert_eq!(d.record.chosen, "SR[bt 0]");
     assert_eq!(c.tree().cursor(), Some(0));
     assert_eq!(c.tree().paths_built(), 2);
@@ -678,12 +684,12 @@ fn new_branch_when_information_again() {
     let mut e = explored_line(&mut c, 5);
     e.set("SR[bt 4]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(14.0)]);
     e.set("SR[bt 3]", ap(SAFE, 0.9, 0.0, 0.0), vec![act(13.0)]);
-    let d = c.decide_with(&input(5.0, false, 100), &e);
+    let d = c.decide(&input(5.0, false, 100), &e);
     assert_eq!(d.record.chosen, "SR[bt 3]");
     // Near node 3 information can be gained again: a new branch from node 3 (in the middle
     // of the root branch, which is split), E taken, next decision in A2.
     explorable(&mut e);
-    let d = c.decide_with(&input(3.1, false, 101), &e);
+    let d = c.decide(&input(3.1, false, 101), &e);
     assert_eq!(d.record.algorithms, vec![Algorithm::A3]);
     assert!(d.record.new_branch);
     assert_eq!(
@@ -700,13 +706,13 @@ fn new_branch_when_information_again() {
     assert_eq!(t.branches()[2].nodes, vec![6]);
     assert_eq!(t.current_branch(), 2);
     // Exploring on: appended to the new branch.
-    let d = c.decide_with(&input(3.1, false, 102), &e);
+    let d = c.decide(&input(3.1, false, 102), &e);
     assert_eq!(d.record.algorithms, vec![Algorithm::A2]);
     assert_eq!(c.tree().branches()[2].nodes, vec![6, 7]);
     // The next impasse: a random path to another leaf (5, the only one), never back into
     // the current branch.
     exhausted(&mut e);
-    let d = c.decide_with(&input(3.3, false, 103), &e);
+    let d = c.decide(&input(3.3, false, 103), &e);
     assert_eq!(d.record.algorithms, vec![Algorithm::A2, Algorithm::A3]);
     let names: Vec<_> = d
         .record
@@ -722,12 +728,12 @@ fn new_branch_when_information_again() {
 fn new_branch_with_unsafe_explore_falls_back_and_stays_in_a3() {
     let mut c = controller();
     let mut e = explored_line(&mut c, 3);
-    let d = c.decide_with(&input(3.0, false, 50), &e);
+    let d = c.decide(&input(3.0, false, 50), &e);
     assert_eq!(d.record.chosen, CA);
     assert_eq!(d.record.next_algorithm, Algorithm::A3);
     e.set(E, ap(RISKY, 0.0, 0.9, 0.5), vec![act(4.0)]);
     e.set(EP, ap(RISKY, 0.0, 0.9, 0.3), vec![act(5.0)]);
-    let d = c.decide_with(&input(3.0, false, 51), &e);
+    let d = c.decide(&input(3.0, false, 51), &e);
     assert!(d.record.new_branch);
     assert_eq!((d.record.chosen.as_str(), d.record.fallback), (CA, true));
     assert_eq!(d.record.next_algorithm, Algorithm::A3);
@@ -779,7 +785,7 @@ fn decision_record_round_trips_through_json() {
     stuck_goal(&mut e);
     explorable(&mut e);
     let mut c = controller();
-    let mut record = c.decide_with(&input(0.0, true, 1), &e).record;
+    let mut record = c.decide(&input(0.0, true, 1), &e).record;
     // Wall times do not round-trip bit-exactly through decimal text.
     record.timings = Timings::default();
     let json = serde_json::to_string(&record).unwrap();
@@ -877,11 +883,11 @@ struct RngEcho;
 impl MechanismEvaluator<2, 2> for RngEcho {
     fn evaluate(
         &self,
-        mechanism: &dyn appraise_idiom::AttentionMechanism<2>,
+        request: &EvaluationRequest<'_, 2>,
         rng: &mut appraise_idiom::DecisionRng,
     ) -> Evaluation<2, 2> {
         use rand::RngExt;
-        let mut e = ScriptedEvaluator::<2, 2>::new().evaluate(mechanism, rng);
+        let mut e = ScriptedEvaluator::<2, 2>::new().evaluate(request, rng);
         e.expected.information_gain = rng.random::<f64>();
         e
     }

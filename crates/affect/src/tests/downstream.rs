@@ -50,14 +50,11 @@ impl MechanismProposal<2> for WithAlign {
 fn a_users_mechanism_takes_part_in_a1_by_its_role() {
     let e = a1_script();
     let mut paper = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
-    assert_eq!(
-        paper.decide_with(&input(0.0, Some(5.0)), &e).record.chosen,
-        SR
-    );
+    assert_eq!(paper.decide(&input(0.0, Some(5.0)), &e).record.chosen, SR);
     let mut ours = AffectiveController::<2>::new(ResponseConfig::paper())
         .unwrap()
         .with_proposal(WithAlign);
-    let d = ours.decide_with(&input(0.0, Some(5.0)), &e);
+    let d = ours.decide(&input(0.0, Some(5.0)), &e);
     assert_eq!(d.record.chosen, "ALIGN");
     assert_eq!(d.action, Vector2::new(0.5, 0.5));
     assert_eq!(d.record.next_algorithm, Algorithm::A1); // a goal role
@@ -90,7 +87,7 @@ fn a_proposal_missing_a_role_is_an_error() {
         .unwrap()
         .with_proposal(NoCa);
     let err = c
-        .try_decide_with(&input(0.0, Some(5.0)), &a1_script())
+        .try_decide(&input(0.0, Some(5.0)), &a1_script())
         .unwrap_err();
     assert_eq!(
         err,
@@ -104,9 +101,9 @@ fn a_proposal_missing_a_role_is_an_error() {
 /// Answers every mechanism with the evaluation of "SR".
 struct Misnaming(ScriptedEvaluator<2, 2>);
 impl MechanismEvaluator<2, 2> for Misnaming {
-    fn evaluate(&self, m: &dyn AttentionMechanism<2>, rng: &mut DecisionRng) -> Evaluation<2, 2> {
-        let mut e = self.0.evaluate(m, rng);
-        if m.name() == SRE {
+    fn evaluate(&self, r: &EvaluationRequest<'_, 2>, rng: &mut DecisionRng) -> Evaluation<2, 2> {
+        let mut e = self.0.evaluate(r, rng);
+        if r.mechanism.name() == SRE {
             e.mechanism = SR.into();
         }
         e
@@ -117,7 +114,7 @@ impl MechanismEvaluator<2, 2> for Misnaming {
 fn an_evaluation_under_another_name_is_an_error_not_a_panic() {
     let mut c = AffectiveController::<2>::new(ResponseConfig::paper()).unwrap();
     let err = c
-        .try_decide_with(&input(0.0, Some(5.0)), &Misnaming(a1_script()))
+        .try_decide(&input(0.0, Some(5.0)), &Misnaming(a1_script()))
         .unwrap_err();
     assert_eq!(
         err,
@@ -135,9 +132,15 @@ fn an_evaluation_under_another_name_is_an_error_not_a_panic() {
 /// Refuses mechanisms reading user appraisals.
 struct NoUserAppraisals(ScriptedEvaluator<2, 2>);
 impl MechanismEvaluator<2, 2> for NoUserAppraisals {
-    fn evaluate(&self, m: &dyn AttentionMechanism<2>, rng: &mut DecisionRng) -> Evaluation<2, 2> {
-        self.0.evaluate(m, rng)
+    fn evaluate(&self, r: &EvaluationRequest<'_, 2>, rng: &mut DecisionRng) -> Evaluation<2, 2> {
+        self.0.evaluate(r, rng)
     }
+    fn model(&self) -> &dyn ModelQueries<2> {
+        self
+    }
+}
+
+impl ModelQueries<2> for NoUserAppraisals {
     fn check(&self, m: &dyn AttentionMechanism<2>) -> Result<(), String> {
         let mut user = false;
         m.last().visit_user(&mut |_| user = true);
@@ -155,7 +158,7 @@ fn an_unevaluable_mechanism_is_an_error() {
         .unwrap()
         .with_proposal(WithAlign);
     let err = c
-        .try_decide_with(&input(0.0, Some(5.0)), &NoUserAppraisals(a1_script()))
+        .try_decide(&input(0.0, Some(5.0)), &NoUserAppraisals(a1_script()))
         .unwrap_err();
     assert!(
         matches!(err, DecisionError::Unevaluable { ref mechanism, .. } if mechanism == "ALIGN"),
@@ -166,9 +169,15 @@ fn an_unevaluable_mechanism_is_an_error() {
 /// Goal coordinates: the first coordinate doubled.
 struct Doubling(ScriptedEvaluator<2, 2>);
 impl MechanismEvaluator<2, 2> for Doubling {
-    fn evaluate(&self, m: &dyn AttentionMechanism<2>, rng: &mut DecisionRng) -> Evaluation<2, 2> {
-        self.0.evaluate(m, rng)
+    fn evaluate(&self, r: &EvaluationRequest<'_, 2>, rng: &mut DecisionRng) -> Evaluation<2, 2> {
+        self.0.evaluate(r, rng)
     }
+    fn model(&self) -> &dyn ModelQueries<2> {
+        self
+    }
+}
+
+impl ModelQueries<2> for Doubling {
     fn goal_coordinates(&self, s: &SVector<f64, 2>) -> SVector<f64, 2> {
         Vector2::new(2.0 * s[0], 0.0)
     }
@@ -244,7 +253,7 @@ fn sighted_backtracking_measures_in_the_state_space() {
         .with(EP, ap(1.0, 0.0, 0.9, 0.1), Vector2::new(0.1, 0.0));
     e.clear_to = vec![(-4.0, 4.0)];
     let go = |c: &mut AffectiveController<2>, e: &ScriptedEvaluator<2, 2>, x: f64| {
-        c.decide_with(
+        c.decide(
             &DecisionInput {
                 state: at(x),
                 goal: None,

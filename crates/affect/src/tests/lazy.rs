@@ -273,14 +273,14 @@ fn a_lazy_controller_evaluates_ca_only_when_the_response_reads_it() {
     let evaluated = |d: &Decision<2, 2>| -> Vec<String> {
         d.record.mechanisms.iter().map(|m| m.name.clone()).collect()
     };
-    let d = c.decide_with(&input(0.0), &e);
+    let d = c.decide(&input(0.0), &e);
     assert_eq!(d.record.chosen, E);
     assert_eq!(e.calls(), vec![E, EP]);
     assert_eq!(evaluated(&d), vec![E, EP]);
     e.clear_calls();
     e.set(E, ap(RISKY, 0.0, 0.9, 0.5), vec![Vector2::new(1.0, 1.0)]);
     e.set(EP, ap(RISKY, 0.0, 0.9, 0.3), vec![Vector2::new(2.0, 1.0)]);
-    let d = c.decide_with(&input(1.0), &e);
+    let d = c.decide(&input(1.0), &e);
     assert_eq!(d.record.chosen, CA);
     assert!(d.record.fallback);
     assert_eq!(d.action, Vector2::new(0.0, 1.0));
@@ -361,8 +361,8 @@ proptest! {
                 goal: goal.then(|| IsoGaussian::new(Vector2::new(10.0, 0.0), 0.5 / 3.0)),
                 seed: k as u64,
             };
-            let a = eager.decide_with(&input, &e);
-            let b = lazy.decide_with(&input, &e);
+            let a = eager.decide(&input, &e);
+            let b = lazy.decide(&input, &e);
             let (ra, rb) = (&a.record, &b.record);
             prop_assert_eq!(&ra.chosen, &rb.chosen, "step {}", k);
             prop_assert_eq!(a.action, b.action);

@@ -2,7 +2,8 @@
 //! and exploration settings, plus decisions per second on one and on all threads.
 
 use anyhow::{Context, Result, anyhow, bail};
-use appraise_affect::{Controller, DecisionRecord};
+use appraise_affect::Controller;
+use appraise_affect::record::DecisionRecord;
 use appraise_experiments::config::{load_goal_search, parse_json, read_json};
 use appraise_experiments::explore::{load_explore, load_plan, plan_list, shared_start};
 use appraise_experiments::output::{write_atomic, write_json_atomic};
@@ -207,7 +208,7 @@ impl<P: PerceptionModel<2>> PerceptionModel<2> for Timed<'_, P> {
 /// One measured decision.
 #[derive(Clone, Debug, Serialize)]
 struct Sample {
-    record_timings: appraise_affect::Timings,
+    record_timings: appraise_affect::record::Timings,
     sample_memory_s: f64,
     beam_likelihood_s: f64,
     sample_memory_calls: u64,
