@@ -6,7 +6,7 @@
 //! that drive the loop themselves.
 
 use crate::config::ConfigError;
-use crate::controller::{Controller, Decision, DecisionError, DecisionInput};
+use crate::controller::{Controller, ControllerView, Decision, DecisionError, DecisionInput};
 use crate::evaluator::SviEvaluator;
 use crate::proposal::Algorithm;
 use appraise_idiom::{
@@ -128,6 +128,9 @@ pub struct AgentStep<'a, const DS: usize, const DA: usize> {
     pub result: StepResult,
     /// Wall time of the decision (models, inference and response).
     pub decision_time: Duration,
+    /// The controller after the decision, read-only: its state tree, backtracking path and
+    /// the decision's targets ([`Controller::view`]).
+    pub controller: ControllerView<'a, DS>,
 }
 
 /// The result of [`run_agent`].
@@ -300,6 +303,7 @@ where
                 decision: &decision,
                 result,
                 decision_time,
+                controller: controller.view(),
             },
         );
         step += 1;

@@ -36,8 +36,8 @@
 //!
 //! ```
 //! use appraise_affect::{
-//!     AffectiveController, Algorithm, Controller, DecisionInput, EvaluationRequest, Impasse,
-//!     MechanismEvaluator, ResponseConfig,
+//!     AffectiveController, Algorithm, Controller, DecisionInput, EvaluationRequest,
+//!     MechanismEvaluator, ResponseConfig, response::Impasse,
 //! };
 //! use appraise_idiom::{Appraisals, DecisionRng, IsoGaussian};
 //! use appraise_svi::Evaluation;
@@ -141,14 +141,13 @@ pub use config::{
     BacktrackingTarget, ConfigError, Metric, PathConsumption, ResponseConfig, SightedBacktracking,
 };
 pub use controller::{
-    AffectiveController, AksController, Controller, ControllerSpec, Decision, DecisionError,
-    DecisionInput,
+    AffectiveController, AksController, Controller, ControllerSpec, ControllerView, Decision,
+    DecisionError, DecisionInput,
 };
 pub use evaluator::{EvaluationRequest, MechanismEvaluator, ModelQueries, SviEvaluator};
 pub use proposal::{
     Algorithm, MechanismProposal, PaperProposal, ProposalContext, ProposedMechanism, Role,
 };
-pub use response::Impasse;
 
 /// What a downstream application needs, in one `use`: the idiom's prelude (traits, nalgebra,
 /// rand), the inference configuration and the controllers with the agent loop.
@@ -157,9 +156,10 @@ pub mod prelude {
         AgentConfig, AgentError, AgentOutcome, AgentStep, Environment, StepResult, run_agent,
     };
     pub use crate::{
-        AffectiveController, Algorithm, Controller, ControllerSpec, Decision, DecisionError,
-        DecisionInput, EvaluationRequest, MechanismEvaluator, MechanismProposal, ModelQueries,
-        PaperProposal, ProposalContext, ProposedMechanism, ResponseConfig, Role, SviEvaluator,
+        AffectiveController, Algorithm, Controller, ControllerSpec, ControllerView, Decision,
+        DecisionError, DecisionInput, EvaluationRequest, MechanismEvaluator, MechanismProposal,
+        ModelQueries, PaperProposal, ProposalContext, ProposedMechanism, ResponseConfig, Role,
+        SviEvaluator,
     };
     pub use appraise_idiom::prelude::*;
     pub use appraise_svi::{Evaluation, SviConfig};

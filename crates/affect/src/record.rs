@@ -3,7 +3,7 @@
 use crate::proposal::{Algorithm, Role};
 use crate::response::Impasse;
 use crate::tree::NodeId;
-use appraise_idiom::{Appraisals, MechanismKind};
+use appraise_idiom::{Appraisals, MechanismKind, Target};
 use serde::{Deserialize, Serialize};
 
 /// One evaluated mechanism.
@@ -19,14 +19,43 @@ pub struct MechanismRecord {
     pub role: Role,
     /// The algorithm that proposed it first.
     pub proposed_by: Algorithm,
-    /// The mean of its target `p(Z_s^*)`, for state-reach mechanisms.
-    pub target: Option<Vec<f64>>,
+    /// Its target `p(Z_s^*)`, for state-reach mechanisms.
+    pub target: Option<TargetRecord>,
     /// Its expected appraisals.
     pub expected: Appraisals,
     /// Wall time of its inference (SVI), seconds.
     pub inference_seconds: f64,
     /// Wall time of its posterior appraisal, seconds.
     pub appraisal_seconds: f64,
+}
+
+/// The target `p(Z_s^*)` of a state-reach mechanism ([`Target`]), serialisable.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TargetRecord {
+    /// The mean of `p(Z_s^*)` (over the state, or the goal coordinates `y = g(z_s)` when
+    /// [`on_goal_coordinates`](Self::on_goal_coordinates)).
+    pub mean: Vec<f64>,
+    /// Its standard deviation `σ`.
+    pub sd: f64,
+    /// The KL baseline of the current state against it.
+    pub baseline: f64,
+    /// Whether it is over the goal coordinates.
+    pub on_goal_coordinates: bool,
+    /// Whether its desirability measures the planning model's goal distance.
+    pub on_goal_distance: bool,
+}
+
+impl<const DS: usize> From<&Target<DS>> for TargetRecord {
+    fn from(t: &Target<DS>) -> Self {
+        Self {
+            mean: t.distribution.mean.iter().copied().collect(),
+            sd: t.distribution.sd,
+            baseline: t.baseline,
+            on_goal_coordinates: t.on_goal_coordinates,
+            on_goal_distance: t.on_goal_distance,
+        }
+    }
 }
 
 /// An impasse and the algorithm that detected it.

@@ -508,9 +508,9 @@ mod rerun_recorder {
                     )?;
                 }
                 if let (Role::Backtrack(_), Some(t)) = (&m.role, &m.target)
-                    && t.len() >= 2
+                    && t.mean.len() >= 2
                 {
-                    targets.push(vec![px.at(r.position), px.at([t[0], t[1]])]);
+                    targets.push(vec![px.at(r.position), px.at([t.mean[0], t.mean[1]])]);
                 }
             }
             // A mechanism drawn at an earlier decision but not evaluated now is cleared, so

@@ -4,8 +4,8 @@
 //! [`respond`](AffectiveController::respond), looped over the algorithms of Figure 4.
 
 use super::{
-    Controller, Decision, DecisionError, DecisionInput, EvaluationCache, Recorder, RoleNames,
-    WarmGuide,
+    Controller, ControllerView, Decision, DecisionError, DecisionInput, EvaluationCache, Recorder,
+    RoleNames, WarmGuide,
 };
 use crate::config::{ConfigError, PathConsumption, ResponseConfig};
 use crate::evaluator::MechanismEvaluator;
@@ -16,7 +16,7 @@ use crate::proposal::{
 use crate::record::ImpasseRecord;
 use crate::response::{Response, Verdict, respond_a1, respond_a2, respond_a3};
 use crate::tree::{NodeId, StateTree};
-use appraise_idiom::{Appraisals, DecisionRng, IsoGaussian, name_stream, stream_rng};
+use appraise_idiom::{Appraisals, DecisionRng, IsoGaussian, Target, name_stream, stream_rng};
 use nalgebra::SVector;
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -44,6 +44,8 @@ pub struct AffectiveController<const DS: usize> {
     step: usize,
     warm: BTreeMap<String, WarmGuide<DS>>,
     proposal: Arc<dyn MechanismProposal<DS>>,
+    /// The targets of the last decision's evaluated mechanisms ([`ControllerView::targets`]).
+    targets: Vec<(String, Target<DS>)>,
 }
 
 /// Equal when configuration, tree and position in Figure 4 are (the proposals are not compared).
@@ -109,6 +111,7 @@ impl<const DS: usize> AffectiveController<DS> {
             step: 0,
             warm: BTreeMap::new(),
             proposal: Arc::new(PaperProposal::default()),
+            targets: Vec::new(),
         })
     }
 
@@ -416,6 +419,7 @@ impl<const DS: usize> AffectiveController<DS> {
                 .as_secs_f64();
         }
         self.warm = d.cache.warm_guides();
+        self.targets = d.cache.targets();
         let path = self.tree.path().to_vec();
         Ok(d.rec
             .finish(d.step, d.cache, chosen, fallback, next, new_branch, path))
@@ -425,6 +429,15 @@ impl<const DS: usize> AffectiveController<DS> {
 impl<const DS: usize, const DA: usize> Controller<DS, DA> for AffectiveController<DS> {
     fn name(&self) -> &'static str {
         "AR"
+    }
+
+    fn view(&self) -> ControllerView<'_, DS> {
+        ControllerView {
+            tree: Some(&self.tree),
+            path: self.tree.path(),
+            targets: &self.targets,
+            next_algorithm: self.next,
+        }
     }
 
     /// Figure 3 for each algorithm run: [`propose`](Self::propose),

@@ -4,8 +4,8 @@
 use super::DecisionError;
 use crate::evaluator::{EvaluationRequest, MechanismEvaluator};
 use crate::proposal::ProposedMechanism;
-use crate::record::MechanismRecord;
-use appraise_idiom::{IsoGaussian, name_stream, stream_rng};
+use crate::record::{MechanismRecord, TargetRecord};
+use appraise_idiom::{IsoGaussian, Target, name_stream, stream_rng};
 use appraise_svi::Evaluation;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -210,14 +210,19 @@ impl<const DS: usize, const DA: usize> EvaluationCache<DS, DA> {
                 kind: p.kind,
                 role: p.role,
                 proposed_by: p.proposed_by,
-                target: p
-                    .mechanism
-                    .target()
-                    .map(|t| t.distribution.mean.iter().copied().collect()),
+                target: p.mechanism.target().map(TargetRecord::from),
                 expected: e.expected,
                 inference_seconds: e.inference_time.as_secs_f64(),
                 appraisal_seconds: e.appraisal_time.as_secs_f64(),
             })
+            .collect()
+    }
+
+    /// The targets of the evaluated mechanisms, by name, in evaluation order.
+    pub fn targets(&self) -> Vec<(String, Target<DS>)> {
+        self.entries
+            .iter()
+            .filter_map(|(p, _)| p.mechanism.target().map(|t| (p.name().to_string(), *t)))
             .collect()
     }
 

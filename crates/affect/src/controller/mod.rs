@@ -25,7 +25,8 @@ use crate::config::ResponseConfig;
 use crate::evaluator::{MechanismEvaluator, WithDeadline};
 use crate::proposal::{Algorithm, ProposedMechanism, Role};
 use crate::record::{DecisionRecord, ImpasseRecord, Timings};
-use appraise_idiom::IsoGaussian;
+use crate::tree::{NodeId, StateTree};
+use appraise_idiom::{IsoGaussian, Target};
 use appraise_svi::Evaluation;
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
@@ -151,6 +152,22 @@ impl<const DS: usize, const DA: usize> Decision<DS, DA> {
     }
 }
 
+/// A read-only view of a controller after a decision, for observers ([`Controller::view`],
+/// [`AgentStep::controller`](crate::agent::AgentStep::controller)).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ControllerView<'a, const DS: usize> {
+    /// The state tree (`None` for a controller without one, such as AKS).
+    pub tree: Option<&'a StateTree<DS>>,
+    /// The backtracking path `ℙ_BT` as tree nodes, nearest state first (empty when not
+    /// backtracking).
+    pub path: &'a [NodeId],
+    /// The targets `p(Z_s^*)` of the last decision's evaluated mechanisms, by mechanism name,
+    /// in evaluation order.
+    pub targets: &'a [(String, Target<DS>)],
+    /// The algorithm the next decision starts in (`None` before the first decision).
+    pub next_algorithm: Option<Algorithm>,
+}
+
 /// A controller: turns the current state (and goal) into an action, one decision at a time.
 pub trait Controller<const DS: usize, const DA: usize>: Send {
     /// A short name for logs (`"AR"`, `"AKS"`).
@@ -182,6 +199,12 @@ pub trait Controller<const DS: usize, const DA: usize>: Send {
             deadline,
         };
         self.try_decide(input, &evaluator)
+    }
+
+    /// What an observer may see of the controller: its state tree, backtracking path and the
+    /// last decision's targets. The default shows nothing.
+    fn view(&self) -> ControllerView<'_, DS> {
+        ControllerView::default()
     }
 
     /// [`try_decide`](Self::try_decide) for callers that treat a broken evaluator or proposal

@@ -165,7 +165,12 @@ fn reflective_chain_reuses_evaluations() {
         "A2 reuses CA and SR, A3 reuses CA, E, EP"
     );
     assert_eq!(
-        d.record.mechanism("SR[bt 1]").unwrap().target,
+        d.record
+            .mechanism("SR[bt 1]")
+            .unwrap()
+            .target
+            .as_ref()
+            .map(|t| t.mean.clone()),
         Some(vec![1.0, 0.0])
     );
     // Unscripted backtracking SRs have zero desirability: CA, A3 kept.
@@ -539,7 +544,8 @@ fn sighted_backtracking_heads_straight_for_the_farthest_clear_path_state() {
             .iter()
             .find(|m| m.name == format!("SR[bt {node}]"))
             .and_then(|m| m.target.as_ref())
-            .unwrap_or_else(|| panic!("range {range}: no SR towards {node}"))[0];
+            .unwrap_or_else(|| panic!("range {range}: no SR towards {node}"))
+            .mean[0];
         assert!(
             (x - aim).abs() < 1e-12,
             "range {range}: SR towards {node} aims at {x}"

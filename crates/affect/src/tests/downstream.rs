@@ -279,7 +279,8 @@ fn sighted_backtracking_measures_in_the_state_space() {
         .expect("backtracking towards the start")
         .target
         .clone()
-        .unwrap();
+        .unwrap()
+        .mean;
     // A step of 0.2 the short way, across the wrap: from π − 0.05 to −π + 0.15.
     assert!((t[0] - (-PI + 0.15)).abs() < 1e-9, "{t:?}");
 }

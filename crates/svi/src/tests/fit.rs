@@ -442,3 +442,53 @@ fn warm_start_with_reset_concentration_keeps_the_mean_at_the_initial_concentrati
     .init();
     assert_eq!(ln.recentred([0.7, 3.0]), [0.7, init[1]]);
 }
+
+/// Anytime inference: a deadline already passed runs no epoch and evaluates the initial guide
+/// (as a fit of 0 epochs does, same random stream); a deadline never reached changes nothing, bit
+/// for bit.
+#[test]
+fn a_deadline_stops_the_fit_and_one_never_reached_changes_nothing() {
+    use std::time::{Duration, Instant};
+    let space = OpenSpace::new();
+    let decision = space.decision();
+    let mut rng = stream_rng(7, 0);
+    let target = target_for(
+        &space.robot,
+        IsoGaussian::new(Vector2::new(4.0, 0.0), 0.5 / 3.0),
+        &mut rng,
+    );
+    let sr = StandardMechanism::state_reach(target);
+    let run = |deadline: Option<Instant>, epochs: usize, trace: &mut LossTrace| {
+        let mut rng = stream_rng(8, 0);
+        let svi = Svi::new(&decision, &sr).epochs(epochs).observe(trace);
+        match deadline {
+            Some(d) => svi.deadline(d),
+            None => svi,
+        }
+        .run(&mut rng)
+        .unwrap()
+    };
+    let (mut full_trace, mut late_trace, mut tiny_trace) = Default::default();
+    let full = run(None, 30, &mut full_trace);
+    let late = run(
+        Some(Instant::now() + Duration::from_secs(3600)),
+        30,
+        &mut late_trace,
+    );
+    assert_eq!(full_trace.losses.len(), 30);
+    assert_eq!(late_trace, full_trace);
+    assert_eq!(late.guide, full.guide);
+    assert_eq!(late.action_plan, full.action_plan);
+    assert_eq!(late.expected, full.expected);
+    assert_eq!(late.final_loss.to_bits(), full.final_loss.to_bits());
+
+    let tiny = run(Some(Instant::now()), 30, &mut tiny_trace);
+    assert!(tiny_trace.losses.is_empty(), "{:?}", tiny_trace.losses);
+    assert!(tiny.final_loss.is_nan());
+    let none = run(None, 0, &mut LossTrace::default());
+    assert_eq!(tiny.guide, none.guide);
+    assert_eq!(tiny.action_plan, none.action_plan);
+    assert_eq!(tiny.expected, none.expected);
+    // The initial guide does not move: the full fit's first step is far longer.
+    assert!(full.action_plan[0].x > tiny.action_plan[0].x + 0.3);
+}
