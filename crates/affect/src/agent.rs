@@ -150,15 +150,15 @@ pub struct AgentOutcome<const DS: usize> {
     /// (Gymnasium's `truncated`), or the last step said so.
     pub truncated: bool,
     /// Impasses met, by algorithm and kind (`"A1 no-change"`: [`ImpasseRecord`]'s algorithm and
-    /// [`Impasse`](crate::Impasse) in its `Debug` form).
+    /// [`Impasse`](crate::response::Impasse) in its `Debug` form).
     ///
-    /// [`ImpasseRecord`]: crate::ImpasseRecord
+    /// [`ImpasseRecord`]: crate::record::ImpasseRecord
     pub impasses: BTreeMap<String, usize>,
     /// Decisions whose action was a fallback to ConstraintAvoidance, by the algorithm that fell
     /// back.
     pub fallbacks: BTreeMap<Algorithm, usize>,
     /// Wall time of the decisions by the algorithm that produced their action (the last of
-    /// [`DecisionRecord::algorithms`](crate::DecisionRecord::algorithms)), seconds.
+    /// [`DecisionRecord::algorithms`](crate::record::DecisionRecord::algorithms)), seconds.
     pub decision_seconds: BTreeMap<Algorithm, f64>,
 }
 

@@ -40,7 +40,7 @@ pub struct ResponseConfig {
     #[serde(default)]
     pub backtracking_target: BacktrackingTarget,
     /// Beyond the paper: when a new backtracking path is set, cut out its loops with
-    /// [`StateTree::shortcut_path`](crate::StateTree::shortcut_path) at this radius (in state
+    /// `StateTree::shortcut_path` at this radius (in state
     /// units, metres for the navigation robot). Default 0: the path retraces every visited
     /// state, as in the paper.
     #[serde(default)]
@@ -63,12 +63,12 @@ pub struct ResponseConfig {
     /// Beyond the paper, exact: evaluate ConstraintAvoidance (CA) and the backtracking
     /// StateReach mechanisms of A3 only when the response reads them (default `false`: every
     /// proposed mechanism is evaluated, as in the paper). A1-A3 read CA only when they test a
-    /// candidate below `P_z_C_lim` against the [constraint rule](crate::passes_constraints) or
+    /// candidate below `P_z_C_lim` against the [constraint rule](crate::response::passes_constraints) or
     /// fall back to CA, and A3 reads the backtracking mechanisms only when it opens no new
     /// branch, farthest first up to the one it takes
-    /// ([`respond_a3`](crate::respond_a3)). The information a state records for
+    /// ([`respond_a3`](crate::response::respond_a3)). The information a state records for
     /// backtracking is decided the same way
-    /// ([`EvaluationCache::promise`](crate::EvaluationCache::promise)): a mechanism is evaluated
+    /// (`EvaluationCache::promise`): a mechanism is evaluated
     /// for it only when its value could move a value the backtracking target reads across
     /// `P_z_i_lim`.
     ///
@@ -169,7 +169,7 @@ pub enum BacktrackingTarget {
     /// ([`ModelQueries::way_to_information`](crate::ModelQueries::way_to_information):
     /// for the navigation robot the nearest frontier of its belief map). The way's states join
     /// the state tree as a new branch of planned states growing from the robot's state
-    /// ([`StateTree::set_path_through`](crate::StateTree::set_path_through)), so A3 follows them
+    /// (`StateTree::set_path_through`), so A3 follows them
     /// as it follows visited ones. When the memory knows of no such place, as `Reappraised`.
     Frontier,
 }

@@ -9,9 +9,9 @@
 //! ([`ControllerSpec`]).
 //!
 //! Layering: on top of [`appraise_idiom`] (mechanisms, appraisals, random streams) and
-//! [`appraise_svi`] (the [`Evaluation`] of one mechanism); generic over the state and action
+//! [`appraise_svi`] (the [`Evaluation`](appraise_svi::Evaluation) of one mechanism); generic over the state and action
 //! dimensions `DS`, `DA`. It knows nothing of grids, lidars, files or terminals; the experiment
-//! binaries log the serialisable [`DecisionRecord`].
+//! binaries log the serialisable [`record::DecisionRecord`].
 //!
 //! | paper | item |
 //! |---|---|

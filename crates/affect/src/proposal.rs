@@ -157,7 +157,7 @@ pub trait MechanismProposal<const DS: usize>: Send + Sync + std::fmt::Debug {
     ) -> Vec<ProposedMechanism<DS>>;
 }
 
-/// The paper's proposal ([`propose`]), optionally with the goal and the backtracking targets on
+/// The paper's proposal (`propose`), optionally with the goal and the backtracking targets on
 /// the planning model's goal coordinates ([`Target::on_goal_coordinates`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct PaperProposal {
@@ -251,7 +251,7 @@ pub struct ProposalContext<'a, const DS: usize> {
 }
 
 impl<const DS: usize> ProposalContext<'_, DS> {
-    /// A target towards `distribution`: on the state ([`decision_target`]) or on the goal
+    /// A target towards `distribution`: on the state (`decision_target`) or on the goal
     /// coordinates ([`Target::on_goal_coordinates`] from [`ProposalContext::goal_coordinates`]).
     pub fn target(
         &self,

@@ -30,7 +30,7 @@ pub struct TreeNode<const DS: usize> {
     /// The part of it the robot could obtain (0 until known): the largest expected information
     /// gain of an E, EP or goal-directed SR* with progress above `P_z_p_lim` that passed the
     /// constraint rule (see
-    /// [`EvaluationCache::obtainable_information`](crate::EvaluationCache::obtainable_information));
+    /// `EvaluationCache::obtainable_information`);
     /// used by obtainable backtracking.
     #[serde(default)]
     pub obtainable_information: f64,
@@ -49,14 +49,14 @@ pub struct Branch {
 /// The state tree of Algorithm A3: every visited decision step, organised in branches, with the
 /// robot's position in it (the *cursor*) and the path currently being backtracked, `ℙ_BT`.
 ///
-/// * [`visit`](Self::visit) appends a state as a child of the cursor: to the end of the current
+/// * `visit` appends a state as a child of the cursor: to the end of the current
 ///   branch, or — when backtracking moved the cursor elsewhere — to a new branch opened there.
-/// * [`open_branch`](Self::open_branch) (`create_new_state_branch()`) opens a new branch at the
+/// * `open_branch` (`create_new_state_branch()`) opens a new branch at the
 ///   cursor, splitting the cursor's branch when the cursor is in its middle.
-/// * [`set_path_to_backtrack`](Self::set_path_to_backtrack): the first path leads back to the
+/// * `set_path_to_backtrack`: the first path leads back to the
 ///   start ([`path_to_start`](Self::path_to_start)); later ones lead to a random other leaf
 ///   ([`random_path`](Self::random_path)).
-/// * [`consume`](Self::consume) drops the reached states from the path and moves the cursor.
+/// * `consume` drops the reached states from the path and moves the cursor.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StateTree<const DS: usize> {
     nodes: Vec<TreeNode<DS>>,
@@ -245,7 +245,7 @@ impl<const DS: usize> StateTree<DS> {
     }
 
     /// Whether `id` can end a random backtracking path: a leaf, or (with
-    /// [`with_start_as_leaf`](Self::with_start_as_leaf)) the start while it has one child, i.e.
+    /// `with_start_as_leaf`) the start while it has one child, i.e.
     /// a leaf of the tree seen as an undirected graph.
     pub fn is_terminal(&self, id: NodeId) -> bool {
         let children = self.children(id).count();

@@ -274,7 +274,7 @@ impl<const DS: usize> AffectiveController<DS> {
     }
 
     /// Figure 3, step 3, affective response: Algorithm A1, A2 or A3 over the expected
-    /// appraisals ([`respond_a1`](crate::respond_a1) …), then what its verdict does to the
+    /// appraisals ([`respond_a1`](crate::response::respond_a1) …), then what its verdict does to the
     /// state tree (a new branch, a consumed path state, a new path).
     fn respond<const DA: usize>(
         &mut self,
@@ -352,8 +352,8 @@ impl<const DS: usize> AffectiveController<DS> {
         })
     }
 
-    /// The response of `algorithm` ([`respond_a1`](crate::respond_a1),
-    /// [`respond_a2`](crate::respond_a2), [`respond_a3`](crate::respond_a3)), evaluating a
+    /// The response of `algorithm` ([`respond_a1`](crate::response::respond_a1),
+    /// [`respond_a2`](crate::response::respond_a2), [`respond_a3`](crate::response::respond_a3)), evaluating a
     /// deferred mechanism when it is read; the time waited for them is added to `waited`.
     fn response<const DA: usize>(
         &self,
@@ -440,8 +440,8 @@ impl<const DS: usize, const DA: usize> Controller<DS, DA> for AffectiveControlle
         }
     }
 
-    /// Figure 3 for each algorithm run: [`propose`](Self::propose),
-    /// [`evaluate`](Self::evaluate), [`respond`](Self::respond), until a response effectuates
+    /// Figure 3 for each algorithm run: `propose`,
+    /// `evaluate`, `respond`, until a response effectuates
     /// a mechanism.
     fn try_decide(
         &mut self,
