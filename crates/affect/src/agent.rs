@@ -6,7 +6,7 @@
 //! that drive the loop themselves.
 
 use crate::config::ConfigError;
-use crate::controller::{Controller, Decision, DecisionError, DecisionInput};
+use crate::controller::{Controller, ControllerView, Decision, DecisionError, DecisionInput};
 use crate::evaluator::SviEvaluator;
 use crate::proposal::Algorithm;
 use appraise_idiom::{
@@ -128,6 +128,9 @@ pub struct AgentStep<'a, const DS: usize, const DA: usize> {
     pub result: StepResult,
     /// Wall time of the decision (models, inference and response).
     pub decision_time: Duration,
+    /// The controller after the decision, read-only: its state tree, backtracking path and
+    /// the decision's targets ([`Controller::view`]).
+    pub controller: ControllerView<'a, DS>,
 }
 
 /// The result of [`run_agent`].
@@ -147,15 +150,15 @@ pub struct AgentOutcome<const DS: usize> {
     /// (Gymnasium's `truncated`), or the last step said so.
     pub truncated: bool,
     /// Impasses met, by algorithm and kind (`"A1 no-change"`: [`ImpasseRecord`]'s algorithm and
-    /// [`Impasse`](crate::Impasse) in its `Debug` form).
+    /// [`Impasse`](crate::response::Impasse) in its `Debug` form).
     ///
-    /// [`ImpasseRecord`]: crate::ImpasseRecord
+    /// [`ImpasseRecord`]: crate::record::ImpasseRecord
     pub impasses: BTreeMap<String, usize>,
     /// Decisions whose action was a fallback to ConstraintAvoidance, by the algorithm that fell
     /// back.
     pub fallbacks: BTreeMap<Algorithm, usize>,
     /// Wall time of the decisions by the algorithm that produced their action (the last of
-    /// [`DecisionRecord::algorithms`](crate::DecisionRecord::algorithms)), seconds.
+    /// [`DecisionRecord::algorithms`](crate::record::DecisionRecord::algorithms)), seconds.
     pub decision_seconds: BTreeMap<Algorithm, f64>,
 }
 
@@ -300,6 +303,7 @@ where
                 decision: &decision,
                 result,
                 decision_time,
+                controller: controller.view(),
             },
         );
         step += 1;

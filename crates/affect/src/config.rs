@@ -40,7 +40,7 @@ pub struct ResponseConfig {
     #[serde(default)]
     pub backtracking_target: BacktrackingTarget,
     /// Beyond the paper: when a new backtracking path is set, cut out its loops with
-    /// [`StateTree::shortcut_path`](crate::StateTree::shortcut_path) at this radius (in state
+    /// `StateTree::shortcut_path` at this radius (in state
     /// units, metres for the navigation robot). Default 0: the path retraces every visited
     /// state, as in the paper.
     #[serde(default)]
@@ -48,7 +48,7 @@ pub struct ResponseConfig {
     /// Beyond the paper: sighted backtracking (default off). While backtracking, the path is cut
     /// to the farthest path state within [`SightedBacktracking::range`] whose straight way from
     /// the current state is known to be clear
-    /// ([`MechanismEvaluator::way_is_clear`](crate::MechanismEvaluator::way_is_clear)), and SR
+    /// ([`ModelQueries::way_is_clear`](crate::ModelQueries::way_is_clear)), and SR
     /// aims at most [`SightedBacktracking::step`] along such a way.
     #[serde(default)]
     pub sighted_backtracking: Option<SightedBacktracking>,
@@ -63,12 +63,12 @@ pub struct ResponseConfig {
     /// Beyond the paper, exact: evaluate ConstraintAvoidance (CA) and the backtracking
     /// StateReach mechanisms of A3 only when the response reads them (default `false`: every
     /// proposed mechanism is evaluated, as in the paper). A1-A3 read CA only when they test a
-    /// candidate below `P_z_C_lim` against the [constraint rule](crate::passes_constraints) or
+    /// candidate below `P_z_C_lim` against the [constraint rule](crate::response::passes_constraints) or
     /// fall back to CA, and A3 reads the backtracking mechanisms only when it opens no new
     /// branch, farthest first up to the one it takes
-    /// ([`respond_a3_reading`](crate::respond_a3_reading)). The information a state records for
+    /// ([`respond_a3`](crate::response::respond_a3)). The information a state records for
     /// backtracking is decided the same way
-    /// ([`EvaluationCache::promise`](crate::EvaluationCache::promise)): a mechanism is evaluated
+    /// (`EvaluationCache::promise`): a mechanism is evaluated
     /// for it only when its value could move a value the backtracking target reads across
     /// `P_z_i_lim`.
     ///
@@ -111,9 +111,9 @@ pub enum Metric {
     #[default]
     State,
     /// The goal coordinates `g(z)` of the state means
-    /// ([`MechanismEvaluator::goal_coordinates`](crate::MechanismEvaluator::goal_coordinates))
+    /// ([`ModelQueries::goal_coordinates`](crate::ModelQueries::goal_coordinates))
     /// in the planning model's goal space
-    /// ([`MechanismEvaluator::goal_space`](crate::MechanismEvaluator::goal_space)): metres for a
+    /// ([`ModelQueries::goal_space`](crate::ModelQueries::goal_space)): metres for a
     /// mobile base whatever the unit of its heading.
     GoalCoordinates,
 }
@@ -158,7 +158,7 @@ pub enum BacktrackingTarget {
     /// Beyond the paper: to the most recently visited state that promised obtainable
     /// information when the robot was last there (as `Obtainable`) *and* at which the memory as
     /// it is now still offers information above `P_z_i_lim` (appraised again with
-    /// [`MechanismEvaluator::information_at`](crate::MechanismEvaluator::information_at)), so
+    /// [`ModelQueries::information_at`](crate::ModelQueries::information_at)), so
     /// promises the robot has since fulfilled elsewhere are dropped. When no such state is left,
     /// as `Obtainable` (which falls back to `Informative`, then to the paper's rule). Meant to be
     /// used with [`ResponseConfig::sighted_backtracking`]: a target beyond the stale promises is
@@ -166,10 +166,10 @@ pub enum BacktrackingTarget {
     Reappraised,
     /// Beyond the paper: along the way the memory knows to the nearest place where information
     /// is to be had and the robot has not been
-    /// ([`MechanismEvaluator::way_to_information`](crate::MechanismEvaluator::way_to_information):
+    /// ([`ModelQueries::way_to_information`](crate::ModelQueries::way_to_information):
     /// for the navigation robot the nearest frontier of its belief map). The way's states join
     /// the state tree as a new branch of planned states growing from the robot's state
-    /// ([`StateTree::set_path_through`](crate::StateTree::set_path_through)), so A3 follows them
+    /// (`StateTree::set_path_through`), so A3 follows them
     /// as it follows visited ones. When the memory knows of no such place, as `Reappraised`.
     Frontier,
 }
