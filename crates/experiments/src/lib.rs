@@ -31,3 +31,4 @@ pub mod output;
 pub mod plot;
 pub mod progress;
 pub mod recording;
+pub mod study;

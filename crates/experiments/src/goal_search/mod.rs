@@ -6,6 +6,12 @@
 //! no decision time (`null`), a scenario without successful runs no distance, and tables print
 //! `-` for what is missing, never `NaN`.
 
+mod replay;
+mod study;
+
+pub use replay::{RenderOptions, render_run};
+pub use study::{RunOptions, RunReport, check_logged_seed, run_seed, run_study};
+
 use crate::config::{GoalSearchConfig, Scenario};
 use crate::output::median;
 use serde::{Deserialize, Serialize};
