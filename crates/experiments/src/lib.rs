@@ -31,4 +31,5 @@ pub mod output;
 pub mod plot;
 pub mod progress;
 pub mod recording;
+pub mod stats;
 pub mod study;

@@ -267,21 +267,6 @@ impl JsonlWriter {
     }
 }
 
-/// Median of a slice (NaN for an empty one).
-pub fn median(values: &[f64]) -> f64 {
-    if values.is_empty() {
-        return f64::NAN;
-    }
-    let mut v = values.to_vec();
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
 /// The exit of a binary's `main`: the code `run` returned, or, on error, `PROGRAM: error: ` and
 /// the [`error_chain`] on stderr and exit code 2.
 pub fn exit_code(

@@ -7,6 +7,7 @@ use appraise_experiments::config::{load_goal_search, parse_json, read_json};
 use appraise_experiments::explore::{load_explore, load_plan, plan_list, shared_start};
 use appraise_experiments::output::{write_atomic, write_json_atomic};
 use appraise_experiments::plot::{Bar, BarChart, PALETTE};
+use appraise_experiments::stats::quantile;
 use appraise_gridworld::{OccupancyGrid, World};
 use appraise_idiom::{DecisionRng, PerceptionModel, Scalar, derive_seed};
 use appraise_nav::{NavSettings, decide_with_perception};
@@ -375,17 +376,6 @@ fn run_interleaved(ss: &[&Setting], n: usize, seed: u64) -> Result<Vec<SingleThr
             plain_wall: r.wall,
         })
         .collect())
-}
-
-fn quantile(v: &[f64], q: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let pos = q * (s.len() - 1) as f64;
-    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
-    s[lo] + (s[hi] - s[lo]) * (pos - lo as f64)
 }
 
 #[derive(Debug, Serialize)]

@@ -2,7 +2,7 @@
 
 use super::config::{ExploreConfig, PaperTable3, PlanSource};
 use super::run::RunRecord;
-use crate::output::median;
+use crate::stats::{mean_opt, median_opt, std_error};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -79,11 +79,8 @@ pub fn summarise(cfg: &ExploreConfig, plans: &[String], records: &[RunRecord]) -
                 name: m.name.clone(),
                 maps: n,
                 not_fully_explored: unfinished.len(),
-                mean_explored: (n > 0).then(|| {
-                    runs.iter().map(|r| 100.0 * r.final_explored()).sum::<f64>() / n as f64
-                }),
-                mean_explored_unfinished: (!unfinished.is_empty())
-                    .then(|| unfinished.iter().sum::<f64>() / unfinished.len() as f64),
+                mean_explored: mean_opt(&explored),
+                mean_explored_unfinished: mean_opt(&unfinished),
                 maps_with_collisions: runs.iter().filter(|r| r.collisions > 0).count(),
                 collisions,
                 collisions_per_timestep: if steps > 0 {
@@ -91,7 +88,7 @@ pub fn summarise(cfg: &ExploreConfig, plans: &[String], records: &[RunRecord]) -
                 } else {
                     0.0
                 },
-                decision_ms_median: (!ms.is_empty()).then(|| median(&ms)),
+                decision_ms_median: median_opt(&ms),
                 std_error_explored: std_error(&explored),
                 stuck: cfg
                     .stuck_explored
@@ -104,17 +101,6 @@ pub fn summarise(cfg: &ExploreConfig, plans: &[String], records: &[RunRecord]) -
         plans: plans.len(),
         methods,
     }
-}
-
-/// Standard error of the mean of `v` (sample standard deviation / sqrt n); None below 2 values.
-fn std_error(v: &[f64]) -> Option<f64> {
-    let n = v.len();
-    if n < 2 {
-        return None;
-    }
-    let mean = v.iter().sum::<f64>() / n as f64;
-    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-    Some((var / n as f64).sqrt())
 }
 
 fn pct(v: f64) -> String {

@@ -13,7 +13,8 @@ pub use replay::{RenderOptions, render_run};
 pub use study::{RunOptions, RunReport, check_logged_seed, run_seed, run_study};
 
 use crate::config::{GoalSearchConfig, Scenario};
-use crate::output::median;
+use crate::stats::mean_opt;
+pub use crate::stats::median_opt;
 use serde::{Deserialize, Serialize};
 
 /// One line of `runs.jsonl`.
@@ -80,15 +81,6 @@ pub struct Summary {
     pub config: String,
     /// One row per scenario.
     pub scenarios: Vec<ScenarioSummary>,
-}
-
-/// The median of `values`, `None` for none.
-pub fn median_opt(values: &[f64]) -> Option<f64> {
-    (!values.is_empty()).then(|| median(values))
-}
-
-fn mean_opt(values: &[f64]) -> Option<f64> {
-    (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64)
 }
 
 /// Summarise the runs `all` of the scenarios `scenarios` (runs `0..cfg.runs`).
