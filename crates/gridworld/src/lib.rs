@@ -68,6 +68,7 @@ pub mod connectivity;
 pub mod error;
 pub mod floorplan;
 pub mod free_space;
+pub mod freespace_planner;
 pub mod frontier;
 pub mod frontier_explorer;
 pub mod generator;
@@ -86,6 +87,7 @@ pub use floorplan::{
 pub use free_space::{
     FreeDistance, RayDirection, traverse_ray_skipping_free, traverse_ray_skipping_free_along,
 };
+pub use freespace_planner::{FreespacePlanner, PlannerOutcome, motion_along};
 pub use frontier::{
     FrontierMap, FrontierPath, FrontierSearch, frontier_clusters, nearest_frontier_path,
     wall_distance,
