@@ -2,26 +2,25 @@
 //! written as SVG and PNG from one list of drawing operations. Text in PNGs uses the DejaVu Sans
 //! font shipped with `appraise-gridworld`.
 
-use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
 use anyhow::{Result, anyhow};
+use appraise_gridworld::draw::{Canvas, Rgb, font, text_width};
 
-static FONT_BYTES: &[u8] = include_bytes!("../../gridworld/assets/DejaVuSans.ttf");
-
-/// An RGB colour.
-pub type Colour = (u8, u8, u8);
+/// An RGB colour (the one of every picture).
+pub type Colour = Rgb;
 
 /// Series colours, in order.
 pub const PALETTE: [Colour; 6] = [
-    (214, 39, 40),
-    (31, 119, 180),
-    (44, 160, 44),
-    (255, 127, 14),
-    (148, 103, 189),
-    (140, 86, 75),
+    Rgb(214, 39, 40),
+    Rgb(31, 119, 180),
+    Rgb(44, 160, 44),
+    Rgb(255, 127, 14),
+    Rgb(148, 103, 189),
+    Rgb(140, 86, 75),
 ];
 
-const BLACK: Colour = (0, 0, 0);
-const GREY: Colour = (200, 200, 200);
+const BLACK: Colour = Rgb(0, 0, 0);
+const GREY: Colour = Rgb(200, 200, 200);
+const WHITE: Colour = Rgb(255, 255, 255);
 
 /// Horizontal text anchor.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -81,9 +80,9 @@ pub enum Op {
     },
 }
 
-/// A picture: a size and drawing operations.
+/// A picture as drawing operations, written as SVG or painted on a [`Canvas`] for PNG.
 #[derive(Clone, Debug)]
-pub struct Canvas {
+pub struct Drawing {
     /// Width, px.
     pub width: usize,
     /// Height, px.
@@ -92,20 +91,16 @@ pub struct Canvas {
     pub ops: Vec<Op>,
 }
 
-fn hex(c: Colour) -> String {
-    format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
-}
-
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
 }
 
-impl Canvas {
-    /// An empty canvas.
+impl Drawing {
+    /// An empty drawing.
     pub fn new(width: usize, height: usize) -> Self {
-        Canvas {
+        Drawing {
             width,
             height,
             ops: Vec::new(),
@@ -127,10 +122,10 @@ impl Canvas {
                     a.1,
                     b.0,
                     b.1,
-                    hex(*colour)
+                    colour.hex()
                 )),
                 Op::Circle { c, r, colour } => {
-                    s.push_str(&format!("<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{r}\" fill=\"{}\"/>\n", c.0, c.1, hex(*colour)))
+                    s.push_str(&format!("<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{r}\" fill=\"{}\"/>\n", c.0, c.1, colour.hex()))
                 }
                 Op::Rect { p, size, colour } => s.push_str(&format!(
                     "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"{}\"/>\n",
@@ -138,7 +133,7 @@ impl Canvas {
                     p.1,
                     size.0,
                     size.1,
-                    hex(*colour)
+                    colour.hex()
                 )),
                 Op::Text { p, size, anchor, text, colour } => s.push_str(&format!(
                     "<text x=\"{:.2}\" y=\"{:.2}\" font-size=\"{size}\" text-anchor=\"{}\" fill=\"{}\">{}</text>\n",
@@ -149,7 +144,7 @@ impl Canvas {
                         Anchor::Middle => "middle",
                         Anchor::End => "end",
                     },
-                    hex(*colour),
+                    colour.hex(),
                     esc(text)
                 )),
             }
@@ -158,34 +153,10 @@ impl Canvas {
         s
     }
 
-    /// PNG bytes (RGB, 8 bit).
+    /// PNG bytes (RGB, 8 bit), painted on the [`Canvas`] of every picture.
     pub fn to_png(&self) -> Result<Vec<u8>> {
-        let font =
-            FontRef::try_from_slice(FONT_BYTES).map_err(|e| anyhow!("embedded font: {e}"))?;
-        let (w, h) = (self.width, self.height);
-        let mut px = vec![255u8; w * h * 3];
-        let mut blend = |x: i64, y: i64, c: Colour, a: f32| {
-            if x < 0 || y < 0 || x >= w as i64 || y >= h as i64 || a <= 0.0 {
-                return;
-            }
-            let a = a.min(1.0);
-            let i = (y as usize * w + x as usize) * 3;
-            for (k, v) in [c.0, c.1, c.2].into_iter().enumerate() {
-                px[i + k] = (f32::from(px[i + k]) * (1.0 - a) + f32::from(v) * a).round() as u8;
-            }
-        };
-        // A disc with a one-pixel soft edge.
-        let disc =
-            |blend: &mut dyn FnMut(i64, i64, Colour, f32), cx: f64, cy: f64, r: f64, c: Colour| {
-                let r = r.max(0.5);
-                for y in (cy - r - 1.0).floor() as i64..=(cy + r + 1.0).ceil() as i64 {
-                    for x in (cx - r - 1.0).floor() as i64..=(cx + r + 1.0).ceil() as i64 {
-                        let d =
-                            ((x as f64 + 0.5 - cx).powi(2) + (y as f64 + 0.5 - cy).powi(2)).sqrt();
-                        blend(x, y, c, (r + 0.5 - d).clamp(0.0, 1.0) as f32);
-                    }
-                }
-            };
+        let font = font().map_err(|e| anyhow!("embedded font: {e}"))?;
+        let mut c = Canvas::new(self.width, self.height, WHITE);
         for op in &self.ops {
             match op {
                 Op::Line {
@@ -193,34 +164,10 @@ impl Canvas {
                     b,
                     width,
                     colour,
-                } => {
-                    // A capsule: every pixel within width/2 of the segment.
-                    let r = (width / 2.0).max(0.5);
-                    let (x0, x1) = (a.0.min(b.0) - r - 1.0, a.0.max(b.0) + r + 1.0);
-                    let (y0, y1) = (a.1.min(b.1) - r - 1.0, a.1.max(b.1) + r + 1.0);
-                    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-                    let l2 = dx * dx + dy * dy;
-                    for y in y0.floor() as i64..=y1.ceil() as i64 {
-                        for x in x0.floor() as i64..=x1.ceil() as i64 {
-                            let (qx, qy) = (x as f64 + 0.5, y as f64 + 0.5);
-                            let t = if l2 > 0.0 {
-                                (((qx - a.0) * dx + (qy - a.1) * dy) / l2).clamp(0.0, 1.0)
-                            } else {
-                                0.0
-                            };
-                            let d =
-                                ((qx - a.0 - t * dx).powi(2) + (qy - a.1 - t * dy).powi(2)).sqrt();
-                            blend(x, y, *colour, (r + 0.5 - d).clamp(0.0, 1.0) as f32);
-                        }
-                    }
-                }
-                Op::Circle { c, r, colour } => disc(&mut blend, c.0, c.1, *r, *colour),
+                } => c.polyline(&[*a, *b], 2.0 * (width / 2.0).max(0.5), *colour, 1.0),
+                Op::Circle { c: at, r, colour } => c.disc(at.0, at.1, r.max(0.5), *colour, 1.0),
                 Op::Rect { p, size, colour } => {
-                    for y in p.1.round() as i64..(p.1 + size.1).round() as i64 {
-                        for x in p.0.round() as i64..(p.0 + size.0).round() as i64 {
-                            blend(x, y, *colour, 1.0);
-                        }
-                    }
+                    c.rect(p.0, p.1, p.0 + size.0, p.1 + size.1, *colour, 1.0)
                 }
                 Op::Text {
                     p,
@@ -229,43 +176,19 @@ impl Canvas {
                     text,
                     colour,
                 } => {
-                    let scale = PxScale::from(*size as f32);
-                    let sf = font.as_scaled(scale);
-                    let width = advance_width(&font, text, *size as f32);
-                    let mut pen = p.0 as f32
+                    let size = *size as f32;
+                    let width = text_width(&font, size, text);
+                    let x = p.0 as f32
                         - match anchor {
                             Anchor::Start => 0.0,
                             Anchor::Middle => width / 2.0,
                             Anchor::End => width,
                         };
-                    for ch in text.chars() {
-                        let id = font.glyph_id(ch);
-                        let g = id.with_scale_and_position(scale, ab_glyph::point(pen, p.1 as f32));
-                        pen += sf.h_advance(id);
-                        if let Some(og) = font.outline_glyph(g) {
-                            let bb = og.px_bounds();
-                            og.draw(|gx, gy, cov| {
-                                blend(
-                                    bb.min.x as i64 + gx as i64,
-                                    bb.min.y as i64 + gy as i64,
-                                    *colour,
-                                    cov,
-                                );
-                            });
-                        }
-                    }
+                    c.text(&font, x as f64, p.1, size, text, *colour);
                 }
             }
         }
-        let mut out = Vec::new();
-        {
-            let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            let mut wr = enc.write_header()?;
-            wr.write_image_data(&px)?;
-        }
-        Ok(out)
+        c.to_png().map_err(|e| anyhow!("{e}"))
     }
 }
 
@@ -297,12 +220,6 @@ pub struct Chart {
     pub series: Vec<Series>,
     /// X values are whole numbers (ticks at least 1 apart).
     pub x_integer: bool,
-}
-
-/// The advance width (pixels) of `text` set in `font` at `size`, as [`Canvas::to_png`] sets it.
-fn advance_width(font: &FontRef, text: &str, size: f32) -> f32 {
-    let sf = font.as_scaled(PxScale::from(size));
-    text.chars().map(|ch| sf.h_advance(font.glyph_id(ch))).sum()
 }
 
 fn nice_ticks(lo: f64, hi: f64, n: usize, min_step: f64) -> Vec<f64> {
@@ -365,18 +282,18 @@ impl Chart {
     }
 
     /// Lay the chart out on a canvas.
-    pub fn canvas(&self) -> Canvas {
+    pub fn canvas(&self) -> Drawing {
         // The legend's column is as wide as its longest label needs (at least 240 px).
-        let legend = FontRef::try_from_slice(FONT_BYTES).map_or(0.0, |font| {
+        let legend = font().map_or(0.0, |font| {
             self.series
                 .iter()
-                .map(|s| advance_width(&font, &s.label, 11.0) as f64)
+                .map(|s| text_width(&font, 11.0, &s.label) as f64)
                 .fold(0.0, f64::max)
         });
         let r = (15.0 + 26.0 + legend + 12.0).max(240.0).ceil();
         let (w, h) = (660.0 + r, 560.0);
         let (l, t, b) = (70.0, 50.0, 60.0);
-        let mut c = Canvas::new(w as usize, h as usize);
+        let mut c = Drawing::new(w as usize, h as usize);
         let pts = self.series.iter().flat_map(|s| s.points.iter());
         let (mut x0, mut x1, mut y0, mut y1) = (
             f64::INFINITY,
@@ -485,7 +402,7 @@ impl Chart {
                     (u16::from(s.colour.1) + 2 * 255) as f64 / 3.0,
                     (u16::from(s.colour.2) + 2 * 255) as f64 / 3.0,
                 );
-                let light = (light.0 as u8, light.1 as u8, light.2 as u8);
+                let light = Rgb(light.0 as u8, light.1 as u8, light.2 as u8);
                 for p in &s.points {
                     c.ops.push(Op::Circle {
                         c: (sx(p.0), sy(p.1)),
@@ -562,12 +479,12 @@ pub struct BarChart {
 
 impl BarChart {
     /// Lay the chart out on a canvas.
-    pub fn canvas(&self) -> Canvas {
+    pub fn canvas(&self) -> Drawing {
         let bh = 22.0;
         let (l, r, t, b) = (330.0, 40.0, 50.0, 60.0);
         let w = 960.0;
         let h = t + b + bh * self.bars.len() as f64 * 1.3;
-        let mut c = Canvas::new(w as usize, h as usize);
+        let mut c = Drawing::new(w as usize, h as usize);
         let vmax = self
             .bars
             .iter()
@@ -667,7 +584,7 @@ mod tests {
     /// The legend column widens to its longest label, so no label runs off the picture.
     #[test]
     fn the_legend_column_fits_its_longest_label() {
-        let font = FontRef::try_from_slice(FONT_BYTES).unwrap();
+        let font = font().unwrap();
         let mut c = Chart::new("t", "x", "y");
         c.line("AKS", BLACK, vec![(0.0, 0.0), (1.0, 1.0)]);
         assert_eq!(c.canvas().width, 900);
@@ -679,7 +596,7 @@ mod tests {
             .iter()
             .find_map(|op| match op {
                 Op::Text { p, text, .. } if text == long => {
-                    Some(p.0 + advance_width(&font, long, 11.0) as f64)
+                    Some(p.0 + text_width(&font, 11.0, long) as f64)
                 }
                 _ => None,
             })

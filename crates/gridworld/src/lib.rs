@@ -65,6 +65,7 @@
 
 pub mod animation;
 pub mod connectivity;
+pub mod draw;
 pub mod error;
 pub mod floorplan;
 pub mod free_space;

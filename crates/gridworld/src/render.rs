@@ -8,22 +8,12 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
+use ab_glyph::FontRef;
 
+use crate::draw::{Canvas, font, text_width};
+pub use crate::draw::{Raster, Rgb};
 use crate::error::{GridError, Result, io_err};
 use crate::grid::{CellClass, OccupancyGrid};
-
-static FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
-
-/// An RGB colour.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Rgb(pub u8, pub u8, pub u8);
-
-impl Rgb {
-    fn hex(self) -> String {
-        format!("#{:02x}{:02x}{:02x}", self.0, self.1, self.2)
-    }
-}
 
 /// One trajectory to draw.
 #[derive(Debug, Clone, PartialEq)]
@@ -316,207 +306,6 @@ fn map_color(truth: Option<&OccupancyGrid>, belief: Option<&OccupancyGrid>, p: [
     }
 }
 
-/// An RGB raster with alpha blending.
-struct Canvas {
-    w: usize,
-    h: usize,
-    px: Vec<[f32; 3]>,
-}
-
-impl Canvas {
-    fn new(w: usize, h: usize, bg: Rgb) -> Self {
-        Canvas {
-            w,
-            h,
-            px: vec![[bg.0 as f32, bg.1 as f32, bg.2 as f32]; w * h],
-        }
-    }
-
-    fn blend(&mut self, x: i64, y: i64, c: Rgb, a: f32) {
-        if x < 0 || y < 0 || x as usize >= self.w || y as usize >= self.h || a <= 0.0 {
-            return;
-        }
-        let a = a.min(1.0);
-        let p = &mut self.px[y as usize * self.w + x as usize];
-        p[0] += (c.0 as f32 - p[0]) * a;
-        p[1] += (c.1 as f32 - p[1]) * a;
-        p[2] += (c.2 as f32 - p[2]) * a;
-    }
-
-    fn rect(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, c: Rgb, a: f32) {
-        for y in y0.round() as i64..y1.round() as i64 {
-            for x in x0.round() as i64..x1.round() as i64 {
-                self.blend(x, y, c, a);
-            }
-        }
-    }
-
-    /// Anti-aliased shape given by a signed-distance-like coverage function over a pixel box.
-    fn cover(&mut self, bx: (f64, f64, f64, f64), c: Rgb, a: f32, f: impl Fn(f64, f64) -> f64) {
-        let x0 = (bx.0.floor() as i64).max(0);
-        let y0 = (bx.1.floor() as i64).max(0);
-        let x1 = (bx.2.ceil() as i64).min(self.w as i64 - 1);
-        let y1 = (bx.3.ceil() as i64).min(self.h as i64 - 1);
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                let cov = f(x as f64 + 0.5, y as f64 + 0.5).clamp(0.0, 1.0) as f32;
-                if cov > 0.0 {
-                    self.blend(x, y, c, a * cov);
-                }
-            }
-        }
-    }
-
-    fn disc(&mut self, cx: f64, cy: f64, r: f64, c: Rgb, a: f32) {
-        self.cover(
-            (cx - r - 1.0, cy - r - 1.0, cx + r + 1.0, cy + r + 1.0),
-            c,
-            a,
-            |x, y| r + 0.5 - (x - cx).hypot(y - cy),
-        );
-    }
-
-    fn ring(&mut self, cx: f64, cy: f64, r: f64, width: f64, c: Rgb, a: f32) {
-        let hw = width / 2.0;
-        self.cover(
-            (
-                cx - r - hw - 1.0,
-                cy - r - hw - 1.0,
-                cx + r + hw + 1.0,
-                cy + r + hw + 1.0,
-            ),
-            c,
-            a,
-            |x, y| hw + 0.5 - ((x - cx).hypot(y - cy) - r).abs(),
-        );
-    }
-
-    /// Polyline of `width` pixels, blended once per pixel (no darker joints).
-    fn polyline(&mut self, pts: &[(f64, f64)], width: f64, c: Rgb, a: f32) {
-        if pts.is_empty() {
-            return;
-        }
-        let hw = width / 2.0;
-        let pad = hw + 1.5;
-        let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
-        for &(x, y) in pts {
-            x0 = x0.min(x);
-            y0 = y0.min(y);
-            x1 = x1.max(x);
-            y1 = y1.max(y);
-        }
-        let bx0 = ((x0 - pad).floor() as i64).max(0);
-        let by0 = ((y0 - pad).floor() as i64).max(0);
-        let bx1 = ((x1 + pad).ceil() as i64).min(self.w as i64 - 1);
-        let by1 = ((y1 + pad).ceil() as i64).min(self.h as i64 - 1);
-        if bx1 < bx0 || by1 < by0 {
-            return;
-        }
-        let bw = (bx1 - bx0 + 1) as usize;
-        let mut cov = vec![0f32; bw * (by1 - by0 + 1) as usize];
-        let segs: Vec<((f64, f64), (f64, f64))> = if pts.len() == 1 {
-            vec![(pts[0], pts[0])]
-        } else {
-            pts.windows(2).map(|w| (w[0], w[1])).collect()
-        };
-        for (p, q) in segs {
-            let sx0 = ((p.0.min(q.0) - pad).floor() as i64).max(bx0);
-            let sy0 = ((p.1.min(q.1) - pad).floor() as i64).max(by0);
-            let sx1 = ((p.0.max(q.0) + pad).ceil() as i64).min(bx1);
-            let sy1 = ((p.1.max(q.1) + pad).ceil() as i64).min(by1);
-            let (dx, dy) = (q.0 - p.0, q.1 - p.1);
-            let len2 = dx * dx + dy * dy;
-            for y in sy0..=sy1 {
-                for x in sx0..=sx1 {
-                    let (fx, fy) = (x as f64 + 0.5, y as f64 + 0.5);
-                    let t = if len2 > 0.0 {
-                        (((fx - p.0) * dx + (fy - p.1) * dy) / len2).clamp(0.0, 1.0)
-                    } else {
-                        0.0
-                    };
-                    let d = (fx - p.0 - t * dx).hypot(fy - p.1 - t * dy);
-                    let v = (hw + 0.5 - d).clamp(0.0, 1.0) as f32;
-                    let i = (y - by0) as usize * bw + (x - bx0) as usize;
-                    if v > cov[i] {
-                        cov[i] = v;
-                    }
-                }
-            }
-        }
-        for (i, &v) in cov.iter().enumerate() {
-            if v > 0.0 {
-                self.blend(bx0 + (i % bw) as i64, by0 + (i / bw) as i64, c, a * v);
-            }
-        }
-    }
-
-    fn text(&mut self, font: &FontRef, x: f64, baseline: f64, size: f32, s: &str, c: Rgb) {
-        let scale = PxScale::from(size);
-        let sf = font.as_scaled(scale);
-        let mut pen = x as f32;
-        let mut prev = None;
-        for ch in s.chars() {
-            let id = font.glyph_id(ch);
-            if let Some(p) = prev {
-                pen += sf.kern(p, id);
-            }
-            let g = id.with_scale_and_position(scale, ab_glyph::point(pen, baseline as f32));
-            pen += sf.h_advance(id);
-            prev = Some(id);
-            if let Some(og) = font.outline_glyph(g) {
-                let b = og.px_bounds();
-                og.draw(|gx, gy, v| {
-                    self.blend(b.min.x as i64 + gx as i64, b.min.y as i64 + gy as i64, c, v);
-                });
-            }
-        }
-    }
-
-    fn to_png(&self) -> Result<Vec<u8>> {
-        let mut out = Vec::new();
-        {
-            let mut enc = png::Encoder::new(&mut out, self.w as u32, self.h as u32);
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            let err = |e: png::EncodingError| GridError::ImageEncode {
-                path: "<memory>".into(),
-                reason: e.to_string(),
-            };
-            let mut wr = enc.write_header().map_err(err)?;
-            wr.write_image_data(&self.to_raster().rgb).map_err(err)?;
-        }
-        Ok(out)
-    }
-
-    fn to_raster(&self) -> Raster {
-        Raster {
-            width: self.w,
-            height: self.h,
-            rgb: self
-                .px
-                .iter()
-                .flat_map(|p| p.map(|v| v.round().clamp(0.0, 255.0) as u8))
-                .collect(),
-        }
-    }
-}
-
-/// The width (pixels) of `s` set at `size`.
-fn text_width(font: &FontRef, size: f32, s: &str) -> f32 {
-    let sf = font.as_scaled(PxScale::from(size));
-    let mut w = 0.0;
-    let mut prev = None;
-    for ch in s.chars() {
-        let id = font.glyph_id(ch);
-        if let Some(p) = prev {
-            w += sf.kern(p, id);
-        }
-        w += sf.h_advance(id);
-        prev = Some(id);
-    }
-    w
-}
-
 /// The title's font size: 20 px, smaller when the title would not fit in `width` pixels.
 fn title_size(font: &FontRef, title: &str, width: f64) -> f32 {
     let w = text_width(font, 20.0, title);
@@ -525,13 +314,6 @@ fn title_size(font: &FontRef, title: &str, width: f64) -> f32 {
     } else {
         (20.0 * width as f32 / w).max(6.0)
     }
-}
-
-fn font() -> Result<FontRef<'static>> {
-    FontRef::try_from_slice(FONT_BYTES).map_err(|e| GridError::ImageEncode {
-        path: "<font>".into(),
-        reason: e.to_string(),
-    })
 }
 
 /// Map background only, at the layout's scale.
@@ -545,7 +327,7 @@ fn map_canvas(scene: &Scene, l: &Layout) -> Canvas {
                 l.world_max[1] - (py as f64 + 0.5) / l.ppm,
             ];
             let col = map_color(scene.truth, scene.belief, p);
-            c.px[py * mw + px] = [col.0 as f32, col.1 as f32, col.2 as f32];
+            c.set(px, py, col);
         }
     }
     c
@@ -569,18 +351,6 @@ fn fmt_len(v: f64) -> String {
     }
 }
 
-/// An 8-bit RGB picture, row-major, three bytes a pixel: what [`render_raster`] draws and
-/// [`AnimatedPng`](crate::animation::AnimatedPng) takes as a frame.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Raster {
-    /// Width, pixels.
-    pub width: usize,
-    /// Height, pixels.
-    pub height: usize,
-    /// `width * height * 3` bytes, red, green, blue.
-    pub rgb: Vec<u8>,
-}
-
 /// Renders the scene as PNG bytes.
 pub fn render_png_bytes(scene: &Scene) -> Result<Vec<u8>> {
     draw(scene)?.to_png()
@@ -597,15 +367,7 @@ fn draw(scene: &Scene) -> Result<Canvas> {
     let mut c = Canvas::new(l.width, l.height, Rgb(255, 255, 255));
     // Background map.
     if scene.truth.is_some() || scene.belief.is_some() {
-        let m = map_canvas(scene, &l);
-        for y in 0..m.h {
-            for x in 0..m.w {
-                let (ox, oy) = (l.map_x0 as usize + x, l.map_y0 as usize + y);
-                if ox < c.w && oy < c.h {
-                    c.px[oy * c.w + ox] = m.px[y * m.w + x];
-                }
-            }
-        }
+        c.paste(&map_canvas(scene, &l), l.map_x0 as usize, l.map_y0 as usize);
     }
     let (mw, mh) = l.map_size();
     // Frame.

@@ -150,7 +150,7 @@ pub fn render_all(
         for (i, m) in cfg.methods.iter().enumerate() {
             if let Some(r) = runs.iter().find(|r| r.method == m.name) {
                 let c = PALETTE[i % PALETTE.len()];
-                scene = scene.trajectory_colored(&r.trajectory, Rgb(c.0, c.1, c.2));
+                scene = scene.trajectory_colored(&r.trajectory, c);
             }
         }
         if let Some(o) = overlay {
@@ -263,11 +263,11 @@ pub fn render_repeats(
                 ));
             if let Some(o) = overlay {
                 let c = PALETTE[0];
-                scene = scene.trajectory_colored(o, Rgb(c.0, c.1, c.2));
+                scene = scene.trajectory_colored(o, c);
             }
             for (i, r) in pick.iter().enumerate() {
                 let c = PALETTE[(i + 1) % PALETTE.len()];
-                scene = scene.trajectory_colored(&r.trajectory, Rgb(c.0, c.1, c.2));
+                scene = scene.trajectory_colored(&r.trajectory, c);
             }
             let file = method_file_slug(&format!("{base}-{}", m.name));
             render_png(&scene, dir.join(format!("{file}.png")))
