@@ -9,10 +9,10 @@
 //! made dearer so that the way keeps to the middle of doors and corridors, and stops at the first
 //! frontier cell of a frontier cluster of at least `min_cluster_cells` cells.
 
-use std::cmp::Ordering;
-use std::collections::{BinaryHeap, VecDeque};
+use std::collections::VecDeque;
 
 use crate::grid::{CellClass, GridSpec, OccupancyGrid};
+use crate::search::CellQueue;
 
 /// The way from a position to the nearest frontier.
 #[derive(Clone, Debug, PartialEq)]
@@ -152,27 +152,6 @@ fn clusters_except(belief: &OccupancyGrid, excluded: Option<&[bool]>) -> (Vec<u3
         sizes.push(size);
     }
     (labels, sizes)
-}
-
-#[derive(Copy, Clone, PartialEq)]
-struct Entry {
-    cost: f64,
-    cell: usize,
-}
-impl Eq for Entry {}
-impl Ord for Entry {
-    fn cmp(&self, other: &Self) -> Ordering {
-        // Min-heap on cost; ties by cell index so the search order is deterministic.
-        other
-            .cost
-            .total_cmp(&self.cost)
-            .then_with(|| other.cell.cmp(&self.cell))
-    }
-}
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
 }
 
 /// How [`nearest_frontier_path`] searches.
@@ -321,17 +300,14 @@ fn shortest_way(
     let (w, h) = (spec.width as i64, spec.height as i64);
     let mut dist = vec![f64::INFINITY; spec.len()];
     let mut prev = vec![usize::MAX; spec.len()];
-    let mut heap = BinaryHeap::new();
+    let mut heap = CellQueue::new();
     dist[start] = 0.0;
     prev[start] = start;
-    heap.push(Entry {
-        cost: 0.0,
-        cell: start,
-    });
+    heap.push(0.0, start);
     let cell_m = spec.cell_size();
     let prefer = search.prefer.max(1e-9);
     let mut goal = None;
-    while let Some(Entry { cost, cell }) = heap.pop() {
+    while let Some((cost, cell)) = heap.pop() {
         if cost > dist[cell] {
             continue;
         }
@@ -364,7 +340,7 @@ fn shortest_way(
                 if c < dist[j] {
                     dist[j] = c;
                     prev[j] = cell;
-                    heap.push(Entry { cost: c, cell: j });
+                    heap.push(c, j);
                 }
             }
         }

@@ -19,11 +19,9 @@
 //! the straight line when that is clear. [`shortest_path_length`] is the same on the true map:
 //! the omniscient any-angle shortest path length (an upper bound within the lattice's error).
 
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
-
 use crate::frontier::wall_distance;
 use crate::grid::{GridSpec, OccupancyGrid};
+use crate::search::CellQueue;
 
 /// How a [`GoalDistance`] field is built.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,20 +46,6 @@ impl GeodesicOptions {
             coarsen: 1,
             band_cost: f64::INFINITY,
         }
-    }
-}
-
-#[derive(Clone, Copy, PartialEq)]
-struct Entry(f64, usize);
-impl Eq for Entry {}
-impl Ord for Entry {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
-    }
-}
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
     }
 }
 
@@ -177,7 +161,7 @@ impl GoalDistance {
             .collect();
         let mut dist = vec![f64::INFINITY; n];
         let mut reached = vec![false; n];
-        let mut heap = BinaryHeap::new();
+        let mut heap = CellQueue::new();
         let (w, h) = (spec.width as i64, spec.height as i64);
         let cell = spec.cell_size();
         let (gx, gy) = spec.cell_of(goal);
@@ -186,7 +170,7 @@ impl GoalDistance {
             let c = spec.cell_center(x, y);
             dist[i] = (c[0] - goal[0]).hypot(c[1] - goal[1]);
             if cost[i].is_some() {
-                heap.push(Entry(dist[i], i));
+                heap.push(dist[i], i);
             }
         }
         let wall_step = if options.band_cost.is_finite() {
@@ -200,7 +184,7 @@ impl GoalDistance {
         });
         let extra = until.map_or(0.0, |u| u.1);
         let mut stop_at = f64::INFINITY;
-        while let Some(Entry(d, i)) = heap.pop() {
+        while let Some((d, i)) = heap.pop() {
             if reached[i] || d > dist[i] {
                 continue;
             }
@@ -236,7 +220,7 @@ impl GoalDistance {
                         let nd = d + len * 0.5 * (ci + cj);
                         if nd < dist[j] {
                             dist[j] = nd;
-                            heap.push(Entry(nd, j));
+                            heap.push(nd, j);
                         }
                     }
                     None => {

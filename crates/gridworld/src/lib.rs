@@ -77,6 +77,7 @@ pub mod geodesic;
 pub mod grid;
 pub mod render;
 pub mod rosmap;
+mod search;
 pub mod world;
 
 pub use animation::AnimatedPng;

@@ -109,9 +109,15 @@ fn in_range(flag: &str, v: f64, max: f64, unit: &str) -> Result<()> {
     if v > max {
         bail!("{flag}: must be at most {max} {unit}, got {}", short_num(v));
     }
-    if flag == "--resolution" && v < MIN_RESOLUTION {
+    Ok(())
+}
+
+/// `--resolution`: in [`MIN_RESOLUTION`] ..= [`MAX_RESOLUTION`] cells per metre.
+fn check_resolution(v: f64) -> Result<()> {
+    in_range("--resolution", v, MAX_RESOLUTION, "cells per metre")?;
+    if v < MIN_RESOLUTION {
         bail!(
-            "{flag}: must be at least {MIN_RESOLUTION} {unit}, got {}",
+            "--resolution: must be at least {MIN_RESOLUTION} cells per metre, got {}",
             short_num(v)
         );
     }
@@ -206,12 +212,7 @@ fn run() -> Result<ExitCode> {
                 appraise_nav::MAX_ROBOT_RADIUS_M,
                 "m",
             )?;
-            in_range(
-                "--resolution",
-                resolution,
-                MAX_RESOLUTION,
-                "cells per metre",
-            )?;
+            check_resolution(resolution)?;
             let mut all_ok = true;
             for f in &files {
                 all_ok &= check(f, robot_radius, resolution)?;
@@ -227,12 +228,7 @@ fn run() -> Result<ExitCode> {
             out,
             resolution,
         } => {
-            in_range(
-                "--resolution",
-                resolution,
-                MAX_RESOLUTION,
-                "cells per metre",
-            )?;
+            check_resolution(resolution)?;
             let svg = match out.extension().and_then(|e| e.to_str()) {
                 Some("svg") => true,
                 Some("png") => false,
@@ -261,40 +257,29 @@ fn run() -> Result<ExitCode> {
             output,
             resolution,
         } => {
-            in_range(
-                "--resolution",
-                resolution,
-                MAX_RESOLUTION,
-                "cells per metre",
-            )?;
+            check_resolution(resolution)?;
             refuse_overwrite(&input, &output, "output")?;
             if is_yaml(&output) {
                 let pgm = output.with_extension("pgm");
                 refuse_overwrite(&input, &pgm, "the output's image")?;
             }
-            match (is_yaml(&input), is_yaml(&output)) {
-                (false, true) => {
-                    let grid = load_map_file(&input, resolution)?;
-                    save_ros_map(&grid, &output)
-                        .with_context(|| format!("writing {}", output.display()))?;
-                }
-                (true, false) => {
-                    let grid = load_map_file(&input, resolution)?;
-                    let id = stem_of(&output)?;
-                    let plan = grid_to_plan(&grid, &id)
-                        .with_context(|| format!("{}: converting to HouseExpo", input.display()))?;
-                    plan.save_floor_plan(&output)
-                        .with_context(|| format!("writing {}", output.display()))?;
-                }
-                (true, true) => {
-                    let grid = load_map_file(&input, resolution)?;
-                    save_ros_map(&grid, &output)?;
-                }
-                (false, false) => bail!(
+            if !is_yaml(&input) && !is_yaml(&output) {
+                bail!(
                     "convert {} -> {}: one side must be a ROS map (.yaml/.yml), the other HouseExpo JSON",
                     input.display(),
                     output.display()
-                ),
+                );
+            }
+            let grid = load_map_file(&input, resolution)?;
+            if is_yaml(&output) {
+                save_ros_map(&grid, &output)
+                    .with_context(|| format!("writing {}", output.display()))?;
+            } else {
+                let id = stem_of(&output)?;
+                let plan = grid_to_plan(&grid, &id)
+                    .with_context(|| format!("{}: converting to HouseExpo", input.display()))?;
+                plan.save_floor_plan(&output)
+                    .with_context(|| format!("writing {}", output.display()))?;
             }
             println!("wrote {}", output.display());
             Ok(ExitCode::SUCCESS)
