@@ -19,7 +19,7 @@ impl Rgb {
     }
 }
 
-/// An 8-bit RGB picture, row-major, three bytes a pixel: what [`render_raster`] draws and
+/// An 8-bit RGB picture, row-major, three bytes a pixel: what [`render_raster`](crate::render_raster) draws and
 /// [`AnimatedPng`](crate::animation::AnimatedPng) takes as a frame.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Raster {

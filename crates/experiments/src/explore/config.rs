@@ -40,7 +40,7 @@ pub struct MethodConfig {
     #[serde(default)]
     pub paper: Option<PaperTable3>,
     /// Beyond the paper: the method is the greedy nearest-frontier baseline
-    /// ([`NearestFrontierExplorer`]) instead of the configured controller: same simulator,
+    /// ([`NearestFrontierExplorer`](appraise_gridworld::NearestFrontierExplorer)) instead of the configured controller: same simulator,
     /// start, lidar, radius, `substeps` and `t_max` (from `settings`), one `World::step` per
     /// decision. Its `step` defaults to the longest action of the planning model, the
     /// half-diagonal of `settings.planning.a_support` (√2 m for [2, 2]). Default `null`.

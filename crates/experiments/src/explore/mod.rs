@@ -6,7 +6,7 @@
 //! ## Determinism
 //!
 //! Every floor plan gets one collision-free start shared by all methods: the configured `start`,
-//! or else a [`World`] built with the largest robot radius of the configured methods and a
+//! or else a [`World`](appraise_gridworld::World) built with the largest robot radius of the configured methods and a
 //! colliding start draws it from `derive_seed(seed, name_stream(plan id))`. With `repeats` the
 //! plan ids carry the repeat (`ID#K`), so every repeat has its own episode seeds. Run `(plan, method)` uses the episode seed
 //! [`run_seed`]. Results are written in completion order, but summaries are computed in plan-list
