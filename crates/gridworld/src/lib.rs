@@ -65,9 +65,11 @@
 
 pub mod animation;
 pub mod connectivity;
+pub mod draw;
 pub mod error;
 pub mod floorplan;
 pub mod free_space;
+pub mod freespace_planner;
 pub mod frontier;
 pub mod frontier_explorer;
 pub mod generator;
@@ -75,6 +77,7 @@ pub mod geodesic;
 pub mod grid;
 pub mod render;
 pub mod rosmap;
+mod search;
 pub mod world;
 
 pub use animation::AnimatedPng;
@@ -86,6 +89,7 @@ pub use floorplan::{
 pub use free_space::{
     FreeDistance, RayDirection, traverse_ray_skipping_free, traverse_ray_skipping_free_along,
 };
+pub use freespace_planner::{FreespacePlanner, PlannerOutcome, motion_along};
 pub use frontier::{
     FrontierMap, FrontierPath, FrontierSearch, frontier_clusters, nearest_frontier_path,
     wall_distance,
