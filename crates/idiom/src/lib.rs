@@ -32,6 +32,8 @@
 //! | (beyond the paper) desirability of a distance to the goal (the way, not the line) | [`PlanningModel::goal_distance`], [`Target::on_goal_distance`], [`distance_desirability`] |
 //! | (beyond the paper) goals on goal coordinates `y = g(z_s)` | [`PlanningModel::goal_coordinates`], [`Target::on_goal_coordinates`], [`goal_desirability`] |
 //! | (beyond the paper) user appraisals in `Φ` | [`Phi::User`], [`PlanningModel::user_appraisal`] |
+//! | (beyond the paper) a perception model read at a projection `π(z_s)` of the state | [`Projected`], [`Projection`], [`Leading`] |
+//! | (beyond the paper) constraint-only perception `P(z_c) = I_c(sdf(g(z)) − d_min)` | [`sdf::SdfConstraint`], [`sdf::SignedDistance`] |
 //!
 //! ```
 //! use appraise_idiom::{
@@ -75,7 +77,9 @@ mod mechanism;
 mod model;
 pub mod models;
 mod params;
+mod projected;
 mod rng;
+pub mod sdf;
 pub mod sensors;
 mod state;
 pub mod toy;
@@ -94,6 +98,7 @@ pub use models::GaussianPointModel;
 pub use params::{
     AppraisalParams, ConstraintMode, FLOAT32_EPSILON, ParamError, default_gate_tolerance,
 };
+pub use projected::{Leading, Projected, Projection};
 pub use rng::{DecisionRng, derive_seed, mix64, name_stream, sample_distinct_indices, stream_rng};
 pub use state::{IsoGaussian, StateSpace};
 
@@ -109,8 +114,8 @@ pub mod prelude {
     pub use crate::sensors::{LogisticIndicator, RangeLikelihood};
     pub use crate::{
         AppraisalParams, Appraisals, AttentionMechanism, CustomMechanism, DecisionModel,
-        DecisionRng, Grad, GradExt, IsoGaussian, MechanismKind, PerceptionModel, Phi,
-        PlanningModel, Scalar, StandardMechanism, StateSpace, Target, derive_seed, name_stream,
+        DecisionRng, Grad, GradExt, IsoGaussian, Leading, MechanismKind, PerceptionModel, Phi,
+        PlanningModel, Projected, Projection, Scalar, StandardMechanism, StateSpace, Target, derive_seed, name_stream,
         stream_rng,
     };
     pub use nalgebra::{self, SVector, Vector1, Vector2, Vector3};

@@ -1174,3 +1174,198 @@ fn a_shared_scratch_gives_every_rollout_its_fresh_result() {
         "{constrained} rounds with a constraint below 1"
     );
 }
+
+/// A projection that is not a sub-vector: `π(z) = (2 z_0, 2 z_1)` of a 3-D state.
+struct Doubled;
+
+impl Projection<3, 2> for Doubled {
+    fn project<S: Scalar>(&self, z: &nalgebra::SVector<S, 3>) -> Vector2<S> {
+        Vector2::new(z[0] * S::from(2.0), z[1] * S::from(2.0))
+    }
+}
+
+#[test]
+fn a_projected_perception_is_the_inner_model_at_the_projection_draw_for_draw() {
+    let params = AppraisalParams::paper_goal_seeking();
+    let planar = world();
+    let lifted = Projected::new(planar.clone(), Leading);
+    for (seed, (x, y, th)) in [(0.2, -0.4, 2.9), (0.6, 0.9, -1.0), (-1.0, 0.0, 0.0)]
+        .into_iter()
+        .enumerate()
+    {
+        let seed = seed as u64;
+        let (mut ctx2, mut ctx3) = (Vec::new(), Vec::new());
+        let z2 = Vector2::new(x, y);
+        let z3 = nalgebra::Vector3::new(x, y, th);
+        let (mut a, mut b) = (stream_rng(seed, 1), stream_rng(seed, 1));
+        let c2 = constraint(&params, &planar, &z2, &mut a, &mut ctx2);
+        let c3 = constraint(&params, &lifted, &z3, &mut b, &mut ctx3);
+        assert_eq!(c2.to_bits(), c3.to_bits());
+        assert_eq!(ctx2, ctx3);
+        let i2 = information_gain(&params, &planar, &z2, &mut a, &mut ctx2);
+        let i3 = information_gain(&params, &lifted, &z3, &mut b, &mut ctx3);
+        assert_eq!(i2.to_bits(), i3.to_bits());
+        // The random streams are left at the same place.
+        assert_eq!(a.random::<u64>(), b.random::<u64>());
+        // The gradient reaches the position and not the heading.
+        let g2 = Vector2::new(Grad::<2>::variable(x, 0), Grad::<2>::variable(y, 1));
+        let g3 = nalgebra::Vector3::new(
+            Grad::<3>::variable(x, 0),
+            Grad::<3>::variable(y, 1),
+            Grad::<3>::variable(th, 2),
+        );
+        let (mut a, mut b) = (stream_rng(seed, 2), stream_rng(seed, 2));
+        let d2 = constraint(&params, &planar, &g2, &mut a, &mut ctx2).gradient();
+        let d3 = constraint(&params, &lifted, &g3, &mut b, &mut ctx3).gradient();
+        assert_eq!([d2[0], d2[1], 0.0], d3);
+    }
+}
+
+#[test]
+fn a_projection_carries_its_jacobian_into_the_gradient() {
+    let params = AppraisalParams::paper_goal_seeking();
+    // A soft indicator, so that the constraint has a gradient to carry.
+    let mut planar = world();
+    planar.indicator.scale = 5.0;
+    let lifted = Projected::new(planar.clone(), Doubled);
+    // Near the wall at x = 1, seen at 2z.
+    let (x, y) = (0.33, 0.1);
+    let (mut ctx2, mut ctx3) = (Vec::new(), Vec::new());
+    let g2 = Vector2::new(Grad::<2>::variable(2.0 * x, 0), Grad::<2>::variable(2.0 * y, 1));
+    let g3 = nalgebra::Vector3::new(
+        Grad::<3>::variable(x, 0),
+        Grad::<3>::variable(y, 1),
+        Grad::<3>::variable(0.7, 2),
+    );
+    let (mut a, mut b) = (stream_rng(5, 0), stream_rng(5, 0));
+    let c2 = constraint(&params, &planar, &g2, &mut a, &mut ctx2);
+    let c3 = constraint(&params, &lifted, &g3, &mut b, &mut ctx3);
+    assert_eq!(c2.value(), c3.value());
+    let (d2, d3) = (c2.gradient(), c3.gradient());
+    assert!(d2[0].abs() > 1e-3, "the test needs a gradient: {d2:?}");
+    assert!((d3[0] - 2.0 * d2[0]).abs() < 1e-9 * d2[0].abs().max(1.0));
+    assert!((d3[1] - 2.0 * d2[1]).abs() < 1e-9 * d2[1].abs().max(1.0));
+    assert_eq!(d3[2], 0.0);
+}
+
+#[test]
+fn the_leading_projection_lifts_a_position_with_the_other_coordinates_kept() {
+    let from = nalgebra::Vector3::new(1.0, 2.0, 0.5);
+    let z = <Leading as Projection<3, 2>>::lift(&Leading, &Vector2::new(-3.0, 4.0), &from);
+    assert_eq!(z, Some(nalgebra::Vector3::new(-3.0, 4.0, 0.5)));
+    let p: Vector2<f64> = Leading.project(&from);
+    assert_eq!(p, Vector2::new(1.0, 2.0));
+    // A projection without a lift knows no way to information.
+    assert!(
+        Projected::new(world(), Doubled)
+            .way_to_information(&from)
+            .is_none()
+    );
+}
+
+#[test]
+fn segment_distances_measure_to_the_nearest_point_of_the_segment() {
+    let (a, b) = ([0.0, 0.0], [2.0, 0.0]);
+    assert_eq!(sdf::segment_distance(a, b, [1.0, 3.0]), 3.0);
+    assert_eq!(sdf::segment_distance(a, b, [5.0, 4.0]), 5.0); // past the end point b
+    assert_eq!(sdf::segment_distance(a, b, [-3.0, -4.0]), 5.0); // before a
+    assert_eq!(sdf::segment_distance(a, a, [3.0, 4.0]), 5.0); // a point
+    // On the segment: distance 0 with a gradient of 0, not NaN.
+    let d = sdf::segment_distance(
+        a,
+        b,
+        [Grad::<2>::variable(1.0, 0), Grad::<2>::variable(0.0, 1)],
+    );
+    assert_eq!((d.value(), d.gradient()), (0.0, [0.0, 0.0]));
+    // Beside it the gradient points away.
+    let d = sdf::segment_distance(
+        a,
+        b,
+        [Grad::<2>::variable(1.0, 0), Grad::<2>::variable(-0.5, 1)],
+    );
+    assert_eq!(d.gradient(), [0.0, -1.0]);
+    let walls = sdf::Segments(vec![[0.0, 0.0, 2.0, 0.0], [3.0, -1.0, 3.0, 1.0]]);
+    use sdf::SignedDistance;
+    assert_eq!(walls.signed_distance(&Vector2::new(2.5, 0.0)), 0.5);
+    assert_eq!(walls.signed_distance(&Vector2::new(1.0, 0.25)), 0.25);
+    assert!(
+        sdf::Segments(vec![])
+            .signed_distance(&Vector2::new(0.0, 0.0))
+            .is_infinite()
+    );
+}
+
+#[test]
+fn the_sdf_constraint_is_the_indicator_of_the_clearance_and_gains_no_information() {
+    use sdf::{Disc, SdfConstraint, SignedDistance};
+    let params = AppraisalParams::paper_goal_seeking();
+    let disc = Disc {
+        centre: [1.0, 0.5],
+        radius: 0.8,
+    };
+    let model = SdfConstraint::new(disc, 0.25, 50.0);
+    let mut ctx = Vec::new();
+    for (x, y) in [(2.0, 0.5), (2.1, 0.9), (1.0, -0.6), (-1.0, -1.0), (1.2, 0.5)] {
+        let p = Vector2::new(x, y);
+        let clearance = ((x - 1.0f64).powi(2) + (y - 0.5f64).powi(2)).sqrt() - 0.8;
+        assert!((disc.signed_distance(&p) - clearance).abs() < 1e-15);
+        let expected = 1.0 / (1.0 + (-(50.0 * (clearance - 0.25))).exp());
+        let mut rng = stream_rng(3, 0);
+        let c = constraint(&params, &model, &p, &mut rng, &mut ctx);
+        assert!((c - expected).abs() < 1e-12, "{c} vs {expected}");
+        assert_eq!(ctx.len(), 1);
+        let i = information_gain(&params, &model, &p, &mut rng, &mut ctx);
+        assert!(i.abs() < 1e-12, "{i}");
+        // The gradient is the indicator's slope along the outward normal.
+        let g = Vector2::new(Grad::<2>::variable(x, 0), Grad::<2>::variable(y, 1));
+        let dc = constraint(&params, &model, &g, &mut rng, &mut ctx).gradient();
+        let h = 1e-6;
+        let fd = |dx: f64, dy: f64| {
+            let mut r = stream_rng(3, 0);
+            let mut c = Vec::new();
+            let up = constraint(&params, &model, &Vector2::new(x + dx, y + dy), &mut r, &mut c);
+            let down = constraint(&params, &model, &Vector2::new(x - dx, y - dy), &mut r, &mut c);
+            (up - down) / (2.0 * h)
+        };
+        assert!((dc[0] - fd(h, 0.0)).abs() < 1e-5, "{dc:?}");
+        assert!((dc[1] - fd(0.0, h)).abs() < 1e-5, "{dc:?}");
+    }
+    // No context asked for: no constraint.
+    let mut none = params.clone();
+    none.constraint_subsampling = 0;
+    let mut rng = stream_rng(3, 0);
+    let c = constraint(&none, &model, &Vector2::new(1.0, 0.5), &mut rng, &mut ctx);
+    assert_eq!(c, 1.0);
+}
+
+#[test]
+fn a_unicycle_state_is_kept_off_the_walls_through_the_projected_sdf() {
+    // A 3-D point model (x, y, heading) and walls in the plane: the trajectory into the wall at
+    // x = 1 is infeasible, the one along it feasible, whatever the heading.
+    let robot = GaussianPointModel::from_three_sigma(
+        nalgebra::Vector3::zeros(),
+        0.2,
+        0.2,
+        nalgebra::Vector3::new(2.0, 2.0, 2.0),
+    );
+    let walls = sdf::SdfConstraint::new(sdf::Segments(vec![[1.0, -2.0, 1.0, 2.0]]), 0.3, 100.0);
+    let perception = Projected::new(walls, Leading);
+    let params = AppraisalParams::paper_goal_seeking();
+    let decision = DecisionModel {
+        planning: &robot,
+        perception: &perception,
+        params: &params,
+        past_states: &[],
+    };
+    let mut rng = stream_rng(7, 0);
+    let ca = StandardMechanism::constraint_avoidance();
+    let eps = [nalgebra::Vector3::zeros(); 2];
+    for heading in [0.5, 0.9] {
+        let right = [nalgebra::Vector3::new(0.75, 0.5, heading); 2];
+        let up = [nalgebra::Vector3::new(0.5, 0.75, heading); 2];
+        let into = decision.appraise(&ca, &nalgebra::Vector3::zeros(), &right, &eps, &mut rng);
+        let along = decision.appraise(&ca, &nalgebra::Vector3::zeros(), &up, &eps, &mut rng);
+        assert!(into.appraisals.accumulated_constraints < 0.01);
+        assert!(along.appraisals.accumulated_constraints > 0.99);
+    }
+}
