@@ -115,8 +115,8 @@ pub mod prelude {
     pub use crate::{
         AppraisalParams, Appraisals, AttentionMechanism, CustomMechanism, DecisionModel,
         DecisionRng, Grad, GradExt, IsoGaussian, Leading, MechanismKind, PerceptionModel, Phi,
-        PlanningModel, Projected, Projection, Scalar, StandardMechanism, StateSpace, Target, derive_seed, name_stream,
-        stream_rng,
+        PlanningModel, Projected, Projection, Scalar, StandardMechanism, StateSpace, Target,
+        derive_seed, name_stream, stream_rng,
     };
     pub use nalgebra::{self, SVector, Vector1, Vector2, Vector3};
     pub use rand::{self, Rng, RngExt, SeedableRng};

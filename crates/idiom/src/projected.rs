@@ -34,7 +34,12 @@ pub struct Leading;
 impl<const DS: usize, const DP: usize> Projection<DS, DP> for Leading {
     #[inline]
     fn project<S: Scalar>(&self, z: &SVector<S, DS>) -> SVector<S, DP> {
-        const { assert!(DP <= DS, "Leading projects onto at most the state's coordinates") };
+        const {
+            assert!(
+                DP <= DS,
+                "Leading projects onto at most the state's coordinates"
+            )
+        };
         SVector::from_fn(|i, _| z[i])
     }
 
@@ -180,8 +185,12 @@ where
         state: &SVector<S, DS>,
         rng: &mut DecisionRng,
     ) -> S {
-        self.inner
-            .sample_constraint_indicator(context, memory, &self.projection.project(state), rng)
+        self.inner.sample_constraint_indicator(
+            context,
+            memory,
+            &self.projection.project(state),
+            rng,
+        )
     }
 
     fn sample_prior_reading(&self, context: &Self::Context, rng: &mut DecisionRng) -> f64 {
@@ -201,8 +210,6 @@ where
         let way = self
             .inner
             .way_to_information(&self.projection.project(from))?;
-        way.iter()
-            .map(|p| self.projection.lift(p, from))
-            .collect()
+        way.iter().map(|p| self.projection.lift(p, from)).collect()
     }
 }

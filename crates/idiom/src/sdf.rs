@@ -54,8 +54,10 @@ pub struct Disc {
 
 impl SignedDistance<2> for Disc {
     fn signed_distance<S: Scalar>(&self, p: &SVector<S, 2>) -> S {
-        safe_norm(&[p[0] - S::from(self.centre[0]), p[1] - S::from(self.centre[1])])
-            - S::from(self.radius)
+        safe_norm(&[
+            p[0] - S::from(self.centre[0]),
+            p[1] - S::from(self.centre[1]),
+        ]) - S::from(self.radius)
     }
 }
 
@@ -142,13 +144,7 @@ impl<const D: usize, F: SignedDistance<D>> PerceptionModel<D> for SdfConstraint<
     }
 
     /// 0: the reading is known, it carries no information.
-    fn reading_log_likelihood<S: Scalar>(
-        &self,
-        _: f64,
-        _: &(),
-        _: &(),
-        _: &SVector<S, D>,
-    ) -> S {
+    fn reading_log_likelihood<S: Scalar>(&self, _: f64, _: &(), _: &(), _: &SVector<S, D>) -> S {
         S::zero()
     }
 

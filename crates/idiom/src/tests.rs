@@ -1231,7 +1231,10 @@ fn a_projection_carries_its_jacobian_into_the_gradient() {
     // Near the wall at x = 1, seen at 2z.
     let (x, y) = (0.33, 0.1);
     let (mut ctx2, mut ctx3) = (Vec::new(), Vec::new());
-    let g2 = Vector2::new(Grad::<2>::variable(2.0 * x, 0), Grad::<2>::variable(2.0 * y, 1));
+    let g2 = Vector2::new(
+        Grad::<2>::variable(2.0 * x, 0),
+        Grad::<2>::variable(2.0 * y, 1),
+    );
     let g3 = nalgebra::Vector3::new(
         Grad::<3>::variable(x, 0),
         Grad::<3>::variable(y, 1),
@@ -1305,7 +1308,13 @@ fn the_sdf_constraint_is_the_indicator_of_the_clearance_and_gains_no_information
     };
     let model = SdfConstraint::new(disc, 0.25, 50.0);
     let mut ctx = Vec::new();
-    for (x, y) in [(2.0, 0.5), (2.1, 0.9), (1.0, -0.6), (-1.0, -1.0), (1.2, 0.5)] {
+    for (x, y) in [
+        (2.0, 0.5),
+        (2.1, 0.9),
+        (1.0, -0.6),
+        (-1.0, -1.0),
+        (1.2, 0.5),
+    ] {
         let p = Vector2::new(x, y);
         let clearance = ((x - 1.0f64).powi(2) + (y - 0.5f64).powi(2)).sqrt() - 0.8;
         assert!((disc.signed_distance(&p) - clearance).abs() < 1e-15);
@@ -1323,8 +1332,20 @@ fn the_sdf_constraint_is_the_indicator_of_the_clearance_and_gains_no_information
         let fd = |dx: f64, dy: f64| {
             let mut r = stream_rng(3, 0);
             let mut c = Vec::new();
-            let up = constraint(&params, &model, &Vector2::new(x + dx, y + dy), &mut r, &mut c);
-            let down = constraint(&params, &model, &Vector2::new(x - dx, y - dy), &mut r, &mut c);
+            let up = constraint(
+                &params,
+                &model,
+                &Vector2::new(x + dx, y + dy),
+                &mut r,
+                &mut c,
+            );
+            let down = constraint(
+                &params,
+                &model,
+                &Vector2::new(x - dx, y - dy),
+                &mut r,
+                &mut c,
+            );
             (up - down) / (2.0 * h)
         };
         assert!((dc[0] - fd(h, 0.0)).abs() < 1e-5, "{dc:?}");
