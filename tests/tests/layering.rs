@@ -57,6 +57,7 @@ fn framework_crates_depend_only_on_lower_layers() {
         "crates/example-corridor",
         "crates/example-arm",
         "crates/example-heading",
+        "crates/example-support",
     ] {
         assert!(
             !appraise_deps(example)

@@ -6,65 +6,21 @@
 //! [--seed-list 3,7] [--verbose] [--picture crates/example-arm/arm.png]`
 
 use appraise_example_arm::{ArmRun, Layout, MAX_STEPS, run_observed};
+use appraise_example_support::{Flags, mechanism_summary};
 
 fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let value = |flag: &str| {
-        args.iter()
-            .position(|a| a == flag)
-            .and_then(|i| args.get(i + 1).cloned())
-    };
-    let seeds: u64 = match value("--seeds").map(|s| s.parse()) {
-        None => 20,
-        Some(Ok(n)) => n,
-        Some(Err(e)) => {
-            eprintln!("--seeds: {e}");
-            std::process::exit(2);
-        }
-    };
-    let max_steps: usize = match value("--max-steps").map(|s| s.parse()) {
-        None => MAX_STEPS,
-        Some(Ok(n)) => n,
-        Some(Err(e)) => {
-            eprintln!("--max-steps: {e}");
-            std::process::exit(2);
-        }
-    };
-    let list: Option<Vec<u64>> = match value("--seed-list").map(|s| {
-        s.split(',')
-            .map(|x| x.trim().parse::<u64>())
-            .collect::<Result<Vec<_>, _>>()
-    }) {
-        None => None,
-        Some(Ok(v)) => Some(v),
-        Some(Err(e)) => {
-            eprintln!("--seed-list: {e}");
-            std::process::exit(2);
-        }
-    };
-    let picture = value("--picture");
-    let verbose = args.iter().any(|a| a == "--verbose");
+    let flags = Flags::from_env();
+    let seeds: u64 = flags.parsed("--seeds", 20);
+    let max_steps: usize = flags.parsed("--max-steps", MAX_STEPS);
+    let list: Option<Vec<u64>> = flags.list("--seed-list");
+    let picture = flags.value("--picture").map(String::from);
+    let verbose = flags.has("--verbose");
     let layout = Layout::default();
     let mut runs = Vec::new();
     for seed in list.unwrap_or_else(|| (0..seeds).collect()) {
         let r = match run_observed(layout, seed, max_steps, |w, s| {
             if verbose {
                 let r = &s.decision.record;
-                let ex: Vec<String> = r
-                    .mechanisms
-                    .iter()
-                    .map(|m| {
-                        let e = &m.expected;
-                        format!(
-                            "{}(c{:.2} d{:.2} p{:.2} i{:.3})",
-                            m.name,
-                            e.accumulated_constraints,
-                            e.desirability,
-                            e.progress,
-                            e.information_gain
-                        )
-                    })
-                    .collect();
                 println!(
                     "  t{:3} θ=({:+.2},{:+.2}) ee=({:+.2},{:+.2}) {:?} -> {} {}",
                     s.step,
@@ -74,7 +30,7 @@ fn main() {
                     w.end_effector()[1],
                     r.algorithms,
                     r.chosen,
-                    ex.join(" ")
+                    mechanism_summary(r)
                 );
             }
         }) {

@@ -33,7 +33,9 @@
 #![deny(missing_docs)]
 
 use appraise_affect::prelude::*;
+use appraise_example_support::beam_direction;
 use appraise_idiom::sample_distinct_indices;
+use appraise_idiom::sdf::segment_distance;
 
 /// The decision budget of a run in the example and the 20-seed test.
 pub const MAX_STEPS: usize = 400;
@@ -129,18 +131,6 @@ impl Layout {
     }
 }
 
-fn segment_distance(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 {
-        (((c[0] - a[0]) * dx + (c[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let (px, py) = (a[0] + t * dx - c[0], a[1] + t * dy - c[1]);
-    (px * px + py * py).sqrt()
-}
-
 /// `x` wrapped into `[−π, π)`.
 pub fn wrap(x: f64) -> f64 {
     StateSpace::<1>::euclidean()
@@ -223,77 +213,9 @@ impl PlanningModel<2, 2> for ArmModel {
     }
 }
 
-/// The arm's long-term memory of its workspace: an occupancy belief on a square grid (0 free,
-/// 1 occupied, 0.5 unknown), filled in by the range sensors.
-#[derive(Clone, Debug, PartialEq)]
-pub struct BeliefMap {
-    /// The lower-left corner.
-    pub origin: [f64; 2],
-    /// Cell side, metres.
-    pub cell: f64,
-    /// Cells per side.
-    pub size: usize,
-    /// Row-major beliefs.
-    pub cells: Vec<f32>,
-}
-
-impl BeliefMap {
-    /// An unknown map of `size²` cells of side `cell` centred on the base.
-    pub fn unknown(size: usize, cell: f64) -> Self {
-        let half = 0.5 * size as f64 * cell;
-        Self {
-            origin: [-half, -half],
-            cell,
-            size,
-            cells: vec![0.5; size * size],
-        }
-    }
-
-    fn index(&self, p: [f64; 2]) -> Option<usize> {
-        let ix = ((p[0] - self.origin[0]) / self.cell).floor();
-        let iy = ((p[1] - self.origin[1]) / self.cell).floor();
-        let n = self.size as f64;
-        (ix >= 0.0 && iy >= 0.0 && ix < n && iy < n).then(|| iy as usize * self.size + ix as usize)
-    }
-
-    fn center(&self, i: usize) -> [f64; 2] {
-        let (ix, iy) = (i % self.size, i / self.size);
-        [
-            self.origin[0] + (ix as f64 + 0.5) * self.cell,
-            self.origin[1] + (iy as f64 + 0.5) * self.cell,
-        ]
-    }
-
-    /// Visit the cells along a ray (each once, in order) until `visit` returns `false`.
-    fn march(
-        &self,
-        from: [f64; 2],
-        dir: [f64; 2],
-        range: f64,
-        mut visit: impl FnMut(usize) -> bool,
-    ) {
-        let step = 0.25 * self.cell;
-        let mut last = None;
-        let mut t = 0.0;
-        while t <= range {
-            if let Some(i) = self.index([from[0] + t * dir[0], from[1] + t * dir[1]])
-                && last != Some(i)
-            {
-                last = Some(i);
-                if !visit(i) {
-                    return;
-                }
-            }
-            t += step;
-        }
-    }
-
-    /// The fraction of cells known (belief 0 or 1).
-    pub fn known_fraction(&self) -> f64 {
-        self.cells.iter().filter(|&&p| p == 0.0 || p == 1.0).count() as f64
-            / self.cells.len() as f64
-    }
-}
+/// The arm's long-term memory of its workspace: an occupancy belief (the planar examples' shared
+/// [`BeliefMap`]), filled in by the range sensors.
+pub use appraise_example_support::BeliefMap;
 
 /// One perception context.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -337,9 +259,7 @@ impl<'m> ArmPerception<'m> {
             layout,
             map,
             points: vec![0.0, 0.25, 0.5, 0.75, 1.0],
-            directions: (0..12)
-                .map(|k| k as f64 * std::f64::consts::TAU / 12.0)
-                .collect(),
+            directions: (0..12).map(|k| beam_direction(k, 12)).collect(),
             likelihood: RangeLikelihood {
                 range: 1.0,
                 sigma_hit: 0.03,
@@ -427,17 +347,8 @@ impl PerceptionModel<2> for ArmPerception<'_> {
         };
         let from = self.origin(point, z);
         let a = self.directions[direction as usize];
-        let mut hit = None;
         self.map
-            .march(from, [a.cos(), a.sin()], self.likelihood.range, |i| {
-                let p = self.map.cells[i];
-                if p > 0.0 && (p >= 1.0 || rng.random::<f32>() < p) {
-                    hit = Some(self.map.center(i));
-                    return false;
-                }
-                true
-            });
-        hit
+            .sample_hit(from, [a.cos(), a.sin()], self.likelihood.range, rng)
     }
 
     fn sample_reading<S: Scalar>(
@@ -500,7 +411,7 @@ impl ArmWorld {
         let mut w = Self {
             layout,
             theta: layout.start,
-            map: BeliefMap::unknown(128, 0.05),
+            map: BeliefMap::centred(128, 0.05),
             sensing_beams: 72,
             collisions: 0,
         };
@@ -511,7 +422,7 @@ impl ArmWorld {
     /// Gymnasium-like reset: back to the start, the map forgotten, then sensed once.
     pub fn reset(&mut self) {
         self.theta = self.layout.start;
-        self.map = BeliefMap::unknown(self.map.size, self.map.cell);
+        self.map = self.map.forgotten();
         self.collisions = 0;
         self.sense();
     }
@@ -529,26 +440,11 @@ impl ArmWorld {
         for f in [0.0, 0.25, 0.5, 0.75, 1.0] {
             let o = self.layout.forearm_point(&theta, f);
             for k in 0..self.sensing_beams {
-                let a = k as f64 * std::f64::consts::TAU / self.sensing_beams as f64;
+                let a = beam_direction(k, self.sensing_beams);
                 let dir = [a.cos(), a.sin()];
                 let hit = ray_circle(o, dir, self.layout.obstacle, self.layout.obstacle_radius)
                     .filter(|&t| t <= range);
-                let end = hit.unwrap_or(range);
-                let mut cells = Vec::new();
-                self.map.march(o, dir, end, |i| {
-                    cells.push(i);
-                    true
-                });
-                for &i in &cells {
-                    if self.map.cells[i] != 1.0 {
-                        self.map.cells[i] = 0.0;
-                    }
-                }
-                if let Some(t) = hit
-                    && let Some(i) = self.map.index([o[0] + t * dir[0], o[1] + t * dir[1]])
-                {
-                    self.map.cells[i] = 1.0;
-                }
+                self.map.record_ray(o, dir, hit, range);
             }
         }
     }

@@ -8,39 +8,16 @@
 use appraise_affect::prelude::*;
 use appraise_affect::{BacktrackingTarget, Metric};
 use appraise_example_heading::{Layout, MAX_STEPS, response_config, run_with};
+use appraise_example_support::{Flags, fail, mechanism_summary};
 
 fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let value = |flag: &str| {
-        args.iter()
-            .position(|a| a == flag)
-            .and_then(|i| args.get(i + 1).cloned())
-    };
-    let fail = |flag: &str, e: String| -> ! {
-        eprintln!("{flag}: {e}");
-        std::process::exit(2);
-    };
-    let seeds: u64 = value("--seeds")
-        .map(|s| {
-            s.parse()
-                .unwrap_or_else(|e| fail("--seeds", format!("{e}")))
-        })
-        .unwrap_or(20);
-    let max_steps: usize = value("--max-steps")
-        .map(|s| {
-            s.parse()
-                .unwrap_or_else(|e| fail("--max-steps", format!("{e}")))
-        })
-        .unwrap_or(MAX_STEPS);
-    let units: Vec<f64> = value("--units")
-        .map(|s| {
-            s.split(',')
-                .map(|x| x.trim().parse::<f64>())
-                .collect::<Result<Vec<_>, _>>()
-                .unwrap_or_else(|e| fail("--units", format!("{e}")))
-        })
+    let flags = Flags::from_env();
+    let seeds: u64 = flags.parsed("--seeds", 20);
+    let max_steps: usize = flags.parsed("--max-steps", MAX_STEPS);
+    let units: Vec<f64> = flags
+        .list("--units")
         .unwrap_or_else(|| vec![0.5, 1.0, 1.5, 2.0, 3.0]);
-    let mut config = if args.iter().any(|a| a == "--paper-metric") {
+    let mut config = if flags.has("--paper-metric") {
         ResponseConfig {
             metric: Metric::State,
             consume_within_spread: None,
@@ -49,8 +26,8 @@ fn main() {
     } else {
         response_config()
     };
-    if let Some(t) = value("--target") {
-        config.backtracking_target = match t.as_str() {
+    if let Some(t) = flags.value("--target") {
+        config.backtracking_target = match t {
             "random_leaf" => BacktrackingTarget::RandomLeaf,
             "informative" => BacktrackingTarget::Informative,
             "obtainable" => BacktrackingTarget::Obtainable,
@@ -58,8 +35,8 @@ fn main() {
             other => fail("--target", format!("unknown backtracking target `{other}`")),
         };
     }
-    if let Some(k) = value("--spread") {
-        config.consume_within_spread = match k.as_str() {
+    if let Some(k) = flags.value("--spread") {
+        config.consume_within_spread = match k {
             "off" => None,
             k => Some(
                 k.parse()
@@ -67,7 +44,7 @@ fn main() {
             ),
         };
     }
-    if args.iter().any(|a| a == "--verbose") {
+    if flags.has("--verbose") {
         let unit = units[0];
         let mut world = appraise_example_heading::HeadingWorld::new(Layout::default(), unit);
         let mut ctrl = appraise_example_heading::controller_with(config.clone())
@@ -79,21 +56,6 @@ fn main() {
             0,
             |w, s| {
                 let r = &s.decision.record;
-                let ex: Vec<String> = r
-                    .mechanisms
-                    .iter()
-                    .map(|m| {
-                        let e = &m.expected;
-                        format!(
-                            "{}(c{:.2} d{:.2} p{:.2} i{:.3})",
-                            m.name,
-                            e.accumulated_constraints,
-                            e.desirability,
-                            e.progress,
-                            e.information_gain
-                        )
-                    })
-                    .collect();
                 println!(
                     "{} at ({:.2},{:.2},{:.2}) {:?} -> {} a=({:.2},{:.2}) path {:?} {}",
                     s.step,
@@ -105,7 +67,7 @@ fn main() {
                     s.decision.action[0],
                     s.decision.action[1],
                     r.backtracking_path,
-                    ex.join(" ")
+                    mechanism_summary(r)
                 );
             },
         )

@@ -36,8 +36,8 @@
 
 use appraise_affect::Metric;
 use appraise_affect::prelude::*;
-use appraise_idiom::sample_distinct_indices;
-use appraise_logic::safe_norm;
+use appraise_example_support::{RangeBeams, beam_direction};
+use appraise_idiom::sdf::{Segments, SignedDistance};
 
 /// The decision budget of a run in the example and the 20-seed tests.
 pub const MAX_STEPS: usize = 300;
@@ -92,10 +92,7 @@ impl Default for Layout {
 impl Layout {
     /// The distance of point `p` to the nearest wall.
     pub fn clearance(&self, p: [f64; 2]) -> f64 {
-        self.walls
-            .iter()
-            .map(|w| segment_distance([w[0], w[1]], [w[2], w[3]], p))
-            .fold(f64::INFINITY, f64::min)
+        Segments(self.walls.clone()).signed_distance(&Vector2::from(p))
     }
 
     /// The distance along the ray from `o` in unit direction `d` to the first wall, if any.
@@ -105,18 +102,6 @@ impl Layout {
             .filter_map(|w| ray_segment(o, d, [w[0], w[1]], [w[2], w[3]]))
             .min_by(f64::total_cmp)
     }
-}
-
-fn segment_distance(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 {
-        (((c[0] - a[0]) * dx + (c[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let (px, py) = (a[0] + t * dx - c[0], a[1] + t * dy - c[1]);
-    (px * px + py * py).sqrt()
 }
 
 fn ray_segment(o: [f64; 2], d: [f64; 2], a: [f64; 2], b: [f64; 2]) -> Option<f64> {
@@ -237,181 +222,36 @@ impl PlanningModel<3, 2> for UnicycleModel {
     }
 }
 
-/// The robot's long-term memory of the plane: an occupancy belief on a square grid (0 free,
-/// 1 occupied, 0.5 unknown), filled in by its range sensor.
-#[derive(Clone, Debug, PartialEq)]
-pub struct BeliefMap {
-    /// The lower-left corner.
-    pub origin: [f64; 2],
-    /// Cell side, metres.
-    pub cell: f64,
-    /// Cells per side.
-    pub size: usize,
-    /// Row-major beliefs.
-    pub cells: Vec<f32>,
-}
+/// The robot's long-term memory of the plane: an occupancy belief (the planar examples' shared
+/// [`BeliefMap`]), filled in by its range sensor.
+pub use appraise_example_support::BeliefMap;
 
-impl BeliefMap {
-    /// An unknown map of `size²` cells of side `cell` from `origin`.
-    pub fn unknown(origin: [f64; 2], size: usize, cell: f64) -> Self {
-        Self {
-            origin,
-            cell,
-            size,
-            cells: vec![0.5; size * size],
-        }
-    }
+/// The perception model of the unicycle: range beams from its position over the belief map
+/// (the planar examples' shared [`RangeBeams`], a 360° sensor, so the heading does not change what
+/// it sees), read at the position `(x, y)` of the state `(x, y, θ)` through [`Projected`] with the
+/// [`Leading`] projection.
+pub type RangePerception<'m> = Projected<RangeBeams<'m>, Leading>;
 
-    fn index(&self, p: [f64; 2]) -> Option<usize> {
-        let ix = ((p[0] - self.origin[0]) / self.cell).floor();
-        let iy = ((p[1] - self.origin[1]) / self.cell).floor();
-        let n = self.size as f64;
-        (ix >= 0.0 && iy >= 0.0 && ix < n && iy < n).then(|| iy as usize * self.size + ix as usize)
-    }
-
-    fn center(&self, i: usize) -> [f64; 2] {
-        let (ix, iy) = (i % self.size, i / self.size);
-        [
-            self.origin[0] + (ix as f64 + 0.5) * self.cell,
-            self.origin[1] + (iy as f64 + 0.5) * self.cell,
-        ]
-    }
-
-    /// Visit the cells along a ray (each once, in order) until `visit` returns `false`.
-    fn march(
-        &self,
-        from: [f64; 2],
-        dir: [f64; 2],
-        range: f64,
-        mut visit: impl FnMut(usize) -> bool,
-    ) {
-        let step = 0.25 * self.cell;
-        let mut last = None;
-        let mut t = 0.0;
-        while t <= range {
-            if let Some(i) = self.index([from[0] + t * dir[0], from[1] + t * dir[1]])
-                && last != Some(i)
-            {
-                last = Some(i);
-                if !visit(i) {
-                    return;
-                }
-            }
-            t += step;
-        }
-    }
-}
-
-/// One perception context: a range beam in a fixed direction of the plane (a 360° sensor, so
-/// the heading does not change what it sees).
-pub type Beam = u8;
-
-/// The perception model: range beams from the robot's position over the belief map.
-#[derive(Clone, Debug)]
-pub struct RangePerception<'m> {
-    /// The belief map.
-    pub map: &'m BeliefMap,
-    /// Beam directions, radians.
-    pub directions: Vec<f64>,
-    /// The beam model.
-    pub likelihood: RangeLikelihood,
-    /// The constraint indicator `I_c`.
-    pub indicator: LogisticIndicator,
-}
-
-impl<'m> RangePerception<'m> {
-    /// 36 beams of [`SENSING_RANGE`]; keep `radius + 0.05` m clear.
-    pub fn new(map: &'m BeliefMap, radius: f64) -> Self {
-        Self {
+/// The unicycle's [`RangePerception`]: 36 beams of [`SENSING_RANGE`]; keep `radius + 0.05` m
+/// clear.
+pub fn range_perception(map: &BeliefMap, radius: f64) -> RangePerception<'_> {
+    Projected::new(
+        RangeBeams::new(
             map,
-            directions: (0..36)
-                .map(|k| k as f64 * std::f64::consts::TAU / 36.0)
-                .collect(),
-            likelihood: RangeLikelihood {
+            36,
+            RangeLikelihood {
                 range: SENSING_RANGE,
                 sigma_hit: 0.1,
                 p_hit: 0.999,
                 p_rand: 0.001,
             },
-            indicator: LogisticIndicator {
+            LogisticIndicator {
                 scale: 100.0,
                 d_min: radius + 0.05,
             },
-        }
-    }
-
-    fn distance<S: Scalar>(&self, memory: &Option<[f64; 2]>, z: &SVector<S, 3>) -> S {
-        match memory {
-            Some(h) => safe_norm(&[z[0] - S::from(h[0]), z[1] - S::from(h[1])]),
-            None => S::from(self.likelihood.range),
-        }
-    }
-}
-
-impl PerceptionModel<3> for RangePerception<'_> {
-    type Context = Beam;
-    /// The hit cell's centre (`None`: nothing within range).
-    type MemorySample = Option<[f64; 2]>;
-
-    fn sample_contexts(&self, count: usize, rng: &mut DecisionRng, out: &mut Vec<Beam>) {
-        let mut idx = Vec::new();
-        sample_distinct_indices(count, self.directions.len(), rng, &mut idx);
-        out.clear();
-        out.extend(idx.into_iter().map(|k| k as u8));
-    }
-
-    fn sample_memory(
-        &self,
-        beam: &Beam,
-        z: &SVector<f64, 3>,
-        rng: &mut DecisionRng,
-    ) -> Option<[f64; 2]> {
-        let a = self.directions[*beam as usize];
-        let mut hit = None;
-        self.map.march(
-            [z[0], z[1]],
-            [a.cos(), a.sin()],
-            self.likelihood.range,
-            |i| {
-                let p = self.map.cells[i];
-                if p > 0.0 && (p >= 1.0 || rng.random::<f32>() < p) {
-                    hit = Some(self.map.center(i));
-                    return false;
-                }
-                true
-            },
-        );
-        hit
-    }
-
-    fn sample_reading<S: Scalar>(
-        &self,
-        _beam: &Beam,
-        memory: &Option<[f64; 2]>,
-        z: &SVector<S, 3>,
-        rng: &mut DecisionRng,
-    ) -> S {
-        self.likelihood.sample(self.distance(memory, z), rng)
-    }
-
-    fn reading_log_likelihood<S: Scalar>(
-        &self,
-        reading: f64,
-        _beam: &Beam,
-        memory: &Option<[f64; 2]>,
-        z: &SVector<S, 3>,
-    ) -> S {
-        self.likelihood
-            .log_likelihood(reading, self.distance(memory, z))
-    }
-
-    fn sample_prior_reading(&self, _beam: &Beam, rng: &mut DecisionRng) -> f64 {
-        self.likelihood.sample_prior(rng)
-    }
-
-    fn constraint_indicator<S: Scalar>(&self, reading: S) -> S {
-        self.indicator.eval(reading)
-    }
+        ),
+        Leading,
+    )
 }
 
 /// The simulated unicycle: the true walls, the belief map its sensor fills in, collisions.
@@ -449,7 +289,7 @@ impl HeadingWorld {
     /// Gymnasium-like reset: back to the start, the map forgotten, then sensed once.
     pub fn reset(&mut self) {
         self.state = self.layout.start;
-        self.map = BeliefMap::unknown(self.map.origin, self.map.size, self.map.cell);
+        self.map = self.map.forgotten();
         self.collisions = 0;
         self.sense();
     }
@@ -459,25 +299,10 @@ impl HeadingWorld {
     pub fn sense(&mut self) {
         let o = [self.state[0], self.state[1]];
         for k in 0..self.sensing_beams {
-            let a = k as f64 * std::f64::consts::TAU / self.sensing_beams as f64;
+            let a = beam_direction(k, self.sensing_beams);
             let dir = [a.cos(), a.sin()];
             let hit = self.layout.ray(o, dir).filter(|&t| t <= SENSING_RANGE);
-            let end = hit.unwrap_or(SENSING_RANGE);
-            let mut cells = Vec::new();
-            self.map.march(o, dir, end, |i| {
-                cells.push(i);
-                true
-            });
-            for &i in &cells {
-                if self.map.cells[i] != 1.0 {
-                    self.map.cells[i] = 0.0;
-                }
-            }
-            if let Some(t) = hit
-                && let Some(i) = self.map.index([o[0] + t * dir[0], o[1] + t * dir[1]])
-            {
-                self.map.cells[i] = 1.0;
-            }
+            self.map.record_ray(o, dir, hit, SENSING_RANGE);
         }
     }
 
@@ -502,7 +327,7 @@ impl Environment<3, 2> for HeadingWorld {
     }
 
     fn perception(&self) -> RangePerception<'_> {
-        RangePerception::new(&self.map, self.layout.radius)
+        range_perception(&self.map, self.layout.radius)
     }
 
     /// The goal position, on the goal coordinates (in [`goal_space`]).

@@ -58,7 +58,7 @@ fn the_walls_stop_the_robot_and_the_sensor_maps_them() {
     assert!(w.state[0] < 2.65 && w.state[0] > 2.4, "{:?}", w.state);
     assert!(w.collisions > 0);
     // The bottom wall ahead is mapped as occupied.
-    let p = RangePerception::new(&w.map, w.layout.radius);
+    let p = range_perception(&w.map, w.layout.radius);
     let mut rng = stream_rng(1, 1);
     let hit = p.sample_memory(&0, &Vector3::from(w.state), &mut rng);
     let hit = hit.expect("the wall ahead is known");
