@@ -154,6 +154,42 @@ pub fn joint_space() -> StateSpace<2> {
     StateSpace::euclidean().with_angle(0).with_angle(1)
 }
 
+/// How the arm measures its joint angles: the unit of `θ1` in the joint space and whether the
+/// measures that do not hinge on it are used (issue 36's question: does the reach rate hinge on
+/// a coordinate's unit?). The default is the shipped arm: radians, the paper's measures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Units {
+    /// `θ1` counts in units of this many radians in the [`StateSpace`] (its weight is
+    /// `1 / theta1`; 1: radians).
+    pub theta1: f64,
+    /// The unit-free measures: each joint's spread in radians
+    /// ([`IsoGaussian::with_coordinate_sd`]), the end effector's metres as the goal space
+    /// ([`PlanningModel::goal_space`]), and the controller's distances on the end effector
+    /// ([`Metric::GoalCoordinates`](appraise_affect::Metric::GoalCoordinates)) with the spread
+    /// rule ([`ResponseConfig::consume_within_spread`] 3).
+    pub unit_free: bool,
+}
+
+impl Default for Units {
+    fn default() -> Self {
+        Self {
+            theta1: 1.0,
+            unit_free: false,
+        }
+    }
+}
+
+impl Units {
+    /// The joint space with `θ1` in its unit ([`joint_space`] for radians).
+    pub fn space(&self) -> StateSpace<2> {
+        if self.theta1 == 1.0 {
+            joint_space()
+        } else {
+            joint_space().with_unit(0, self.theta1)
+        }
+    }
+}
+
 /// The planning model: `p(z_s^t) = N(θ, s_0²)` on the wrapped joint space, joint velocity steps
 /// `a = max_step (2 z_a − 1)` per joint, `z_s^τ = wrap(z_s^{τ−1} + a + s_m ε)`, and the
 /// end effector as goal coordinates.
@@ -169,11 +205,29 @@ pub struct ArmModel {
     pub movement_sd: f64,
     /// The largest joint step per decision, radians.
     pub max_step: f64,
+    /// How the joint angles are measured (the transition is in radians whatever the unit).
+    pub units: Units,
 }
 
 impl PlanningModel<2, 2> for ArmModel {
     fn current_state(&self) -> IsoGaussian<2> {
-        IsoGaussian::new(Vector2::from(self.theta), self.initial_sd).in_space(joint_space())
+        let state = IsoGaussian::new(Vector2::from(self.theta), self.initial_sd)
+            .in_space(self.units.space());
+        if self.units.unit_free {
+            state.with_coordinate_sd(Vector2::new(self.initial_sd, self.initial_sd))
+        } else {
+            state
+        }
+    }
+
+    /// The end effector's metres with the unit-free measures, else the joint space (the
+    /// default: the current state's space).
+    fn goal_space(&self) -> StateSpace<2> {
+        if self.units.unit_free {
+            StateSpace::euclidean()
+        } else {
+            self.current_state().space
+        }
     }
 
     fn transform<S: Scalar>(&self, z_a: &SVector<S, 2>) -> SVector<S, 2> {
@@ -403,6 +457,8 @@ pub struct ArmWorld {
     pub sensing_beams: usize,
     /// Steps whose motion was stopped by the obstacle or the joint limit.
     pub collisions: usize,
+    /// How the planning model measures the joint angles.
+    pub units: Units,
 }
 
 impl ArmWorld {
@@ -414,6 +470,7 @@ impl ArmWorld {
             map: BeliefMap::centred(128, 0.05),
             sensing_beams: 72,
             collisions: 0,
+            units: Units::default(),
         };
         w.reset();
         w
@@ -485,6 +542,7 @@ impl Environment<2, 2> for ArmWorld {
             initial_sd: STATE_SD,
             movement_sd: STATE_SD,
             max_step: MAX_STEP,
+            units: self.units,
         }
     }
 
@@ -548,18 +606,32 @@ pub fn controller() -> AffectiveController<2> {
         })
 }
 
+/// The controller of the arm under `units`: [`controller`] for the paper's measures; with the
+/// unit-free ones the distances on the end effector
+/// ([`Metric::GoalCoordinates`](appraise_affect::Metric::GoalCoordinates)) and the spread rule
+/// ([`ResponseConfig::consume_within_spread`] 3).
+pub fn controller_for(units: Units) -> Result<AffectiveController<2>, AgentError> {
+    if !units.unit_free {
+        return Ok(controller());
+    }
+    let config = ResponseConfig {
+        metric: appraise_affect::Metric::GoalCoordinates,
+        consume_within_spread: Some(3.0),
+        ..ResponseConfig::paper()
+    };
+    Ok(
+        AffectiveController::new(config)?.with_proposal(PaperProposal {
+            goal_on_goal_coordinates: true,
+            backtracking_on_goal_coordinates: false,
+        }),
+    )
+}
+
 /// The agent's parameters: the paper's appraisal and SVI parameters with the constraint also
 /// checked at two points between predicted states (`constraint_midpoints`, the forearm sweeps
 /// up to 0.6 m per step), at most `max_steps` decisions.
 pub fn agent_config(max_steps: usize) -> AgentConfig {
-    let mut params = AppraisalParams::paper_goal_seeking();
-    params.constraint_midpoints = 2;
-    params.desirability_scale_factor = DESIRABILITY_SCALE;
-    AgentConfig {
-        params,
-        svi: SviConfig::paper(),
-        max_steps,
-    }
+    appraise_example_support::agent_config(DESIRABILITY_SCALE, max_steps)
 }
 
 /// The outcome of one run.
@@ -590,10 +662,22 @@ pub fn run_observed(
     layout: Layout,
     seed: u64,
     max_steps: usize,
+    observe: impl FnMut(&ArmWorld, &AgentStep<'_, 2, 2>),
+) -> Result<ArmRun, AgentError> {
+    run_with_units(layout, Units::default(), seed, max_steps, observe)
+}
+
+/// [`run_observed`] with the joint angles measured as `units` say.
+pub fn run_with_units(
+    layout: Layout,
+    units: Units,
+    seed: u64,
+    max_steps: usize,
     mut observe: impl FnMut(&ArmWorld, &AgentStep<'_, 2, 2>),
 ) -> Result<ArmRun, AgentError> {
     let mut world = ArmWorld::new(layout);
-    let mut ctrl = controller();
+    world.units = units;
+    let mut ctrl = controller_for(units)?;
     let mut configurations = vec![world.theta];
     let mut decision_seconds = 0.0;
     let out = run_agent(

@@ -1,7 +1,7 @@
 //! # appraise-example-heading: a unicycle behind a U-shaped wall
 //!
-//! A downstream crate written against the public API alone (`appraise_affect::prelude`, with
-//! `appraise_logic` for [`safe_norm`]): a unicycle robot with state `z_s = (x, y, θ)` (position in
+//! A downstream crate written against the public API alone (`appraise_affect::prelude`, with the
+//! planar examples' shared `appraise_example_support`): a unicycle robot with state `z_s = (x, y, θ)` (position in
 //! metres, heading wrapped into `[−π, π)`) and actions speed and turn rate starts inside a U of
 //! walls, facing the goal that lies behind the U's bottom: driving at the goal ends against the
 //! wall, a local minimum.
@@ -18,6 +18,10 @@
 //!   [`PlanningModel::goal_space`] ignores the third coordinate;
 //! * **no A3 stall**: [`ResponseConfig::consume_within_spread`] drops the backtracking states at
 //!   the robot's feet;
+//! * **reusable perception**: [`RangePerception`] is the planar range beams of
+//!   `appraise_example_support` read at the position through [`Projected`] (no copy for a state
+//!   with a heading), and the walls' clearance is the signed distance
+//!   [`Segments`](appraise_idiom::sdf::Segments);
 //! * **the generic agent loop**: [`HeadingWorld`] is an [`Environment`]; [`run`] is
 //!   [`run_agent`].
 //!
@@ -404,14 +408,7 @@ pub fn controller_with(config: ResponseConfig) -> Result<AffectiveController<3>,
 /// checked at two points between predicted states, `σ_d` = [`DESIRABILITY_SCALE`], at most
 /// `max_steps` decisions.
 pub fn agent_config(max_steps: usize) -> AgentConfig {
-    let mut params = AppraisalParams::paper_goal_seeking();
-    params.constraint_midpoints = 2;
-    params.desirability_scale_factor = DESIRABILITY_SCALE;
-    AgentConfig {
-        params,
-        svi: SviConfig::paper(),
-        max_steps,
-    }
+    appraise_example_support::agent_config(DESIRABILITY_SCALE, max_steps)
 }
 
 /// The outcome of one run.

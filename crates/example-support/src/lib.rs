@@ -10,6 +10,7 @@
 //! * [`RangeBeams`]: range beams from a point of the plane over a [`BeliefMap`], a
 //!   `PerceptionModel<2>`; a state that is more than a position reads it at its position through
 //!   [`Projected`](appraise_idiom::Projected) (the unicycle's `(x, y, θ)`);
+//! * [`agent_config`]: the agent parameters both use;
 //! * [`Flags`] and [`mechanism_summary`]: the example binaries' command line and their verbose
 //!   decision lines.
 //!
@@ -256,6 +257,21 @@ impl PerceptionModel<2> for RangeBeams<'_> {
 
     fn constraint_indicator<S: Scalar>(&self, reading: S) -> S {
         self.indicator.eval(reading)
+    }
+}
+
+/// The planar examples' agent parameters: the paper's appraisal and SVI parameters with the
+/// constraint also checked at two points between predicted states (`constraint_midpoints`: a
+/// step sweeps more than the robot's clearance), the desirability scale `σ_d` =
+/// `desirability_scale`, at most `max_steps` decisions.
+pub fn agent_config(desirability_scale: f64, max_steps: usize) -> AgentConfig {
+    let mut params = AppraisalParams::paper_goal_seeking();
+    params.constraint_midpoints = 2;
+    params.desirability_scale_factor = desirability_scale;
+    AgentConfig {
+        params,
+        svi: SviConfig::paper(),
+        max_steps,
     }
 }
 
