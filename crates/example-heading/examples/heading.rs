@@ -2,12 +2,13 @@
 //! decisions, A3 fallbacks to CA.
 //!
 //! Run: `cargo run --release -p appraise-example-heading --example heading -- [--seeds 20]
-//! [--units 0.5,1,1.5,2,3] [--max-steps N] [--paper-metric]` (`--paper-metric`: the distances
-//! on the state and no spread rule, for comparison).
+//! [--units 0.5,1,1.5,2,3] [--max-steps N] [--paper-metric] [--geodesic]` (`--paper-metric`: the
+//! distances on the state and no spread rule, for comparison; `--geodesic`: the goal's
+//! desirability on the way around the known walls, [`HeadingWorld::geodesic`]).
 
 use appraise_affect::prelude::*;
 use appraise_affect::{BacktrackingTarget, Metric};
-use appraise_example_heading::{Layout, MAX_STEPS, response_config, run_with};
+use appraise_example_heading::{HeadingWorld, Layout, MAX_STEPS, response_config, run_in};
 use appraise_example_support::{Flags, fail, mechanism_summary};
 
 fn main() {
@@ -17,6 +18,7 @@ fn main() {
     let units: Vec<f64> = flags
         .list("--units")
         .unwrap_or_else(|| vec![0.5, 1.0, 1.5, 2.0, 3.0]);
+    let geodesic = flags.has("--geodesic");
     let mut config = if flags.has("--paper-metric") {
         ResponseConfig {
             metric: Metric::State,
@@ -81,7 +83,9 @@ fn main() {
         let mut reached = 0;
         let (mut collisions, mut decisions, mut fallbacks) = (0, 0, 0);
         for seed in 0..seeds {
-            let r = run_with(&Layout::default(), unit, config.clone(), seed, max_steps)
+            let mut world = HeadingWorld::new(Layout::default(), unit);
+            world.geodesic = geodesic;
+            let r = run_in(world, config.clone(), seed, max_steps)
                 .unwrap_or_else(|e| fail("run", e.to_string()));
             reached += usize::from(r.reached_goal);
             collisions += r.collisions;

@@ -40,7 +40,7 @@
 
 use appraise_affect::Metric;
 use appraise_affect::prelude::*;
-use appraise_example_support::{RangeBeams, beam_direction};
+use appraise_example_support::{DistanceField, RangeBeams, beam_direction};
 use appraise_idiom::sdf::{Segments, SignedDistance};
 
 /// The decision budget of a run in the example and the 20-seed tests.
@@ -137,7 +137,7 @@ pub fn goal_space() -> StateSpace<3> {
 /// `v = v_max (2 z_a0 − 1)` and turn `ω = ω_max (2 z_a1 − 1)`, the unicycle step
 /// `θ' = θ + ω`, `(x', y') = (x, y) + v (cos, sin)(θ + ω/2)`, plus noise `s_m` on the position
 /// and [`HEADING_SD`] on the heading; the position as goal coordinates.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct UnicycleModel {
     /// The current state.
     pub state: [f64; 3],
@@ -147,6 +147,9 @@ pub struct UnicycleModel {
     pub initial_sd: f64,
     /// `s_m`.
     pub movement_sd: f64,
+    /// The way to the goal around the walls known so far, if the goal's desirability measures
+    /// it ([`HeadingWorld::geodesic`]): [`PlanningModel::goal_distance`].
+    pub goal_field: Option<std::sync::Arc<DistanceField>>,
 }
 
 impl UnicycleModel {
@@ -224,6 +227,12 @@ impl PlanningModel<3, 2> for UnicycleModel {
     fn goal_space(&self) -> StateSpace<3> {
         goal_space()
     }
+
+    /// The way to the goal around the known walls at the position, with
+    /// [`HeadingWorld::geodesic`] (else none: the paper's desirability).
+    fn goal_distance<S: Scalar>(&self, z: &SVector<S, 3>) -> Option<S> {
+        self.goal_field.as_ref().map(|f| f.at([z[0], z[1]]))
+    }
 }
 
 /// The robot's long-term memory of the plane: an occupancy belief (the planar examples' shared
@@ -273,6 +282,10 @@ pub struct HeadingWorld {
     pub sensing_beams: usize,
     /// Steps whose motion was stopped by a wall.
     pub collisions: usize,
+    /// Beyond the paper: the goal's desirability measures the way to the goal around the walls
+    /// known so far ([`DistanceField`], keeping the robot's radius plus 0.1 m from them), not the
+    /// straight line (default `false`).
+    pub geodesic: bool,
 }
 
 impl HeadingWorld {
@@ -285,6 +298,7 @@ impl HeadingWorld {
             map: BeliefMap::unknown([-6.0, -7.5], 100, 0.15),
             sensing_beams: 90,
             collisions: 0,
+            geodesic: false,
         };
         w.reset();
         w
@@ -327,6 +341,13 @@ impl Environment<3, 2> for HeadingWorld {
             heading_unit: self.heading_unit,
             initial_sd: STATE_SD,
             movement_sd: STATE_SD,
+            goal_field: self.geodesic.then(|| {
+                std::sync::Arc::new(DistanceField::to_goal(
+                    &self.map,
+                    self.layout.goal,
+                    self.layout.radius + 0.1,
+                ))
+            }),
         }
     }
 
@@ -437,7 +458,23 @@ pub fn run_with(
     seed: u64,
     max_steps: usize,
 ) -> Result<HeadingRun, AgentError> {
-    let mut world = HeadingWorld::new(layout.clone(), heading_unit);
+    run_in(
+        HeadingWorld::new(layout.clone(), heading_unit),
+        config,
+        seed,
+        max_steps,
+    )
+}
+
+/// One run of `world` (its layout, heading unit and options; reset to the start first), seed
+/// `seed`, at most `max_steps` decisions, under `config`.
+pub fn run_in(
+    mut world: HeadingWorld,
+    config: ResponseConfig,
+    seed: u64,
+    max_steps: usize,
+) -> Result<HeadingRun, AgentError> {
+    world.reset();
     let mut ctrl = controller_with(config)?;
     let mut states = vec![world.state];
     let mut a3_fallbacks = 0;

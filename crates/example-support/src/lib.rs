@@ -161,6 +161,124 @@ impl BeliefMap {
     }
 }
 
+/// The length of the way from each cell of a [`BeliefMap`] to a goal around the obstacles known
+/// so far (8-connected Dijkstra between cell centres): a step into a cell within `clearance` of
+/// a known-occupied cell costs [`DistanceField::BAND_COST`] times its length, so a robot next to
+/// a wall still has a finite, falling distance. Unknown cells count as free (optimistic). Read
+/// with [`at`](Self::at), bilinear between cell centres (differentiable almost everywhere): the
+/// goal distance `d(z)` of `PlanningModel::goal_distance` (the way, not the line).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DistanceField {
+    origin: [f64; 2],
+    cell: f64,
+    size: usize,
+    distance: Vec<f64>,
+}
+
+impl DistanceField {
+    /// How much more a metre costs within the clearance band of a known wall.
+    pub const BAND_COST: f64 = 20.0;
+
+    /// The field of the way to `goal` on `map`, keeping `clearance` metres from known walls.
+    pub fn to_goal(map: &BeliefMap, goal: [f64; 2], clearance: f64) -> Self {
+        let n = map.size;
+        let reach = (clearance / map.cell).ceil() as i64;
+        let mut band = vec![false; n * n];
+        for (i, &p) in map.cells.iter().enumerate() {
+            if p < 1.0 {
+                continue;
+            }
+            let (cx, cy) = ((i % n) as i64, (i / n) as i64);
+            for dy in -reach..=reach {
+                for dx in -reach..=reach {
+                    let (x, y) = (cx + dx, cy + dy);
+                    let d = ((dx * dx + dy * dy) as f64).sqrt() * map.cell;
+                    if d <= clearance + 0.5 * map.cell
+                        && (0..n as i64).contains(&x)
+                        && (0..n as i64).contains(&y)
+                    {
+                        band[y as usize * n + x as usize] = true;
+                    }
+                }
+            }
+        }
+        let mut distance = vec![f64::INFINITY; n * n];
+        let mut heap = std::collections::BinaryHeap::new();
+        let start = map.index(goal).unwrap_or(0);
+        distance[start] = 0.0;
+        // Non-negative distances order as their bits do; the heap is a max-heap.
+        heap.push(std::cmp::Reverse((0u64, start)));
+        while let Some(std::cmp::Reverse((bits, i))) = heap.pop() {
+            let d = f64::from_bits(bits);
+            if d > distance[i] {
+                continue;
+            }
+            let (x, y) = ((i % n) as i64, (i / n) as i64);
+            for (dx, dy) in [
+                (1, 0),
+                (-1, 0),
+                (0, 1),
+                (0, -1),
+                (1, 1),
+                (1, -1),
+                (-1, 1),
+                (-1, -1),
+            ] {
+                let (nx, ny) = (x + dx, y + dy);
+                if !(0..n as i64).contains(&nx) || !(0..n as i64).contains(&ny) {
+                    continue;
+                }
+                let j = ny as usize * n + nx as usize;
+                let length = if dx != 0 && dy != 0 {
+                    std::f64::consts::SQRT_2
+                } else {
+                    1.0
+                } * map.cell;
+                let cost = if band[j] || map.cells[j] >= 1.0 {
+                    Self::BAND_COST
+                } else {
+                    1.0
+                };
+                let next = d + length * cost;
+                if next < distance[j] {
+                    distance[j] = next;
+                    heap.push(std::cmp::Reverse((next.to_bits(), j)));
+                }
+            }
+        }
+        Self {
+            origin: map.origin,
+            cell: map.cell,
+            size: n,
+            distance,
+        }
+    }
+
+    /// The field at cell `(ix, iy)`, clamped into the map.
+    fn value(&self, ix: i64, iy: i64) -> f64 {
+        let m = self.size as i64 - 1;
+        self.distance[iy.clamp(0, m) as usize * self.size + ix.clamp(0, m) as usize]
+    }
+
+    /// `d(p)`: the field at `p`, bilinear between the four surrounding cell centres.
+    pub fn at<S: Scalar>(&self, p: [S; 2]) -> S {
+        let u = (p[0] - S::from(self.origin[0])) * S::from(1.0 / self.cell) - S::from(0.5);
+        let v = (p[1] - S::from(self.origin[1])) * S::from(1.0 / self.cell) - S::from(0.5);
+        let (x0, y0) = (u.value().floor(), v.value().floor());
+        let (fx, fy) = (u - S::from(x0), v - S::from(y0));
+        let (ix, iy) = (x0 as i64, y0 as i64);
+        let v00 = S::from(self.value(ix, iy));
+        let v10 = S::from(self.value(ix + 1, iy));
+        let v01 = S::from(self.value(ix, iy + 1));
+        let v11 = S::from(self.value(ix + 1, iy + 1));
+        let one = S::one();
+        (one - fx) * (one - fy) * v00
+            + fx * (one - fy) * v10
+            + (one - fx) * fy * v01
+            + fx * fy * v11
+    }
+}
+
 /// The direction of beam `k` of `n` evenly spaced ones, radians.
 pub fn beam_direction(k: usize, n: usize) -> f64 {
     k as f64 * std::f64::consts::TAU / n as f64
@@ -379,6 +497,32 @@ mod tests {
         assert!((150..250).contains(&first), "{first}");
         assert_eq!(map.index([10.5, 0.0]), None);
         assert_eq!(map.center(map.index([3.2, 4.9]).unwrap()), [3.5, 4.5]);
+    }
+
+    #[test]
+    fn the_distance_field_goes_around_known_walls() {
+        // A wall across x = 5 m from y = 0 to 8 m; the goal beyond it at (8, 2).
+        let mut map = BeliefMap::unknown([0.0, 0.0], 10, 1.0);
+        for y in 0..8 {
+            map.cells[y * 10 + 5] = 1.0;
+        }
+        let f = DistanceField::to_goal(&map, [8.5, 2.5], 0.0);
+        assert_eq!(f.at([8.5, 2.5]), 0.0);
+        // From (2.5, 2.5) the line is 6 m; the way goes round the wall's end at y = 8.
+        let d = f.at([2.5, 2.5]);
+        assert!(d > 12.0 && d < 15.0, "{d}");
+        // The field falls towards the way round: up, not right.
+        let g = f.at([
+            appraise_idiom::Grad::<2>::variable(2.5, 0),
+            appraise_idiom::Grad::<2>::variable(2.5, 1),
+        ]);
+        let g = g.gradient();
+        assert!(g[1] < 0.0, "{g:?}");
+        // Without the wall the way is the line (8-connected: within the octagon's excess).
+        let open =
+            DistanceField::to_goal(&BeliefMap::unknown([0.0, 0.0], 10, 1.0), [8.5, 2.5], 0.0);
+        let d = open.at([2.5, 2.5]);
+        assert!((d - 6.0).abs() < 1e-9, "{d}");
     }
 
     #[test]
