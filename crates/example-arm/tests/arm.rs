@@ -93,3 +93,60 @@ fn twenty_seeds_reach_the_goal_without_collision() {
     assert!(reached >= 19, "reached {reached}/20");
     assert_eq!(collisions, 0);
 }
+
+#[test]
+fn unit_free_measures_do_not_read_the_unit_of_theta1() {
+    let mut w = ArmWorld::new(Layout::default());
+    // The shipped arm: radians, one spread, the joint space as goal space.
+    assert_eq!(w.units, Units::default());
+    assert_eq!(w.planning().goal_space(), joint_space());
+    let (a, b) = (Vector2::new(0.3, -0.2), Vector2::new(0.5, 0.1));
+    let mut kl = Vec::new();
+    for unit in [0.5, 1.0, 3.0] {
+        w.units = Units {
+            theta1: unit,
+            unit_free: false,
+        };
+        // With the paper's measures a distance in the joint space hinges on the unit ...
+        let paper = w.planning().current_state().space.distance(&a, &b);
+        w.units.unit_free = true;
+        let m = w.planning();
+        assert_eq!(m.goal_space(), StateSpace::euclidean());
+        // ... and with the unit-free ones the density of a state does not.
+        let s = m.current_state();
+        kl.push((paper, s.log_prob(&Vector2::from(w.theta).add_scalar(0.01))));
+    }
+    assert!((kl[0].0 - kl[2].0).abs() > 0.1, "{kl:?}");
+    assert!(
+        (kl[0].1 - kl[1].1).abs() < 1e-9 && (kl[1].1 - kl[2].1).abs() < 1e-9,
+        "{kl:?}"
+    );
+    assert!(controller_for(Units::default()).is_ok());
+}
+
+/// Issue 36 item 2: with the unit-free measures the reach rate does not hinge on the unit of
+/// θ1 (20 seeds each of 0.5, 1, 2, 3 rad within 2 of each other).
+#[test]
+#[ignore]
+fn unit_free_reach_rate_does_not_hinge_on_the_unit_of_theta1() {
+    let table: Vec<(f64, usize)> = [0.5, 1.0, 2.0, 3.0]
+        .into_iter()
+        .map(|theta1| {
+            let units = Units {
+                theta1,
+                unit_free: true,
+            };
+            let reached = (0..20)
+                .filter(|&s| {
+                    run_with_units(Layout::default(), units, s, MAX_STEPS, |_, _| {})
+                        .expect("runs")
+                        .reached_goal
+                })
+                .count();
+            (theta1, reached)
+        })
+        .collect();
+    let max = table.iter().map(|t| t.1).max().unwrap();
+    let min = table.iter().map(|t| t.1).min().unwrap();
+    assert!(max - min <= 2 && min >= 18, "{table:?}");
+}

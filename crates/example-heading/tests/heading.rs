@@ -141,3 +141,45 @@ fn the_agent_loop_reports_truncation_impasses_and_time_per_algorithm() {
     Environment::reset(&mut world, 9);
     assert_eq!(world.state, Layout::default().start);
 }
+
+#[test]
+fn the_geodesic_goal_distance_goes_around_the_u() {
+    let mut w = HeadingWorld::new(Layout::default(), 1.0);
+    // Off by default: the paper's desirability.
+    assert!(w.planning().goal_distance(&Vector3::<f64>::zeros()).is_none());
+    w.geodesic = true;
+    let m = w.planning();
+    // From the start the line to the goal is 6 m; the way runs out of the U's mouth at x = −1
+    // and round a side at y = ±2.5, 0.45 m clear of the walls: the taut string is
+    // √(1² + 2.95²) + 4.45 + √(2.55² + 2.95²) ≈ 11.5 m.
+    let d = m.goal_distance(&Vector3::new(0.0, 0.0, 0.0)).unwrap();
+    assert!(d > 11.4 && d < 14.0, "{d}");
+    // Towards the mouth the way gets shorter, towards the bottom longer, whatever the heading.
+    let mouth = m.goal_distance(&Vector3::new(-0.5, 0.0, 2.0)).unwrap();
+    let bottom = m.goal_distance(&Vector3::new(1.5, 0.0, -1.0)).unwrap();
+    assert!(mouth < d && bottom > d, "{mouth} {d} {bottom}");
+}
+
+fn reached_geodesic(unit: f64, seeds: u64) -> usize {
+    (0..seeds)
+        .filter(|&s| {
+            let mut world = HeadingWorld::new(Layout::default(), unit);
+            world.geodesic = true;
+            run_in(world, response_config(), s, MAX_STEPS)
+                .expect("runs")
+                .reached_goal
+        })
+        .count()
+}
+
+/// Issue 36's target with the geodesic goal distance (`HeadingWorld::geodesic`): at least 19
+/// of 20 seeds reach the goal for every heading unit of 0.5, 1, 2 and 3.
+#[test]
+#[ignore]
+fn with_the_way_around_the_walls_nineteen_of_twenty_reach_the_goal_for_every_unit() {
+    let table: Vec<(f64, usize)> = [0.5, 1.0, 2.0, 3.0]
+        .into_iter()
+        .map(|u| (u, reached_geodesic(u, 20)))
+        .collect();
+    assert!(table.iter().all(|&(_, r)| r >= 19), "{table:?}");
+}
