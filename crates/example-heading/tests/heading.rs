@@ -146,7 +146,11 @@ fn the_agent_loop_reports_truncation_impasses_and_time_per_algorithm() {
 fn the_geodesic_goal_distance_goes_around_the_u() {
     let mut w = HeadingWorld::new(Layout::default(), 1.0);
     // Off by default: the paper's desirability.
-    assert!(w.planning().goal_distance(&Vector3::<f64>::zeros()).is_none());
+    assert!(
+        w.planning()
+            .goal_distance(&Vector3::<f64>::zeros())
+            .is_none()
+    );
     w.geodesic = true;
     let m = w.planning();
     // From the start the line to the goal is 6 m; the way runs out of the U's mouth at x = −1

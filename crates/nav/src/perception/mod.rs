@@ -113,7 +113,7 @@ impl<'m> LidarPerception<'m> {
 
     /// The same perception with its map samples expected within `radius` metres (per axis) of
     /// `centre` (the reach of the predicted states plus the lidar range): map samples jump over
-    /// the known-free cells there ([`traverse_ray_skipping_free_along`]) instead of stepping
+    /// the known-free cells there ([`traverse_ray_skipping_free_along`](appraise_gridworld::traverse_ray_skipping_free_along)) instead of stepping
     /// through each. Only the speed depends on it; samples from elsewhere read every cell.
     /// `None` (the default) is the plain traversal.
     pub fn with_focus(mut self, focus: Option<([f64; 2], f64)>) -> Self {
@@ -291,7 +291,7 @@ impl PerceptionModel<2> for LidarPerception<'_> {
     }
 
     /// The disc of radius `d_min` swept from `from` to `to` covers only cells the belief map
-    /// knows to be free ([`disc_collides`] at points at most one cell apart, each disc grown by
+    /// knows to be free ([`disc_collides`](appraise_gridworld::disc_collides) at points at most one cell apart, each disc grown by
     /// half that spacing so the discs cover the swept area).
     fn way_is_clear(&self, from: &SVector<f64, 2>, to: &SVector<f64, 2>) -> bool {
         self.swept_disc_is_known_free(from, to)

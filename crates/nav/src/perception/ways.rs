@@ -6,8 +6,9 @@ use super::LidarPerception;
 use appraise_gridworld::{FrontierMap, FrontierSearch, disc_collides};
 use nalgebra::SVector;
 
-/// How [`LidarPerception::way_to_information`] finds the way to the nearest frontier (beyond the
-/// paper; see [`NavSettings::frontier`](crate::NavSettings::frontier)).
+/// How [`LidarPerception::way_to_information`](appraise_idiom::PerceptionModel::way_to_information)
+/// finds the way to the nearest frontier (beyond the paper; see
+/// [`NavSettings::frontier`](crate::NavSettings::frontier)).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrontierWay {
     /// The search (its clearance includes the robot's radius).
