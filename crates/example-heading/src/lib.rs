@@ -21,7 +21,7 @@
 //! * **reusable perception**: [`RangePerception`] is the planar range beams of
 //!   `appraise_example_support` read at the position through [`Projected`] (no copy for a state
 //!   with a heading), and the walls' clearance is the signed distance
-//!   [`Segments`](appraise_idiom::sdf::Segments);
+//!   `appraise_idiom::sdf::Segments`;
 //! * **the generic agent loop**: [`HeadingWorld`] is an [`Environment`]; [`run`] is
 //!   [`run_agent`].
 //!

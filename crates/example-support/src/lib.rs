@@ -9,7 +9,7 @@
 //!   ([`BeliefMap::sample_hit`]: each cell occupied with its belief);
 //! * [`RangeBeams`]: range beams from a point of the plane over a [`BeliefMap`], a
 //!   `PerceptionModel<2>`; a state that is more than a position reads it at its position through
-//!   [`Projected`](appraise_idiom::Projected) (the unicycle's `(x, y, θ)`);
+//!   `appraise_idiom::Projected` (the unicycle's `(x, y, θ)`);
 //! * [`agent_config`]: the agent parameters both use;
 //! * [`Flags`] and [`mechanism_summary`]: the example binaries' command line and their verbose
 //!   decision lines.
