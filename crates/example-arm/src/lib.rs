@@ -33,7 +33,9 @@
 #![deny(missing_docs)]
 
 use appraise_affect::prelude::*;
+use appraise_example_support::beam_direction;
 use appraise_idiom::sample_distinct_indices;
+use appraise_idiom::sdf::segment_distance;
 
 /// The decision budget of a run in the example and the 20-seed test.
 pub const MAX_STEPS: usize = 400;
@@ -129,18 +131,6 @@ impl Layout {
     }
 }
 
-fn segment_distance(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 {
-        (((c[0] - a[0]) * dx + (c[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let (px, py) = (a[0] + t * dx - c[0], a[1] + t * dy - c[1]);
-    (px * px + py * py).sqrt()
-}
-
 /// `x` wrapped into `[−π, π)`.
 pub fn wrap(x: f64) -> f64 {
     StateSpace::<1>::euclidean()
@@ -164,6 +154,42 @@ pub fn joint_space() -> StateSpace<2> {
     StateSpace::euclidean().with_angle(0).with_angle(1)
 }
 
+/// How the arm measures its joint angles: the unit of `θ1` in the joint space and whether the
+/// measures that do not hinge on it are used (issue 36's question: does the reach rate hinge on
+/// a coordinate's unit?). The default is the shipped arm: radians, the paper's measures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Units {
+    /// `θ1` counts in units of this many radians in the [`StateSpace`] (its weight is
+    /// `1 / theta1`; 1: radians).
+    pub theta1: f64,
+    /// The unit-free measures: each joint's spread in radians
+    /// ([`IsoGaussian::with_coordinate_sd`]), the end effector's metres as the goal space
+    /// ([`PlanningModel::goal_space`]), and the controller's distances on the end effector
+    /// ([`Metric::GoalCoordinates`](appraise_affect::Metric::GoalCoordinates)) with the spread
+    /// rule ([`ResponseConfig::consume_within_spread`] 3).
+    pub unit_free: bool,
+}
+
+impl Default for Units {
+    fn default() -> Self {
+        Self {
+            theta1: 1.0,
+            unit_free: false,
+        }
+    }
+}
+
+impl Units {
+    /// The joint space with `θ1` in its unit ([`joint_space`] for radians).
+    pub fn space(&self) -> StateSpace<2> {
+        if self.theta1 == 1.0 {
+            joint_space()
+        } else {
+            joint_space().with_unit(0, self.theta1)
+        }
+    }
+}
+
 /// The planning model: `p(z_s^t) = N(θ, s_0²)` on the wrapped joint space, joint velocity steps
 /// `a = max_step (2 z_a − 1)` per joint, `z_s^τ = wrap(z_s^{τ−1} + a + s_m ε)`, and the
 /// end effector as goal coordinates.
@@ -179,11 +205,29 @@ pub struct ArmModel {
     pub movement_sd: f64,
     /// The largest joint step per decision, radians.
     pub max_step: f64,
+    /// How the joint angles are measured (the transition is in radians whatever the unit).
+    pub units: Units,
 }
 
 impl PlanningModel<2, 2> for ArmModel {
     fn current_state(&self) -> IsoGaussian<2> {
-        IsoGaussian::new(Vector2::from(self.theta), self.initial_sd).in_space(joint_space())
+        let state = IsoGaussian::new(Vector2::from(self.theta), self.initial_sd)
+            .in_space(self.units.space());
+        if self.units.unit_free {
+            state.with_coordinate_sd(Vector2::new(self.initial_sd, self.initial_sd))
+        } else {
+            state
+        }
+    }
+
+    /// The end effector's metres with the unit-free measures, else the joint space (the
+    /// default: the current state's space).
+    fn goal_space(&self) -> StateSpace<2> {
+        if self.units.unit_free {
+            StateSpace::euclidean()
+        } else {
+            self.current_state().space
+        }
     }
 
     fn transform<S: Scalar>(&self, z_a: &SVector<S, 2>) -> SVector<S, 2> {
@@ -223,77 +267,9 @@ impl PlanningModel<2, 2> for ArmModel {
     }
 }
 
-/// The arm's long-term memory of its workspace: an occupancy belief on a square grid (0 free,
-/// 1 occupied, 0.5 unknown), filled in by the range sensors.
-#[derive(Clone, Debug, PartialEq)]
-pub struct BeliefMap {
-    /// The lower-left corner.
-    pub origin: [f64; 2],
-    /// Cell side, metres.
-    pub cell: f64,
-    /// Cells per side.
-    pub size: usize,
-    /// Row-major beliefs.
-    pub cells: Vec<f32>,
-}
-
-impl BeliefMap {
-    /// An unknown map of `size²` cells of side `cell` centred on the base.
-    pub fn unknown(size: usize, cell: f64) -> Self {
-        let half = 0.5 * size as f64 * cell;
-        Self {
-            origin: [-half, -half],
-            cell,
-            size,
-            cells: vec![0.5; size * size],
-        }
-    }
-
-    fn index(&self, p: [f64; 2]) -> Option<usize> {
-        let ix = ((p[0] - self.origin[0]) / self.cell).floor();
-        let iy = ((p[1] - self.origin[1]) / self.cell).floor();
-        let n = self.size as f64;
-        (ix >= 0.0 && iy >= 0.0 && ix < n && iy < n).then(|| iy as usize * self.size + ix as usize)
-    }
-
-    fn center(&self, i: usize) -> [f64; 2] {
-        let (ix, iy) = (i % self.size, i / self.size);
-        [
-            self.origin[0] + (ix as f64 + 0.5) * self.cell,
-            self.origin[1] + (iy as f64 + 0.5) * self.cell,
-        ]
-    }
-
-    /// Visit the cells along a ray (each once, in order) until `visit` returns `false`.
-    fn march(
-        &self,
-        from: [f64; 2],
-        dir: [f64; 2],
-        range: f64,
-        mut visit: impl FnMut(usize) -> bool,
-    ) {
-        let step = 0.25 * self.cell;
-        let mut last = None;
-        let mut t = 0.0;
-        while t <= range {
-            if let Some(i) = self.index([from[0] + t * dir[0], from[1] + t * dir[1]])
-                && last != Some(i)
-            {
-                last = Some(i);
-                if !visit(i) {
-                    return;
-                }
-            }
-            t += step;
-        }
-    }
-
-    /// The fraction of cells known (belief 0 or 1).
-    pub fn known_fraction(&self) -> f64 {
-        self.cells.iter().filter(|&&p| p == 0.0 || p == 1.0).count() as f64
-            / self.cells.len() as f64
-    }
-}
+/// The arm's long-term memory of its workspace: an occupancy belief (the planar examples' shared
+/// [`BeliefMap`]), filled in by the range sensors.
+pub use appraise_example_support::BeliefMap;
 
 /// One perception context.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -337,9 +313,7 @@ impl<'m> ArmPerception<'m> {
             layout,
             map,
             points: vec![0.0, 0.25, 0.5, 0.75, 1.0],
-            directions: (0..12)
-                .map(|k| k as f64 * std::f64::consts::TAU / 12.0)
-                .collect(),
+            directions: (0..12).map(|k| beam_direction(k, 12)).collect(),
             likelihood: RangeLikelihood {
                 range: 1.0,
                 sigma_hit: 0.03,
@@ -427,17 +401,8 @@ impl PerceptionModel<2> for ArmPerception<'_> {
         };
         let from = self.origin(point, z);
         let a = self.directions[direction as usize];
-        let mut hit = None;
         self.map
-            .march(from, [a.cos(), a.sin()], self.likelihood.range, |i| {
-                let p = self.map.cells[i];
-                if p > 0.0 && (p >= 1.0 || rng.random::<f32>() < p) {
-                    hit = Some(self.map.center(i));
-                    return false;
-                }
-                true
-            });
-        hit
+            .sample_hit(from, [a.cos(), a.sin()], self.likelihood.range, rng)
     }
 
     fn sample_reading<S: Scalar>(
@@ -492,6 +457,8 @@ pub struct ArmWorld {
     pub sensing_beams: usize,
     /// Steps whose motion was stopped by the obstacle or the joint limit.
     pub collisions: usize,
+    /// How the planning model measures the joint angles.
+    pub units: Units,
 }
 
 impl ArmWorld {
@@ -500,9 +467,10 @@ impl ArmWorld {
         let mut w = Self {
             layout,
             theta: layout.start,
-            map: BeliefMap::unknown(128, 0.05),
+            map: BeliefMap::centred(128, 0.05),
             sensing_beams: 72,
             collisions: 0,
+            units: Units::default(),
         };
         w.reset();
         w
@@ -511,7 +479,7 @@ impl ArmWorld {
     /// Gymnasium-like reset: back to the start, the map forgotten, then sensed once.
     pub fn reset(&mut self) {
         self.theta = self.layout.start;
-        self.map = BeliefMap::unknown(self.map.size, self.map.cell);
+        self.map = self.map.forgotten();
         self.collisions = 0;
         self.sense();
     }
@@ -529,26 +497,11 @@ impl ArmWorld {
         for f in [0.0, 0.25, 0.5, 0.75, 1.0] {
             let o = self.layout.forearm_point(&theta, f);
             for k in 0..self.sensing_beams {
-                let a = k as f64 * std::f64::consts::TAU / self.sensing_beams as f64;
+                let a = beam_direction(k, self.sensing_beams);
                 let dir = [a.cos(), a.sin()];
                 let hit = ray_circle(o, dir, self.layout.obstacle, self.layout.obstacle_radius)
                     .filter(|&t| t <= range);
-                let end = hit.unwrap_or(range);
-                let mut cells = Vec::new();
-                self.map.march(o, dir, end, |i| {
-                    cells.push(i);
-                    true
-                });
-                for &i in &cells {
-                    if self.map.cells[i] != 1.0 {
-                        self.map.cells[i] = 0.0;
-                    }
-                }
-                if let Some(t) = hit
-                    && let Some(i) = self.map.index([o[0] + t * dir[0], o[1] + t * dir[1]])
-                {
-                    self.map.cells[i] = 1.0;
-                }
+                self.map.record_ray(o, dir, hit, range);
             }
         }
     }
@@ -589,6 +542,7 @@ impl Environment<2, 2> for ArmWorld {
             initial_sd: STATE_SD,
             movement_sd: STATE_SD,
             max_step: MAX_STEP,
+            units: self.units,
         }
     }
 
@@ -652,18 +606,32 @@ pub fn controller() -> AffectiveController<2> {
         })
 }
 
+/// The controller of the arm under `units`: [`controller`] for the paper's measures; with the
+/// unit-free ones the distances on the end effector
+/// ([`Metric::GoalCoordinates`](appraise_affect::Metric::GoalCoordinates)) and the spread rule
+/// ([`ResponseConfig::consume_within_spread`] 3).
+pub fn controller_for(units: Units) -> Result<AffectiveController<2>, AgentError> {
+    if !units.unit_free {
+        return Ok(controller());
+    }
+    let config = ResponseConfig {
+        metric: appraise_affect::Metric::GoalCoordinates,
+        consume_within_spread: Some(3.0),
+        ..ResponseConfig::paper()
+    };
+    Ok(
+        AffectiveController::new(config)?.with_proposal(PaperProposal {
+            goal_on_goal_coordinates: true,
+            backtracking_on_goal_coordinates: false,
+        }),
+    )
+}
+
 /// The agent's parameters: the paper's appraisal and SVI parameters with the constraint also
 /// checked at two points between predicted states (`constraint_midpoints`, the forearm sweeps
 /// up to 0.6 m per step), at most `max_steps` decisions.
 pub fn agent_config(max_steps: usize) -> AgentConfig {
-    let mut params = AppraisalParams::paper_goal_seeking();
-    params.constraint_midpoints = 2;
-    params.desirability_scale_factor = DESIRABILITY_SCALE;
-    AgentConfig {
-        params,
-        svi: SviConfig::paper(),
-        max_steps,
-    }
+    appraise_example_support::agent_config(DESIRABILITY_SCALE, max_steps)
 }
 
 /// The outcome of one run.
@@ -694,10 +662,22 @@ pub fn run_observed(
     layout: Layout,
     seed: u64,
     max_steps: usize,
+    observe: impl FnMut(&ArmWorld, &AgentStep<'_, 2, 2>),
+) -> Result<ArmRun, AgentError> {
+    run_with_units(layout, Units::default(), seed, max_steps, observe)
+}
+
+/// [`run_observed`] with the joint angles measured as `units` say.
+pub fn run_with_units(
+    layout: Layout,
+    units: Units,
+    seed: u64,
+    max_steps: usize,
     mut observe: impl FnMut(&ArmWorld, &AgentStep<'_, 2, 2>),
 ) -> Result<ArmRun, AgentError> {
     let mut world = ArmWorld::new(layout);
-    let mut ctrl = controller();
+    world.units = units;
+    let mut ctrl = controller_for(units)?;
     let mut configurations = vec![world.theta];
     let mut decision_seconds = 0.0;
     let out = run_agent(
