@@ -28,8 +28,8 @@
 //! ```
 #![deny(missing_docs)]
 
-use appraise_affect::record::DecisionRecord;
 use appraise_affect::prelude::*;
+use appraise_affect::record::DecisionRecord;
 use appraise_idiom::sample_distinct_indices;
 use appraise_logic::safe_norm;
 
