@@ -1,7 +1,8 @@
 //! The robot's planning model with the geodesic goal distance of
 //! [`NavSettings::geodesic`](crate::NavSettings::geodesic) (beyond the paper, issue 33).
 
-use appraise_gridworld::{GoalDistance, World};
+use appraise_gridworld::frontier::wall_distance;
+use appraise_gridworld::{CellClass, GoalDistance, OCCUPIED, OccupancyGrid, World};
 use appraise_idiom::{GaussianPointModel, IsoGaussian, PlanningModel, Scalar};
 use nalgebra::SVector;
 use std::sync::Arc;
@@ -35,8 +36,15 @@ impl NavPlanning {
                     coarsen: g.coarsen,
                     band_cost: g.band_cost,
                 };
+                let extended;
+                let belief = if g.unknown_wall > 0.0 {
+                    extended = unknown_walls(world.belief(), g.unknown_wall);
+                    &extended
+                } else {
+                    world.belief()
+                };
                 Some(Arc::new(GoalDistance::until(
-                    world.belief(),
+                    belief,
                     goal,
                     options,
                     Some((position, g.reach)),
@@ -46,6 +54,20 @@ impl NavPlanning {
         };
         Self { model, field }
     }
+}
+
+/// `belief` with every unknown cell within `reach` metres of a known occupied cell made
+/// occupied ([`GeodesicSettings::unknown_wall`](crate::GeodesicSettings::unknown_wall)); the
+/// distance is the chamfer distance of [`wall_distance`] (the map's outside counts as occupied).
+pub fn unknown_walls(belief: &OccupancyGrid, reach: f64) -> OccupancyGrid {
+    let near = wall_distance(belief, reach + belief.spec.cell_size());
+    let mut out = belief.clone();
+    for (v, &d) in out.cells.iter_mut().zip(&near) {
+        if d <= reach && CellClass::of(*v) == CellClass::Unknown {
+            *v = OCCUPIED;
+        }
+    }
+    out
 }
 
 /// `d(z)`: the bilinear interpolation of `field` at `z`.
@@ -190,6 +212,7 @@ mod tests {
             coarsen: 4,
             band_cost: 5.0,
             reach: 4.0,
+            unknown_wall: 0.0,
         });
         settings.validate().unwrap();
         let planning = NavPlanning::new(&world, &settings);

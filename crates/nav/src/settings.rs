@@ -188,6 +188,17 @@ pub struct GeodesicSettings {
     /// How far (metres of field value) beyond the robot's own value the field is computed
     /// exactly (it must cover the predicted states of a decision); the rest holds a cap.
     pub reach: f64,
+    /// Unknown cells within this distance (metres) of a known occupied cell count as occupied
+    /// for the field: a seen wall is taken to go on into the unknown for that far, so the field
+    /// does not route through the unseen corners and step faces between seen stretches of one
+    /// wall (beyond freespace planning, which takes every unknown cell as free). Default 0: every
+    /// unknown cell free.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub unknown_wall: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// The frontier search of [`NavSettings::frontier`] (beyond the paper).
@@ -371,6 +382,12 @@ impl NavSettings {
                 ));
             }
             positive("geodesic.reach", g.reach)?;
+            if !(g.unknown_wall.is_finite() && (0.0..=2.0).contains(&g.unknown_wall)) {
+                return Err(err(
+                    "geodesic.unknown_wall",
+                    format!("must be in [0, 2] metres, got {}", g.unknown_wall),
+                ));
+            }
         }
         positive("planning.initial_3_sigma", self.planning.initial_3_sigma)?;
         positive("planning.movement_3_sigma", self.planning.movement_3_sigma)?;
