@@ -36,19 +36,22 @@ impl NavPlanning {
                     coarsen: g.coarsen,
                     band_cost: g.band_cost,
                 };
-                let extended;
-                let belief = if g.unknown_wall > 0.0 {
-                    extended = unknown_walls(world.belief(), g.unknown_wall);
-                    &extended
+                let until = Some((position, g.reach));
+                let plain = || GoalDistance::until(world.belief(), goal, options, until);
+                let field = if g.unknown_wall > 0.0 {
+                    // The walls taken on into the unknown are a guess: when they close every
+                    // way from the robot, the field is the plain one.
+                    let extended = unknown_walls(world.belief(), g.unknown_wall);
+                    let f = GoalDistance::until(&extended, goal, options, until);
+                    if f.descent(position).is_some() {
+                        f
+                    } else {
+                        plain()
+                    }
                 } else {
-                    world.belief()
+                    plain()
                 };
-                Some(Arc::new(GoalDistance::until(
-                    belief,
-                    goal,
-                    options,
-                    Some((position, g.reach)),
-                )))
+                Some(Arc::new(field))
             }
             _ => None,
         };
