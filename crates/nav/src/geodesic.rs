@@ -7,7 +7,7 @@ use appraise_idiom::{GaussianPointModel, IsoGaussian, PlanningModel, Scalar};
 use nalgebra::SVector;
 use std::sync::Arc;
 
-use crate::settings::NavSettings;
+use crate::settings::{GeodesicSettings, NavSettings};
 
 /// The navigation planning model: the paper's [`GaussianPointModel`] and, under
 /// [`NavSettings::geodesic`](crate::NavSettings::geodesic), the goal distance `d(z)` its
@@ -29,38 +29,50 @@ impl NavPlanning {
         let position = world.position();
         let model = crate::episode::planning_model(settings, position);
         let field = match (&settings.geodesic, world.goal()) {
-            (Some(g), Some(goal)) => {
-                let options = appraise_gridworld::GeodesicOptions {
-                    radius: settings.robot.radius,
-                    margin: g.margin,
-                    coarsen: g.coarsen,
-                    band_cost: g.band_cost,
-                };
-                let until = Some((position, g.reach));
-                let plain = || GoalDistance::until(world.belief(), goal, options, until);
-                let field = if g.unknown_wall > 0.0 {
-                    // The walls taken on into the unknown are a guess: when they close every
-                    // way from the robot, the field is the plain one.
-                    let extended = unknown_walls(world.belief(), g.unknown_wall);
-                    let f = GoalDistance::until(&extended, goal, options, until);
-                    if f.descent(position).is_some() {
-                        f
-                    } else {
-                        plain()
-                    }
-                } else {
-                    plain()
-                };
-                Some(Arc::new(field))
-            }
+            (Some(g), Some(goal)) => Some(Arc::new(goal_field(
+                world.belief(),
+                goal,
+                position,
+                settings.robot.radius,
+                g,
+            ))),
             _ => None,
         };
         Self { model, field }
     }
 }
 
+/// The goal's distance field of a decision at `position` on `belief` under `g` (robot of
+/// `radius`): [`GoalDistance::until`] `g.reach` metres beyond the robot's value, on the belief
+/// with [`unknown_walls`] when [`GeodesicSettings::unknown_wall`] is above 0 and that field still
+/// has a way from the robot (the walls taken on into the unknown are a guess: when they close
+/// every way, the field is the plain one).
+pub fn goal_field(
+    belief: &OccupancyGrid,
+    goal: [f64; 2],
+    position: [f64; 2],
+    radius: f64,
+    g: &GeodesicSettings,
+) -> GoalDistance {
+    let options = appraise_gridworld::GeodesicOptions {
+        radius,
+        margin: g.margin,
+        coarsen: g.coarsen,
+        band_cost: g.band_cost,
+    };
+    let until = Some((position, g.reach));
+    if g.unknown_wall > 0.0 {
+        let extended = unknown_walls(belief, g.unknown_wall);
+        let f = GoalDistance::until(&extended, goal, options, until);
+        if f.descent(position).is_some() {
+            return f;
+        }
+    }
+    GoalDistance::until(belief, goal, options, until)
+}
+
 /// `belief` with every unknown cell within `reach` metres of a known occupied cell made
-/// occupied ([`GeodesicSettings::unknown_wall`](crate::GeodesicSettings::unknown_wall)); the
+/// occupied ([`GeodesicSettings::unknown_wall`](GeodesicSettings::unknown_wall)); the
 /// distance is the chamfer distance of [`wall_distance`] (the map's outside counts as occupied).
 pub fn unknown_walls(belief: &OccupancyGrid, reach: f64) -> OccupancyGrid {
     let near = wall_distance(belief, reach + belief.spec.cell_size());
@@ -245,5 +257,55 @@ mod tests {
         assert!(towards > 0.0 && away == 0.0);
         settings.geodesic.as_mut().unwrap().coarsen = 0;
         assert_eq!(settings.validate().unwrap_err().field, "geodesic.coarsen");
+    }
+
+    /// `unknown_wall`: a wall seen in two stretches with an unseen 1.2 m slit between them.
+    /// Without the option the field goes through the slit; with 0.6 m the slit counts as wall
+    /// and the way goes round the wall's end; when the guessed walls close every way the field
+    /// is the plain one.
+    #[test]
+    fn unknown_wall_closes_an_unseen_slit_between_seen_walls_unless_that_closes_every_way() {
+        let spec = GridSpec {
+            width: 250,
+            height: 250,
+            resolution: 25.0,
+            origin: [0.0, 0.0],
+        };
+        let belief = |wall_to_edges: bool| {
+            let mut g = OccupancyGrid::filled(spec, appraise_gridworld::UNKNOWN);
+            let (lo, hi) = if wall_to_edges { (0, 250) } else { (50, 200) };
+            for iy in (lo..110).chain(140..hi) {
+                g.set(125, iy, OCCUPIED);
+            }
+            g
+        };
+        let mut g = GeodesicSettings {
+            margin: 0.05,
+            coarsen: 1,
+            band_cost: 5.0,
+            reach: 20.0,
+            unknown_wall: 0.0,
+        };
+        let (start, goal) = ([2.0, 5.0], [8.0, 5.0]);
+        let plain = goal_field(&belief(false), goal, start, 0.35, &g).distance(start);
+        assert!(plain < 6.5, "{plain}");
+        g.unknown_wall = 0.6;
+        let extended = unknown_walls(&belief(false), 0.6);
+        assert!(extended.is_occupied(125, 125) && !extended.is_occupied(100, 125));
+        let round = goal_field(&belief(false), goal, start, 0.35, &g).distance(start);
+        // Round the wall's end at y = 8 m (2 hypot(3, 3) ~ 8.5 m and more).
+        assert!(round > 8.4, "{round}");
+        let closed = goal_field(&belief(true), goal, start, 0.35, &g).distance(start);
+        g.unknown_wall = 0.0;
+        let open = goal_field(&belief(true), goal, start, 0.35, &g).distance(start);
+        assert_eq!(closed, open);
+        assert!(open < 6.5, "{open}");
+        g.unknown_wall = 2.5;
+        let mut settings = NavSettings::paper_goal_seeking();
+        settings.geodesic = Some(g);
+        assert_eq!(
+            settings.validate().unwrap_err().field,
+            "geodesic.unknown_wall"
+        );
     }
 }
