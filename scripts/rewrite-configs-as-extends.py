@@ -33,6 +33,7 @@ INTENDED = {
     "goal_seeking/informative.json": "paper.json",
     "goal_seeking/geodesic.json": "beyond.json",
     "goal_seeking/new-traps.json": "geodesic.json",
+    "goal_seeking/geodesic-walls.json": "geodesic.json",
     "goal_seeking/freespace.json": "paper.json",
     "goal_seeking/freespace-0.5.json": "freespace.json",
     "goal_seeking/reference.json": "paper.json",
