@@ -15,7 +15,6 @@ use appraise_experiments::config::load_goal_search;
 use appraise_experiments::explore::load_explore;
 use serde_json::Value;
 use std::collections::BTreeMap;
-use std::path::Path;
 
 mod common;
 use common::{json_files, repo};
@@ -81,36 +80,58 @@ fn flatten(v: &Value, at: &str, out: &mut BTreeMap<String, Value>) {
     }
 }
 
+/// The study directories of the shipped configurations, each with its study's `paper.json`.
+const STUDIES: [(&str, &str); 3] = [
+    ("configs/goal_seeking", "configs/goal_seeking/paper.json"),
+    (
+        "configs/goal_seeking/variants",
+        "configs/goal_seeking/paper.json",
+    ),
+    ("configs/exploration", "configs/exploration/paper.json"),
+];
+
+/// The effective settings (the loaded configuration, serialised) of the file at `path` of the
+/// repository.
+fn effective(path: &str) -> Value {
+    let p = repo().join(path);
+    if path.starts_with("configs/exploration/") {
+        serde_json::to_value(load_explore(Some(&p)).unwrap_or_else(|e| panic!("{e:#}")).0)
+    } else {
+        serde_json::to_value(
+            load_goal_search(Some(&p))
+                .unwrap_or_else(|e| panic!("{e:#}"))
+                .0,
+        )
+    }
+    .unwrap()
+}
+
+/// Every shipped configuration by its path in the repository, with the `paper.json` of its study.
+fn shipped() -> Vec<(String, &'static str)> {
+    let root = &repo();
+    STUDIES
+        .iter()
+        .flat_map(|&(dir, paper)| {
+            json_files(&root.join(dir)).into_iter().map(move |p| {
+                let name = p.strip_prefix(root).unwrap().display().to_string();
+                (name, paper)
+            })
+        })
+        .collect()
+}
+
 /// Every shipped configuration's differences from its study's `paper.json`, by its path in the
 /// repository.
 fn effective_deltas() -> BTreeMap<String, BTreeMap<String, Value>> {
-    let root = repo();
-    let mut all = BTreeMap::new();
-    let name = |p: &Path| p.strip_prefix(&root).unwrap().display().to_string();
-
-    let gs = root.join("configs/goal_seeking");
-    let (paper, _) = load_goal_search(Some(&gs.join("paper.json"))).unwrap();
-    let paper = serde_json::to_value(&paper).unwrap();
-    for p in json_files(&gs)
+    let papers: BTreeMap<&str, Value> = STUDIES.iter().map(|&(_, p)| (p, effective(p))).collect();
+    shipped()
         .into_iter()
-        .chain(json_files(&gs.join("variants")))
-    {
-        let (cfg, _) = load_goal_search(Some(&p)).unwrap_or_else(|e| panic!("{e:#}"));
-        let mut d = BTreeMap::new();
-        delta(&paper, &serde_json::to_value(&cfg).unwrap(), "", &mut d);
-        all.insert(name(&p), d);
-    }
-
-    let ex = root.join("configs/exploration");
-    let (paper, _, _) = load_explore(Some(&ex.join("paper.json"))).unwrap();
-    let paper = serde_json::to_value(&paper).unwrap();
-    for p in json_files(&ex) {
-        let (cfg, _, _) = load_explore(Some(&p)).unwrap_or_else(|e| panic!("{e:#}"));
-        let mut d = BTreeMap::new();
-        delta(&paper, &serde_json::to_value(&cfg).unwrap(), "", &mut d);
-        all.insert(name(&p), d);
-    }
-    all
+        .map(|(file, paper)| {
+            let mut d = BTreeMap::new();
+            delta(&papers[paper], &effective(&file), "", &mut d);
+            (file, d)
+        })
+        .collect()
 }
 
 #[test]
@@ -300,22 +321,11 @@ fn bad_extending_files_are_errors_naming_file_field_and_reason() {
 #[test]
 #[ignore]
 fn write_the_effective_settings_of_every_config() {
-    let root = repo();
-    let out = root.join("target/effective-configs");
-    for (dir, explore) in [
-        ("configs/goal_seeking", false),
-        ("configs/goal_seeking/variants", false),
-        ("configs/exploration", true),
-    ] {
-        for p in json_files(&root.join(dir)) {
-            let v = match explore {
-                true => serde_json::to_value(load_explore(Some(&p)).unwrap().0),
-                false => serde_json::to_value(load_goal_search(Some(&p)).unwrap().0),
-            }
-            .unwrap();
-            let dest = out.join(p.strip_prefix(&root).unwrap());
-            std::fs::create_dir_all(dest.parent().unwrap()).unwrap();
-            std::fs::write(dest, serde_json::to_string_pretty(&v).unwrap()).unwrap();
-        }
+    let out = repo().join("target/effective-configs");
+    for (file, _) in shipped() {
+        let dest = out.join(&file);
+        std::fs::create_dir_all(dest.parent().unwrap()).unwrap();
+        let text = serde_json::to_string_pretty(&effective(&file)).unwrap();
+        std::fs::write(dest, text).unwrap();
     }
 }

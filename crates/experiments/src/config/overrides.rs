@@ -13,11 +13,11 @@ pub const MAX_EXTENDS_DEPTH: usize = 16;
 
 /// Read a configuration file that may build on another one.
 ///
-/// A plain file is [`read_json`](super::read_json). A file whose top level has `extends` is a base file plus
-/// changes: `{"extends": "beyond.json", "set": {"name": "geodesic", "settings.geodesic.margin":
-/// 0.1}}`. The base (a path relative to this file's directory) is read the same way, so chains
-/// work; then each `set` entry,
-/// in the file's order, replaces one field of the base's effective configuration, with the paths
+/// A plain file is [`read_json`](super::read_json). A file whose top level has `extends` is a
+/// base file plus changes: `{"extends": "beyond.json", "set": {"name": "geodesic",
+/// "settings.geodesic.margin": 0.1}}`. The base (a path relative to this file's directory) is
+/// read the same way, so chains work; then each `set` entry, in the file's order, replaces one
+/// field of the base's effective configuration, with the paths
 /// and values of `--set` ([`apply_overrides`]: dotted fields, array indices, `*`; fields at their
 /// defaults are reachable). The result is parsed again, so an unknown field or a wrong type is
 /// an error naming the file and the field. `extends` and `set` are the only fields such a file
@@ -110,11 +110,7 @@ fn read_config_chain<T: Serialize + DeserializeOwned>(
     chain.pop();
     let mut value = serde_json::to_value(&base)?;
     for (field, v) in &ext.set.0 {
-        let keys: Vec<&str> = field.split('.').collect();
-        if keys.iter().any(|k| k.is_empty()) {
-            bail!("{source}: field `set.{field}`: empty field name");
-        }
-        set_path(&mut value, &keys, v, "", true)
+        set_dotted(&mut value, field, v, true)
             .map_err(|e| anyhow!("{source}: field `set.{field}`: {e}"))?;
     }
     serde_path_to_error::deserialize(value).map_err(|e| {
@@ -147,11 +143,7 @@ pub fn apply_overrides<T: Serialize + DeserializeOwned>(
             .ok_or_else(|| anyhow!("--set `{set}`: expected PATH=VALUE"))?;
         let value: serde_json::Value = serde_json::from_str(value)
             .unwrap_or_else(|_| serde_json::Value::String(value.to_string()));
-        let keys: Vec<&str> = path.split('.').collect();
-        if keys.iter().any(|k| k.is_empty()) {
-            bail!("--set `{set}`: empty field name in `{path}`");
-        }
-        set_path(&mut v, &keys, &value, "", false).map_err(|e| anyhow!("--set `{set}`: {e}"))?;
+        set_dotted(&mut v, path, &value, false).map_err(|e| anyhow!("--set `{set}`: {e}"))?;
     }
     serde_path_to_error::deserialize(v).map_err(|e| {
         anyhow!(
@@ -161,6 +153,21 @@ pub fn apply_overrides<T: Serialize + DeserializeOwned>(
             e.inner()
         )
     })
+}
+
+/// Set the field at the dotted `path` (`settings.svi.epochs`, `methods.*.name`) under `v` to
+/// `value` ([`set_path`]); an empty field name in it is an error.
+fn set_dotted(
+    v: &mut serde_json::Value,
+    path: &str,
+    value: &serde_json::Value,
+    create: bool,
+) -> std::result::Result<(), String> {
+    let keys: Vec<&str> = path.split('.').collect();
+    if keys.iter().any(|k| k.is_empty()) {
+        return Err(format!("empty field name in `{path}`"));
+    }
+    set_path(v, &keys, value, "", create)
 }
 
 /// Set the field at `keys` under `v` (at path `at`) to `value`. With `create`, a last field that
